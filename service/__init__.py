@@ -1,0 +1,1 @@
+"""jawqc service: HTTP API, storage, jobs, reports and the CLI around ``core``."""
