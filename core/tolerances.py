@@ -37,6 +37,7 @@ class Tolerances:
     tau_lambda : mm. Bisection resolution of lambda_max and the offset of J_min
         below lambda_max (§10).
     min_segment_length : mm. Segments at or below this length are degenerate.
+    origin_tol : mm. v_1 = (0, 0) and z_2 = 0 are checked to this (§1.1).
     det_rel : 1. |Delta|/rho at or below this is a JAM (§5.2).
     jam_margin : 1. m_jam must exceed this (§5.3).
     fc_rank_tol : 1. Relative SVD tolerance of the form-closure rank test (§9).
@@ -63,6 +64,26 @@ class Tolerances:
     min_face_points : count. A face with fewer points in its band is unseen.
     min_scan_points : count. A scan with fewer points is rejected.
     coverage_k : 1. Coverage factor of expanded uncertainty (ISO GUM, k = 2).
+    mesh_sample_density : points/mm². Sampling density of mesh scans (STL/OBJ/PLY faces).
+    mesh_min_points, mesh_max_points : count. Bounds of the number of points sampled.
+    extent_percentile : %. Trim on each axis of the robust scan extent (§5.1).
+    extent_ratio_lo, extent_ratio_hi : 1. Allowed ratio of the scan's robust bounding-box
+        diagonal to the nominal jaw's; outside it, ×1000 / ×25.4 name metres / inches.
+    coarse_points : count. Voxel points the coarse stages keep at most (subsampled first).
+    axis_candidates : count. Directions tried by the extrusion-axis search (§5.3).
+    icp_points : count. Points of the 2D ICP of the coarse profile match (§5.3).
+    icp_iterations : count. Iterations per ICP distance stage.
+    align_min_inliers : 1. Fraction of profile points within ``align_inlier_dist`` of the
+        nominal needed to accept the coarse match (else AlignmentError / ScanSideError).
+    align_inlier_dist : mm. Inlier distance of that test.
+    face_search : mm. Half-width of the search zone around a nominal face line (finds the
+        faces of a jaw whatever its state; the refit band then decides).
+    face_normal_deg : degrees. Max angle between a voxel normal and the nominal face normal
+        for the RANSAC face search.
+    corner_trim : mm. Length cut from both ends of a face before its refit (corners and
+        rounded edges are not the face).
+    end_trim : mm. Points this close to the end faces y = 0, D are left out of profile fits.
+    horizontal_search : mm. Half-height of the search zone of a tip's horizontal face.
     """
 
     # --- mechanics ---
@@ -71,6 +92,7 @@ class Tolerances:
     tol_pen: float = 1e-3
     tau_lambda: float = 1e-6
     min_segment_length: float = 1e-9
+    origin_tol: float = 1e-9
     det_rel: float = 1e-14
     jam_margin: float = 1e-9
     fc_rank_tol: float = 1e-9
@@ -82,10 +104,10 @@ class Tolerances:
     strict: bool = False
     # --- scan pipeline ---
     scanner_sigma: float = 0.02
-    voxel_size: float = 0.5
+    voxel_size: float = 1.0
     outlier_nb: int = 20
     outlier_std: float = 2.5
-    normal_radius: float = 1.5
+    normal_radius: float = 2.5
     axis_angle_deg: float = 5.0
     ransac_distance: float = 0.15
     ransac_iterations: int = 500
@@ -93,6 +115,23 @@ class Tolerances:
     min_face_points: int = 30
     min_scan_points: int = 2000
     coverage_k: float = 2.0
+    mesh_sample_density: float = 20.0
+    mesh_min_points: int = 50_000
+    mesh_max_points: int = 500_000
+    extent_percentile: float = 0.5
+    extent_ratio_lo: float = 0.4
+    extent_ratio_hi: float = 2.5
+    coarse_points: int = 200_000
+    axis_candidates: int = 1500
+    icp_points: int = 3000
+    icp_iterations: int = 12
+    align_min_inliers: float = 0.6
+    align_inlier_dist: float = 0.5
+    face_search: float = 1.0
+    face_normal_deg: float = 15.0
+    corner_trim: float = 1.0
+    end_trim: float = 0.5
+    horizontal_search: float = 1.5
 
     def replace(self, **changes: Any) -> Tolerances:
         """Return a copy with ``changes`` applied (the object itself is frozen)."""

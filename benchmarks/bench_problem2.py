@@ -1,0 +1,110 @@
+"""Problem (2) speed on the seed: tolerance_class(design) in process (target median <= 20 ms).
+
+Also times its parts (Problem (1) on J_max, one form-closure test, one trajectory clearance) and
+the class-file round trip, then writes a section into docs/benchmarks.md.
+
+    .venv/bin/python benchmarks/bench_problem2.py [--repeat N] [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import math
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SECTION = "## Problem (2): tolerance class on the seed (bench_problem2.py)"
+
+
+def _time(fn: Callable[[], object], repeat: int) -> list[float]:
+    fn()  # warm-up (imports, caches)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+def _row(name: str, ms: list[float]) -> str:
+    ms_sorted = sorted(ms)
+    p90 = ms_sorted[min(len(ms_sorted) - 1, math.ceil(0.9 * len(ms_sorted)) - 1)]
+    return f"| {name} | {statistics.median(ms):.2f} | {p90:.2f} | {min(ms):.2f} | {len(ms)} |"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=50)
+    ap.add_argument("--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md")
+    args = ap.parse_args(argv)
+
+    from core.admissibility import check_admissible
+    from core.closure import form_closure
+    from core.design import module_polygons, parse_design, resolve_plate
+    from core.geometry import part_geometry
+    from core.kinematics import contact_kinematics
+    from core.tolerance_class import ToleranceClass, tolerance_class
+    from core.trajectory import trajectory_clearance
+
+    seed = parse_design((ROOT / "samples" / "seed" / "design.json").read_text())
+    paper = parse_design((ROOT / "samples" / "seed" / "design-paper-labels.json").read_text())
+    tc = tolerance_class(seed)
+    doc = tc.to_dict()
+
+    pts = np.array([p for s in tc.segments for p in (s.p, s.q)])
+    nrm = np.array([s.normal for s in tc.segments for _ in (0, 1)])
+    geom = part_geometry(seed.part.vertices, seed.part.com, math.radians(seed.part.theta_f_deg))
+    kin = contact_kinematics(geom, tc.toppling_vertex, tc.pushing_vertex)
+    pieces = module_polygons(seed.right.segments, resolve_plate(seed, "right"), "right")
+    t_r = kin.translation("right")
+    bps = [math.degrees(x) for x in kin.switch_angles_for("right")]
+
+    rows = [
+        ("tolerance_class(seed) — Problem (2), target <= 20 ms", _time(lambda: tolerance_class(seed), args.repeat)),
+        ("tolerance_class(paper labels) — J_max fails, FC+length diagnostic", _time(lambda: tolerance_class(paper), args.repeat)),
+        ("check_admissible(seed J_max) — Problem (1)", _time(lambda: check_admissible(seed), args.repeat)),
+        ("form_closure (8 contacts, exact basis LP + hull)", _time(lambda: form_closure(pts, nrm, geom.rho), args.repeat)),
+        ("trajectory_clearance (jaw R, exact events)", _time(lambda: trajectory_clearance(seed.part.vertices, pieces, t_r, 25.0, side="right", breakpoints_deg=bps), args.repeat)),
+        ("ToleranceClass.from_dict (revision check + Problem (1))", _time(lambda: ToleranceClass.from_dict(doc), args.repeat)),
+    ]
+    lines = [
+        SECTION,
+        "",
+        f"Measured {dt.datetime.now(dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} on {platform.node() or 'this machine'} "
+        f"({platform.machine()}, Python {platform.python_version()}), in process after a warm-up call, "
+        f"{args.repeat} repetitions each; wall time in ms (other processes share the 2 cores).",
+        "",
+        f"Seed result: lambda_max = {tc.lambda_max:.6f} mm, binding {tc.binding}; "
+        f"J_min re-check admissible = {tc.j_min_check['admissible'] if tc.j_min_check else None}.",
+        "",
+        "| operation | median | p90 | min | n |",
+        "|---|---|---|---|---|",
+        *(_row(n, ms) for n, ms in rows),
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        path = ROOT / "docs" / "benchmarks.md"
+        cur = path.read_text() if path.exists() else "# Benchmarks\n"
+        if SECTION in cur:
+            head, rest = cur.split(SECTION, 1)
+            nxt = rest.find("\n## ")
+            tail = rest[nxt + 1 :] if nxt >= 0 else ""
+            cur = head + text + ("\n" + tail if tail else "")
+        else:
+            cur = cur.rstrip("\n") + "\n\n" + text
+        path.write_text(cur)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,330 @@
+"""Problem (1): is a jaw design admissible? (MECHANICS.md §0, §11; paper Problem (1)).
+
+admissible(J) = VALID ∧ PUSHING ∧ INITIATION ∧ TOPPLING ∧ TRAJECTORY ∧ FC ∧ EPS_FINAL ∧ LENGTH.
+
+``check_admissible`` runs validation (§1, core.validation), contact identification and the
+contact rules (§2.5, §1.7, core.contacts), the kinematics (§2-§3, core.kinematics), pushing and
+initiation (§7, §5.5, core.pushing), the toppling graph conditions (§5, core.toppling), the
+trajectory clearance of both jaws (§8, core.trajectory) and form closure with EPS_FINAL (§9,
+core.closure), plus LENGTH at lambda = 0 (§10). ``to_dict`` is the §11 diagnostics tree.
+
+Examples
+--------
+>>> from pathlib import Path
+>>> from core.design import parse_design
+>>> root = Path(__file__).resolve().parents[1]
+>>> res = check_admissible(parse_design((root / "samples/seed/design.json").read_text()))
+>>> res.admissible, res.failures
+(True, ())
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+
+from core.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
+from core.contacts import ContactResult, resolve_contacts
+from core.design import Design, Plate, module_polygons
+from core.errors import GeometryError
+from core.geometry import rotate
+from core.kinematics import ContactKinematics, contact_kinematics
+from core.pushing import InitiationResult, PushingResult, initiation_check, pushing_check
+from core.tolerances import DEFAULT_TOL, Tolerances
+from core.toppling import ToppleInputs, ToppleResult, toppling_check
+from core.trajectory import TrajectoryResult, combine_trajectories, trajectory_clearance
+from core.typed import Array, Side, Vec2
+from core.validation import SIDES, ValidatedDesign, validate_design
+
+__all__ = [
+    "AdmissibilityResult",
+    "LengthResult",
+    "check_admissible",
+    "motion_snapshots",
+    "toppling_graph_data",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class LengthResult:
+    """LENGTH at lambda = 0 (§10): L_s >= l_min (and > 0) for every segment."""
+
+    ok: bool
+    segments: dict[str, dict[str, float]]
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"ok", "segments": {label: {"length_mm", "tips", "lambda_len_mm"}}}``."""
+        return {"ok": self.ok, "segments": self.segments}
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class AdmissibilityResult:
+    """Problem (1) verdict with every per-condition result (None = not evaluated: a stop rule
+    of §1 fired earlier, or the condition's inputs do not exist, e.g. no contact at theta = 0)."""
+
+    admissible: bool
+    failures: tuple[str, ...]
+    contacts_used: tuple[Vec2 | None, Vec2 | None]
+    validation: ValidatedDesign
+    contacts: ContactResult | None
+    kinematics: ContactKinematics | None
+    pushing: PushingResult | None
+    initiation: InitiationResult | None
+    toppling: ToppleResult | None
+    trajectory: TrajectoryResult | None
+    form_closure: FormClosureResult | None
+    eps_final: EpsFinalResult | None
+    length: LengthResult | None
+    notes: tuple[str, ...] = ()
+
+    @property
+    def plates(self) -> dict[Side, Plate | None]:
+        """Resolved plates (§1.6)."""
+        return self.validation.plates
+
+    def to_dict(self) -> dict[str, Any]:
+        """The MECHANICS.md §11 diagnostics tree (keys of issue 3; JSON-ready)."""
+        fc = self.form_closure
+        return {
+            "admissible": self.admissible,
+            "failures": list(self.failures),
+            "validation": self.validation.to_dict(),
+            "contacts": None if self.contacts is None else self.contacts.to_dict(),
+            "plates": {s: (None if p is None else asdict(p)) for s, p in self.plates.items()} or None,
+            "pushing": None if self.pushing is None else self.pushing.to_dict(),
+            "initiation": None if self.initiation is None else self.initiation.to_dict(),
+            "toppling": None if self.toppling is None else self.toppling.to_dict(),
+            "trajectory": None if self.trajectory is None else self.trajectory.to_dict(),
+            "form_closure": None
+            if fc is None
+            else {"ok": fc.ok, "rank": fc.rank, "lp_t": fc.lp_t, "margin": fc.margin},
+            "eps_final_margin": None if self.eps_final is None else self.eps_final.margin,
+            "length": None if self.length is None else self.length.to_dict(),
+            "notes": list(self.notes),
+        }
+
+
+def _segment_arrays(vd: ValidatedDesign, side: Side) -> Array:
+    return np.array([[s.p, s.q] for s in vd.segments[side]], dtype=np.float64).reshape(-1, 2, 2)
+
+
+def _final(vd: ValidatedDesign, tol: Tolerances) -> tuple[FormClosureResult, EpsFinalResult]:
+    geom = vd.geometry
+    assert geom is not None
+    vf = geom.final_vertices()
+    n = geom.n
+    pts, nrm, a, b = [], [], [], []
+    for side in SIDES:
+        for s in vd.segments[side]:
+            phi = float(geom.psi[s.edge]) + geom.theta_f
+            for p in (s.p, s.q):
+                pts.append(p)
+                nrm.append((-math.sin(phi), math.cos(phi)))
+                a.append(vf[s.edge])
+                b.append(vf[(s.edge + 1) % n])
+    p_arr = np.array(pts)
+    fc = form_closure(p_arr, np.array(nrm), geom.rho, tol)
+    ef = eps_final(p_arr, np.array(a), np.array(b), vd.design.part.vertex_clearance)
+    return fc, ef
+
+
+def _length(vd: ValidatedDesign, cr: ContactResult) -> LengthResult:
+    lmin = vd.design.min_contact_length
+    out: dict[str, dict[str, float]] = {}
+    ok = True
+    for side in SIDES:
+        for s in vd.segments[side]:
+            tips = sum(cr.roles.get(f"{s.label}.{e}") == "tip" for e in ("p", "q"))
+            length = s.length
+            good = length >= lmin and length > 0.0
+            ok &= good
+            bound = (length - lmin) / tips if tips else math.inf
+            out[s.label] = {"length_mm": length, "tips": float(tips), "lambda_len_mm": bound}
+    return LengthResult(ok, out)
+
+
+def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> AdmissibilityResult:
+    """Problem (1) on a parsed design (MECHANICS.md §0-§11).
+
+    Validation codes are results, not errors: a design that fails §1 comes back with
+    ``admissible=False`` and its codes in ``failures`` (sorted).
+
+    Raises
+    ------
+    GeometryError
+        Only for geometry a sub-computation cannot handle after validation passed.
+    """
+    vd = validate_design(design, tol)
+    codes = {i.code for i in vd.issues}
+    notes: list[str] = []
+
+    def done(**kw: Any) -> AdmissibilityResult:
+        base: dict[str, Any] = {
+            "contacts": None,
+            "kinematics": None,
+            "pushing": None,
+            "initiation": None,
+            "toppling": None,
+            "trajectory": None,
+            "form_closure": None,
+            "eps_final": None,
+            "length": None,
+        }
+        base.update(kw)
+        cr = base["contacts"]
+        used = (None, None) if cr is None else (cr.used["right"], cr.used["left"])
+        return AdmissibilityResult(
+            admissible=not codes,
+            failures=tuple(sorted(codes)),
+            contacts_used=used,
+            validation=vd,
+            notes=tuple(notes),
+            **base,
+        )
+
+    if vd.stopped:
+        return done()
+    cr = resolve_contacts(vd, tol)
+    codes |= {i.code for i in cr.issues}
+    if cr.stopped:
+        return done(contacts=cr)
+    geom = vd.geometry
+    assert geom is not None
+    a, a2 = cr.used["right"], cr.used["left"]
+    assert a is not None and a2 is not None
+    kin = contact_kinematics(geom, a, a2)
+    part = design.part
+    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance)
+    top = toppling_check(kin, inp, tol)
+    codes |= set(top.codes)
+    r0 = kin.regimes[0]
+    push = init = None
+    if r0.lost:
+        notes.append("pushing and initiation not evaluated: no contact at theta = 0 (CONTACT_LOST)")
+    else:
+        push = pushing_check(geom, r0.k, float(a2[1]), part.mu_gripper, part.mu_surface, tol)
+        init = initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1]))
+        codes |= set(push.codes)
+        if not init.ok:
+            codes.add("INIT_AMBIGUOUS")
+    traj = None
+    if any(r.lost for r in kin.regimes):
+        notes.append("trajectory not evaluated: t_X(theta) is undefined where a contact is lost")
+    else:
+        per = {}
+        for side in SIDES:
+            plate = vd.plates[side]
+            assert plate is not None
+            pieces = module_polygons(_segment_arrays(vd, side), plate, side)
+            per[side] = trajectory_clearance(
+                geom.vertices,
+                pieces,
+                kin.translation(side),
+                part.theta_f_deg,
+                side=side,
+                breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
+                tol=tol,
+            )
+        traj = combine_trajectories(per["right"], per["left"])
+        if not traj.ok:
+            codes.add("TRAJ_COLLISION")
+    try:
+        fc, ef = _final(vd, tol)
+    except GeometryError as e:  # pragma: no cover - degenerate after validation
+        notes.append(f"form closure not evaluated: {e}")
+        fc = ef = None  # type: ignore[assignment]
+    if fc is not None and not fc.ok:
+        codes.add("FORM_CLOSURE")
+    if ef is not None and not ef.ok:
+        codes.add("EPS_FINAL")
+    length = _length(vd, cr)
+    if not length.ok:
+        codes.add("LENGTH")
+    return done(
+        contacts=cr,
+        kinematics=kin,
+        pushing=push,
+        initiation=init,
+        toppling=top,
+        trajectory=traj,
+        form_closure=fc,
+        eps_final=ef,
+        length=length,
+    )
+
+
+# --------------------------------------------------------------------------- picture data
+
+
+def _prepared(design: Design, tol: Tolerances) -> tuple[ValidatedDesign, ContactResult, ContactKinematics]:
+    vd = validate_design(design, tol)
+    if vd.stopped or vd.geometry is None:
+        raise GeometryError(f"design is not valid: {', '.join(vd.codes)}")
+    cr = resolve_contacts(vd, tol)
+    a, a2 = cr.used["right"], cr.used["left"]
+    if cr.stopped or a is None or a2 is None:
+        raise GeometryError(f"contacts are undefined: {', '.join(sorted({i.code for i in cr.issues}))}")
+    return vd, cr, contact_kinematics(vd.geometry, a, a2)
+
+
+def toppling_graph_data(design: Design, tol: Tolerances = DEFAULT_TOL, *, n_theta: int = 51) -> dict[str, Any]:
+    """Data of the toppling graph (paper Fig. 5; MECHANICS §5, §13 table). No plotting.
+
+    Returns
+    -------
+    dict with ``theta_deg`` (t,), ``V`` (t, n) vertex functions, ``max_V`` (t,), ``z_A``,
+    ``z_A'``, ``H`` (t,) toppling function H_i of A's contact edge, ``F`` (t,) force threshold
+    (lower end of the force-feasible z interval reaching the top; NaN if none), ``force_bands``
+    and ``wedge_bands`` (per theta, lists of [z_lo, z_hi] on edge i's line), ``contact_edges``
+    (t,) labels of A's and A''s edges, plus ``vertex_labels``.
+
+    Raises
+    ------
+    GeometryError
+        The design fails validation or its contacts are undefined.
+    """
+    from core.toppling import graph_bands
+
+    vd, cr, kin = _prepared(design, tol)
+    geom = vd.geometry
+    assert geom is not None
+    a, a2 = cr.used["right"], cr.used["left"]
+    assert a is not None and a2 is not None
+    part = design.part
+    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance)
+    out = graph_bands(kin, inp, np.linspace(0.0, geom.theta_f, n_theta), tol)
+    out["vertex_labels"] = [f"v{j + 1}" for j in range(geom.n)]
+    return out
+
+
+def motion_snapshots(design: Design, thetas_deg: Any, tol: Tolerances = DEFAULT_TOL) -> list[dict[str, Any]]:
+    """Part and jaw polygons at each theta (paper Fig. 6), for pictures.
+
+    Frame: the semi-position (P at the origin, part rotated by theta); each jaw X is drawn
+    shifted by -t_X(theta), which is the same relative placement as the part at t_X in the jaw
+    frame (§3). Each dict: ``theta_deg``, ``part`` (n, 2) list, ``jaws`` {side: [polygons]},
+    ``contacts`` {side: [x, z]}, ``t`` {side: mm}.
+    """
+    vd, cr, kin = _prepared(design, tol)
+    geom = vd.geometry
+    assert geom is not None
+    th = np.radians(np.atleast_1d(np.asarray(thetas_deg, dtype=np.float64)))
+    t = {side: kin.translation(side)(th) for side in SIDES}
+    pieces = {}
+    for side in SIDES:
+        plate = vd.plates[side]
+        assert plate is not None
+        pieces[side] = module_polygons(_segment_arrays(vd, side), plate, side)
+    snaps = []
+    for j, theta in enumerate(th):
+        snap: dict[str, Any] = {"theta_deg": math.degrees(float(theta)), "part": rotate(geom.vertices, float(theta)).tolist()}
+        snap["t"] = {s: float(t[s][j]) for s in SIDES}
+        shift = {s: np.array([-t[s][j], 0.0]) for s in SIDES}
+        snap["jaws"] = {s: [(poly + shift[s]).tolist() for poly in pieces[s]] for s in SIDES}
+        used = {s: cr.used[s] for s in SIDES}
+        snap["contacts"] = {s: (np.asarray(used[s]) + shift[s]).tolist() for s in SIDES}
+        snaps.append(snap)
+    return snaps

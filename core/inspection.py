@@ -1,0 +1,228 @@
+"""Judgement of a measured jaw against its tolerance class (DESIGN.md §4, ISO 14253-1).
+
+Characteristics (names in docs/formats.md):
+
+* ``lambda:R1.p`` - lambda_i of a tip: signed distance of the measured tip from the J_max tip
+  along the segment, + toward the interior; limits [0, lambda_max];
+* ``vertex:R1.q`` - distance of the measured toppling (R) / pushing (L) vertex from the
+  class's A / A'; limit t_vertex;
+* ``profile:R1`` - max distance of the fitted contact line from the nominal line over the
+  measured segment (ISO 1101 line profile, datums D1|D2); limit t_profile / 2;
+* ``admissibility`` - Problem (1) on the measured jaw (value 1 = admissible), see
+  :mod:`core.pipeline`.
+
+Decision rule (ISO 14253-1) with expanded uncertainty U (k = 2): conform if the value lies
+inside the limits shrunk by U, nonconform if outside the limits widened by U, else
+inconclusive. A value that could not be measured is inconclusive with its reason.
+Verdict: FAIL if any characteristic nonconforms, PASS if all conform, else INCONCLUSIVE.
+(The Problem (1) result is an ``AdmissibilityResult``, never called a verdict.)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+from typing import Any
+
+import numpy as np
+
+from core.fitting import LineFit
+from core.measurement import MeasuredJaw
+from core.nominal import NominalJaw
+from core.tolerances import DEFAULT_TOL, Tolerances
+from core.uncertainty import expanded, line_u_at, projected_u
+
+__all__ = [
+    "Characteristic",
+    "Decision",
+    "InspectionVerdict",
+    "SegmentFinding",
+    "decide",
+    "judge_measurement",
+    "verdict_of",
+]
+
+
+class Decision(str, Enum):
+    """ISO 14253-1 decision of one characteristic."""
+
+    CONFORM = "conform"
+    NONCONFORM = "nonconform"
+    INCONCLUSIVE = "inconclusive"
+
+
+class InspectionVerdict(str, Enum):
+    """Overall verdict of an inspection."""
+
+    PASS = "pass"
+    FAIL = "fail"
+    INCONCLUSIVE = "inconclusive"
+
+
+def decide(value: float | None, lower: float | None, upper: float | None, U: float) -> Decision:
+    """ISO 14253-1 decision of ``value`` against [lower, upper] with expanded uncertainty U.
+
+    >>> decide(0.02, None, 0.05, 0.01).value, decide(0.07, None, 0.05, 0.01).value
+    ('conform', 'nonconform')
+    >>> decide(0.045, None, 0.05, 0.01).value
+    'inconclusive'
+    """
+    if value is None or not np.isfinite(value):
+        return Decision.INCONCLUSIVE
+    if (lower is not None and value < lower - U) or (upper is not None and value > upper + U):
+        return Decision.NONCONFORM
+    if (lower is None or value >= lower + U) and (upper is None or value <= upper - U):
+        return Decision.CONFORM
+    return Decision.INCONCLUSIVE
+
+
+@dataclass(frozen=True, slots=True)
+class Characteristic:
+    """One judged characteristic (DESIGN.md §4); ``reason`` says why it is inconclusive."""
+
+    name: str
+    kind: str
+    feature: str
+    value: float | None
+    lower: float | None
+    upper: float | None
+    U: float
+    decision: Decision
+    reason: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The issue-4 JSON row."""
+        return {
+            "name": self.name,
+            "kind": self.kind,
+            "feature": self.feature,
+            "value": self.value,
+            "lower": self.lower,
+            "upper": self.upper,
+            "U": self.U,
+            "decision": self.decision.value,
+            "reason": self.reason,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class SegmentFinding:
+    """A measured segment in nominal order (W, mm)."""
+
+    label: str
+    p: list[float] | None
+    q: list[float] | None
+    lambda_p: float | None
+    lambda_q: float | None
+    profile_dev: float | None
+    U: float | None
+    rms: float | None
+    n_points: int
+    reason: str
+
+    def to_dict(self) -> dict[str, Any]:
+        """The issue-4 JSON row."""
+        return {
+            "label": self.label,
+            "p": self.p,
+            "q": self.q,
+            "lambda_p": self.lambda_p,
+            "lambda_q": self.lambda_q,
+            "profile_dev": self.profile_dev,
+            "U": self.U,
+            "rms": self.rms,
+            "n_points": self.n_points,
+            "reason": self.reason,
+        }
+
+
+def _char(name: str, kind: str, feature: str, value: float | None, lower: float | None,
+          upper: float | None, U: float, reason: str = "") -> Characteristic:
+    dec = decide(value, lower, upper, U)
+    if value is None and not reason:
+        reason = "not measured"
+    return Characteristic(name, kind, feature, value, lower, upper, float(U), dec, reason)
+
+
+def judge_measurement(
+    meas: MeasuredJaw, nominal: NominalJaw, tol: Tolerances = DEFAULT_TOL
+) -> tuple[list[SegmentFinding], list[Characteristic]]:
+    """Per-segment findings and the geometric characteristics (lambda, vertex, profile)."""
+    segs: list[SegmentFinding] = []
+    chars: list[Characteristic] = []
+    lam_max = nominal.lambda_max
+    seen_fixed: list[np.ndarray] = []
+    for k, lab in enumerate(nominal.labels()):
+        fit = meas.contacts[k]
+        lams: list[float | None] = [None, None]
+        for end in (0, 1):
+            mv = meas.vertices[k][end]
+            T = nominal.segments[k, end]
+            if nominal.fixed[k, end]:
+                if any(np.hypot(*(T - f)) <= tol.tol_on_edge for f in seen_fixed):
+                    continue
+                seen_fixed.append(T)
+                role = "toppling vertex A" if nominal.side == "right" else "pushing vertex A'"
+                if mv.point is None or mv.cov is None:
+                    chars.append(_char(f"vertex:{mv.label}", "vertex_position", mv.label, None, None,
+                                       nominal.t_vertex, 0.0, f"{role}: {mv.reason}"))
+                    continue
+                dv = mv.point - T
+                dist = float(np.hypot(*dv))
+                if dist > 1e-9:
+                    u = projected_u(mv.cov, dv)
+                else:
+                    u = float(np.sqrt(np.linalg.eigvalsh(mv.cov).max()))
+                chars.append(_char(f"vertex:{mv.label}", "vertex_position", mv.label, dist, None,
+                                   nominal.t_vertex, expanded(u, tol)))
+                continue
+            into = nominal.direction(k) * (1.0 if end == 0 else -1.0)
+            if mv.point is None or mv.cov is None:
+                chars.append(_char(f"lambda:{mv.label}", "lambda", mv.label, None, 0.0, lam_max, 0.0, mv.reason))
+                continue
+            lam = float((mv.point - T) @ into)
+            lams[end] = lam
+            U = expanded(projected_u(mv.cov, into), tol)
+            reason = "" if lam_max is not None else "the class is empty (no lambda_max)"
+            chars.append(_char(f"lambda:{mv.label}", "lambda", mv.label, lam if lam_max is not None else None,
+                               0.0, lam_max, U, reason))
+        # profile of the contact face over the measured segment
+        if not isinstance(fit, LineFit):
+            segs.append(SegmentFinding(lab, None, None, None, None, None, None, None, 0, fit.reason))
+            chars.append(_char(f"profile:{lab}", "profile", lab, None, None, nominal.t_profile / 2, 0.0, fit.reason))
+            continue
+        ends = []
+        for end in (0, 1):
+            mv = meas.vertices[k][end]
+            r = meas.rough_ends[k][end]
+            ends.append(mv.point if mv.point is not None else r)
+        p0, n0 = nominal.segments[k, 0], nominal.outward_normal(k)
+        best_dev, best_u = 0.0, 0.0
+        for w in ends:
+            if w is None:
+                continue
+            wl = fit.point_at(float(fit.along(w)[0]))
+            dev = float((wl - p0) @ n0)
+            u = line_u_at(fit, wl, nominal.scanner_sigma)
+            if abs(dev) >= abs(best_dev):
+                best_dev, best_u = dev, u
+        U_prof = expanded(best_u, tol)
+        segs.append(SegmentFinding(
+            lab,
+            None if ends[0] is None else [float(x) for x in ends[0]],
+            None if ends[1] is None else [float(x) for x in ends[1]],
+            lams[0], lams[1], abs(best_dev), U_prof, fit.rms, fit.n_points,
+            "; ".join(v.reason for v in meas.vertices[k] if v.reason),
+        ))
+        chars.append(_char(f"profile:{lab}", "profile", lab, abs(best_dev), None, nominal.t_profile / 2, U_prof))
+    return segs, chars
+
+
+def verdict_of(chars: list[Characteristic]) -> InspectionVerdict:
+    """FAIL if any nonconforms, PASS if all conform, else INCONCLUSIVE (DESIGN.md §4)."""
+    decisions = {c.decision for c in chars}
+    if Decision.NONCONFORM in decisions:
+        return InspectionVerdict.FAIL
+    if decisions == {Decision.CONFORM}:
+        return InspectionVerdict.PASS
+    return InspectionVerdict.INCONCLUSIVE

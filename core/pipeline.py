@@ -1,0 +1,378 @@
+"""Scan inspection: file -> verdict (DESIGN.md §5; the single entry for CLI and jobs).
+
+``inspect_scan(scan, tclass, side)`` reads (``core.scan_io``), cleans (``core.cloud``),
+aligns (``core.registration``), fits (``core.measurement``), judges (``core.inspection``)
+and runs Problem (1) on the measured jaw (``core.admissibility``). Errors are raised only
+when the scan cannot be read or aligned at all; every other shortfall is an inconclusive
+characteristic with its reason.
+
+Functional admissibility (DESIGN.md §4): the measured endpoints are projected onto their
+nominal part edges (= the J_max segment lines), the jaw not scanned is the class's nominal
+J_max, plates are the class's, contacts are undeclared; the characteristic fails unless the
+design is admissible *and* the identified A, A' are the measured counterparts of the class's.
+How normal deviations of the faces would shift the final pose is not modelled yet.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+
+from core.cloud import voxel_cloud
+from core.design import Design, JawSpec, PlateSpec
+from core.errors import AlignmentError, ScanSideError
+from core.inspection import (
+    Characteristic,
+    Decision,
+    InspectionVerdict,
+    SegmentFinding,
+    judge_measurement,
+    verdict_of,
+)
+from core.measurement import MeasuredJaw, measure_jaw
+from core.nominal import NominalJaw, nominal_from_class
+from core.registration import Pose, apply, coarse_pose, datum_frame, extrusion_axis, match_profile, profile_basis
+from core.scan_io import ScanCloud, check_scan_extent, read_scan
+from core.tolerances import DEFAULT_TOL, Tolerances
+from core.typed import Side
+from core.uncertainty import DatumUncertainty
+
+__all__ = ["InspectOptions", "InspectionResult", "Measurement", "inspect_scan", "measure_scan", "read_scan"]
+
+Progress = Callable[[float, str], None]
+
+
+@dataclass(frozen=True, slots=True)
+class InspectOptions:
+    """alignment: "datum" (default, DESIGN.md §5.3) or "best-fit" (in-plane refinement on
+    the class-invariant faces, reported); fmt: scan format override; check_side: compare
+    the match with the other jaw's nominal and reject a scan of the other side."""
+
+    alignment: Literal["datum", "best-fit"] = "datum"
+    fmt: str | None = None
+    check_side: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class Measurement:
+    """An aligned, fitted scan: pose scan -> W, fits, points used, timings."""
+
+    pose: Pose
+    measured: MeasuredJaw
+    points_used: int
+    n_points: int
+    match_fraction: float
+    alignment: str
+    datum: dict[str, Any]
+    profile_xz: np.ndarray
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def _side_of(other: Side) -> Side:
+    return "left" if other == "right" else "right"
+
+
+def measure_scan(
+    cloud: ScanCloud,
+    nominal: NominalJaw,
+    *,
+    other: NominalJaw | None = None,
+    options: InspectOptions | None = None,
+    seed: int = 0,
+    tol: Tolerances = DEFAULT_TOL,
+    progress: Progress | None = None,
+) -> Measurement:
+    """Steps 2-5 of DESIGN.md §5 on a read scan.
+
+    Raises
+    ------
+    ScanUnitsError, ScanExtentError
+        The scan's size is not this jaw's (metres/inches named).
+    ScanSideError
+        The profile matches the other jaw (``other``) clearly better.
+    AlignmentError
+        No acceptable match or a datum face is missing.
+    """
+    opt = options or InspectOptions()
+    tm: dict[str, float] = {}
+    t0 = time.perf_counter()
+    say = progress or (lambda f, s: None)
+    pts = cloud.points
+    check_scan_extent(pts, nominal.extent(), tol)
+    say(0.1, "clean")
+    vox = voxel_cloud(pts, tol)
+    tm["clean"] = time.perf_counter() - t0
+    axis, _ = extrusion_axis(vox.normals, tol)
+    u, v = profile_basis(axis)
+    wall = np.abs(vox.normals @ axis) < np.sin(np.radians(tol.axis_angle_deg))
+    prof = np.c_[vox.points[wall] @ u, vox.points[wall] @ v]
+    say(0.3, "match")
+    match = match_profile(prof, nominal, tol)
+    if opt.check_side and other is not None:
+        alt = match_profile(prof, other, tol)
+        if alt.inlier_fraction > max(match.inlier_fraction + 0.15, tol.align_min_inliers):
+            raise ScanSideError(
+                f"the scan matches the {other.side} jaw ({alt.inlier_fraction:.0%} of its profile on the "
+                f"nominal) better than the requested {nominal.side} jaw ({match.inlier_fraction:.0%}): "
+                f"inspect it with --side {other.side}"
+            )
+    if match.inlier_fraction < tol.align_min_inliers:
+        raise AlignmentError(
+            f"the scan's profile does not match the nominal {nominal.side} jaw: only "
+            f"{match.inlier_fraction:.0%} of it lies within {tol.align_inlier_dist} mm "
+            f"(need {tol.align_min_inliers:.0%})"
+        )
+    tm["match"] = time.perf_counter() - t0
+    coarse = coarse_pose(axis, match)
+    say(0.5, "datum")
+    pose, d1, d2, (y_lo, y_hi) = datum_frame(vox, pts, coarse, nominal, seed=seed, tol=tol)
+    tm["datum"] = time.perf_counter() - t0
+    fw = apply(pose, pts)
+    keep = (fw[:, 1] > y_lo + tol.end_trim) & (fw[:, 1] < y_hi - tol.end_trim)
+    full_xz = np.ascontiguousarray(fw[keep][:, [0, 2]])
+    vox_w = apply(pose, vox.points)
+    vox_n = vox.normals @ pose.R.T
+    sig = nominal.scanner_sigma
+    s1, s2 = max(d1.rms, sig), max(d2.rms, sig)
+    u_rot = s1 / (np.sqrt(d1.n_points) * max(float(d1.spread.max()), 1e-9))
+    piv = np.array([nominal.x_back, 0.5 * (nominal.plate.z_lo + nominal.plate.z_hi)])
+    du = DatumUncertainty(s1 / np.sqrt(d1.n_points), s2 / np.sqrt(d2.n_points), float(u_rot), piv)
+    alignment = "datum"
+    if opt.alignment == "best-fit":
+        full_xz, vox_w = _best_fit(full_xz, vox_w, nominal, tol)
+        alignment = "best-fit"
+    say(0.7, "fit")
+    meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol)
+    tm["fit"] = time.perf_counter() - t0
+    datum = {
+        "D1": {"n_points": d1.n_points, "rms": d1.rms},
+        "D2": {"n_points": d2.n_points, "rms": d2.rms},
+        "D3": {"method": "side-wall extent along y", "depth_measured": y_hi - y_lo},
+        "u_x": du.u_x, "u_z": du.u_z, "u_rot_rad": du.u_rot,
+    }  # fmt: skip
+    return Measurement(pose, meas, int(len(full_xz)), cloud.n_points, match.inlier_fraction,
+                       alignment, datum, full_xz, tm)
+
+
+def _best_fit(full_xz: np.ndarray, vox_w: np.ndarray, nominal: NominalJaw, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
+    """In-plane least-squares refinement on the class-invariant faces (optional mode)."""
+    from scipy.spatial import cKDTree
+
+    from core.registration import _icp, invariant_samples
+
+    tp, tn = invariant_samples(nominal, spacing=0.1)
+    tree = cKDTree(tp)
+    step = max(1, len(full_xz) // 20000)
+    M, c = _icp(full_xz[::step], tree, tp, tn, np.eye(2), np.zeros(2), (0.5, 0.3, tol.refit_band), 10)
+    xz = full_xz @ M.T + c
+    vxz = vox_w[:, [0, 2]] @ M.T + c
+    vw = vox_w.copy()
+    vw[:, 0], vw[:, 2] = vxz[:, 0], vxz[:, 1]
+    return np.ascontiguousarray(xz), vw
+
+
+@dataclass(frozen=True, slots=True)
+class InspectionResult:
+    """Outcome of one inspection (issue 4 JSON via :meth:`to_dict`)."""
+
+    verdict: Literal["pass", "fail", "inconclusive"]
+    side: Side
+    segments: tuple[SegmentFinding, ...]
+    characteristics: tuple[Characteristic, ...]
+    admissible: bool | None
+    admissibility: dict[str, Any] | None
+    alignment: str
+    points_used: int
+    n_points: int
+    class_revision: str
+    datum: dict[str, Any]
+    notes: tuple[str, ...]
+    timings: dict[str, float]
+    nominal: NominalJaw
+    measured: MeasuredJaw
+    profile_xz: np.ndarray
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON of issue 4 (W frame, mm), plus provenance."""
+        return {
+            "verdict": self.verdict,
+            "side": self.side,
+            "segments": [s.to_dict() for s in self.segments],
+            "characteristics": [c.to_dict() for c in self.characteristics],
+            "admissible": self.admissible,
+            "admissibility": self.admissibility,
+            "alignment": self.alignment,
+            "points_used": self.points_used,
+            "n_points": self.n_points,
+            "class_revision": self.class_revision,
+            "datum": self.datum,
+            "notes": list(self.notes),
+        }
+
+    def overlay_data(self, tclass: Any = None, max_points: int = 4000) -> dict[str, Any]:
+        """Data for the overlay picture (no plotting in core): nominal J_max and J_min
+        outlines, tolerance zones of the contact faces, the measured profile points with
+        their signed residuals, the measured vertices and the failing features."""
+        nom = self.nominal
+        out: dict[str, Any] = {"side": self.side, "verdict": self.verdict}
+        out["j_max"] = nom.polygon().tolist()
+        if nom.lambda_max is not None:
+            try:
+                out["j_min"] = nom.polygon(nom.state(nom.lambda_max)).tolist()
+            except Exception:  # noqa: BLE001 - a degenerate J_min outline is only not drawn
+                out["j_min"] = None
+        zones = []
+        half = nom.t_profile / 2
+        for k, lab in enumerate(nom.labels()):
+            p, q = nom.segments[k]
+            n = nom.outward_normal(k)
+            zones.append({"label": lab, "polygon": [(p + half * n).tolist(), (q + half * n).tolist(),
+                                                     (q - half * n).tolist(), (p - half * n).tolist()]})
+        out["zones"] = zones
+        xz = self.profile_xz
+        step = max(1, len(xz) // max_points)
+        sub = xz[::step]
+        res = np.full(len(sub), np.nan)
+        for k in range(nom.m):
+            fit = self.measured.contacts[k]
+            p0, n0, e0 = nom.segments[k, 0], nom.outward_normal(k), nom.direction(k)
+            d = (sub - p0) @ n0
+            t = (sub - p0) @ e0
+            L = float(np.hypot(*(nom.segments[k, 1] - p0)))
+            sel = (np.abs(d) < 0.5) & (t > 0) & (t < L)
+            if fit is not None:
+                res[sel] = d[sel]
+        out["points"] = sub.tolist()
+        out["residuals"] = [None if not np.isfinite(r) else float(r) for r in res]
+        out["vertices"] = [
+            {"label": v.label, "point": None if v.point is None else v.point.tolist()}
+            for pair in self.measured.vertices for v in pair
+        ]
+        out["failing"] = [c.feature for c in self.characteristics if c.decision == Decision.NONCONFORM]
+        out["inconclusive"] = [c.feature for c in self.characteristics if c.decision == Decision.INCONCLUSIVE]
+        out["t_profile"] = nom.t_profile
+        return out
+
+
+def _measured_design(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw) -> tuple[Design | None, str]:
+    """Design with the measured jaw (endpoints projected on the nominal lines), or a reason."""
+    segs = np.array(nominal.segments, dtype=np.float64)
+    for k in range(nominal.m):
+        p0, e = nominal.segments[k, 0], nominal.direction(k)
+        for end in (0, 1):
+            mv = meas.vertices[k][end]
+            if mv.point is None:
+                return None, f"{mv.label} unmeasured: {mv.reason}"
+            segs[k, end] = p0 + float((mv.point - p0) @ e) * e
+    from core.design import resolve_plate
+
+    base: Design = tclass.design
+    jaws: dict[str, JawSpec] = {}
+    for s in ("right", "left"):
+        pl = resolve_plate(base, s)  # type: ignore[arg-type]
+        spec = PlateSpec(pl.x_front, pl.thickness, pl.z_lo, pl.z_hi, pl.depth)
+        src = segs if s == nominal.side else np.asarray(getattr(base, s).segments)
+        jaws[s] = JawSpec(side=s, segments=src, plate=spec)  # type: ignore[arg-type]
+    d = Design(part=base.part, right=jaws["right"], left=jaws["left"], toppling_vertex=None,
+               pushing_vertex=None, min_contact_length=base.min_contact_length)
+    return d, ""
+
+
+def _admissibility(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tolerances) -> tuple[Characteristic, bool | None, dict[str, Any] | None]:
+    name = "admissibility"
+    design, why = _measured_design(tclass, nominal, meas)
+    if design is None:
+        return Characteristic(name, "admissibility", "jaw", None, 1.0, None, 0.0, Decision.INCONCLUSIVE, why), None, None
+    from core.admissibility import check_admissible
+
+    res = check_admissible(design, tol)
+    doc = res.to_dict()
+    ok = bool(res.admissible)
+    reason = "" if ok else "not admissible: " + ", ".join(res.failures)
+    # identified contacts must be the measured counterparts of the class's A, A'
+    used = res.contacts_used
+    for idx, (cls_pt, lab) in enumerate(((tclass.toppling_vertex, "A"), (tclass.pushing_vertex, "A'"))):
+        side = "right" if idx == 0 else "left"
+        if cls_pt is None:
+            continue
+        if side == nominal.side:
+            k_e = np.argwhere(nominal.fixed)
+            if len(k_e) == 0:
+                continue
+            k, e = (int(i) for i in k_e[0])
+            target = np.asarray(getattr(design, side).segments)[k, e]
+        else:
+            target = np.asarray(cls_pt, dtype=np.float64)
+        got = used[idx]
+        if got is None or float(np.hypot(*(np.asarray(got) - target))) > tol.tol_on_edge:
+            ok = False
+            reason = (reason + "; " if reason else "") + (
+                f"identified {lab} {None if got is None else np.round(np.asarray(got), 3).tolist()} is not the "
+                f"measured counterpart {np.round(target, 3).tolist()} of the class's {lab}"
+            )
+    dec = Decision.CONFORM if ok else Decision.NONCONFORM
+    return Characteristic(name, "admissibility", "jaw", 1.0 if ok else 0.0, 1.0, None, 0.0, dec, reason), ok, doc
+
+
+def inspect_scan(
+    scan: str | Path | ScanCloud,
+    tclass: Any,
+    side: Side,
+    *,
+    options: InspectOptions | None = None,
+    rng: np.random.Generator | int | None = None,
+    tol: Tolerances = DEFAULT_TOL,
+    progress: Progress | None = None,
+) -> InspectionResult:
+    """Inspect one scan of jaw ``side`` against tolerance class ``tclass`` (DESIGN.md §4-§5).
+
+    ``rng`` seeds Open3D's RANSAC (default seed 0: the same scan gives the same result).
+    Raises only ``ScanError`` / ``AlignmentError`` (the scan cannot be read or aligned).
+    """
+    opt = options or InspectOptions()
+    if side not in ("right", "left"):
+        raise ValueError(f"side must be 'right' or 'left', got {side!r}")
+    seed = int(np.random.default_rng(0 if rng is None else rng).integers(0, 2**31 - 1))
+    t0 = time.perf_counter()
+    cloud = scan if isinstance(scan, ScanCloud) else read_scan(scan, opt.fmt, tol)
+    t_read = time.perf_counter() - t0
+    nominal = nominal_from_class(tclass, side, tol)
+    other = nominal_from_class(tclass, _side_of(side), tol)
+    meas = measure_scan(cloud, nominal, other=other, options=opt, seed=seed, tol=tol, progress=progress)
+    segs, chars = judge_measurement(meas.measured, nominal, tol)
+    notes = [
+        "functional admissibility uses the measured endpoints projected onto their nominal part "
+        "edges; how face normal deviations would shift the final pose is not modelled",
+        f"alignment: {meas.alignment}",
+    ]
+    if nominal.lambda_max is None:
+        notes.append("the tolerance class is empty (J_max not admissible): lambda cannot be judged")
+    adm_char, admissible, adm_doc = _admissibility(tclass, nominal, meas.measured, tol)
+    chars.append(adm_char)
+    verdict: InspectionVerdict = verdict_of(chars)
+    tm = dict(meas.timings)
+    tm["read"] = t_read
+    tm["total"] = time.perf_counter() - t0
+    return InspectionResult(
+        verdict=verdict.value,  # type: ignore[arg-type]
+        side=side,
+        segments=tuple(segs),
+        characteristics=tuple(chars),
+        admissible=admissible,
+        admissibility=adm_doc,
+        alignment=meas.alignment,
+        points_used=meas.points_used,
+        n_points=meas.n_points,
+        class_revision=str(getattr(tclass, "revision", "")),
+        datum=meas.datum,
+        notes=tuple(notes),
+        timings=tm,
+        nominal=nominal,
+        measured=meas.measured,
+        profile_xz=meas.profile_xz,
+    )

@@ -1,0 +1,341 @@
+"""Scan-to-jaw registration: extrusion axis, 2D profile match, datum frame (DESIGN.md §5 step 3).
+
+1. Extrusion axis: the direction a maximising the count of voxel normals with
+   |n·a| < sin(``tol.axis_angle_deg``) (the side walls), searched over a Fibonacci
+   hemisphere and refined by the least eigenvector of Σ n nᵀ over those normals. An
+   eigenvector of Σ n nᵀ over *all* normals is wrong: the end caps are almost half the surface.
+2. 2D match: the side-wall points projected on the plane ⟂ a are matched to the nominal's
+   class-invariant profile lines (:meth:`core.nominal.NominalJaw.invariant_lines`) over the
+   discrete symmetries (mirror, 12 start rotations) and refined by point-to-line 2D ICP.
+3. Datum frame (ISO 5459, 3-2-1): D1 = plate back (primary, fixes x and the profile's
+   in-plane rotation), D2 = plate bottom (secondary, z and the remaining tilt), D3 = the
+   side-wall extent along y (tertiary; it never changes the profile). Each plane is found by
+   seeded RANSAC on the voxel cloud and decided by least squares on full-density points in
+   a band. The frame maps D1 to x = x_front ± t and D2 to z = z_lo (DESIGN.md §2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from core.cloud import VoxelCloud, ransac_plane
+from core.errors import AlignmentError
+from core.fitting import FailedFit, PlaneFit
+from core.nominal import NominalJaw
+from core.tolerances import DEFAULT_TOL, Tolerances
+from core.typed import Array, Points2D, Points3D
+
+__all__ = [
+    "Pose",
+    "ProfileMatch",
+    "apply",
+    "datum_frame",
+    "extrusion_axis",
+    "invariant_samples",
+    "match_profile",
+]
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """Rigid map scan -> W: ``w = R p + t`` (R (3, 3) proper rotation, t (3,), mm)."""
+
+    R: Array
+    t: Array
+
+    def then(self, other: Pose) -> Pose:
+        """The composition ``other ∘ self``."""
+        return Pose(other.R @ self.R, other.R @ self.t + other.t)
+
+
+def apply(pose: Pose, pts: Points3D) -> Points3D:
+    """(n, 3) points mapped by ``pose``."""
+    return np.asarray(np.asarray(pts) @ pose.R.T + pose.t)
+
+
+def _fibonacci_hemisphere(k: int) -> Array:
+    i = np.arange(k, dtype=np.float64) + 0.5
+    z = i / k  # (0, 1]: the upper hemisphere (sign of a is irrelevant)
+    phi = np.pi * (3.0 - np.sqrt(5.0)) * i
+    r = np.sqrt(1.0 - z * z)
+    return np.c_[r * np.cos(phi), r * np.sin(phi), z]
+
+
+def _refine_axis(n: Array, a: Array, s: float) -> Array:
+    for _ in range(4):
+        wall = n[np.abs(n @ a) < s]
+        if len(wall) < 10:
+            break
+        _, v = np.linalg.eigh(wall.T @ wall)
+        a_new = v[:, 0]
+        a = a_new if a_new @ a >= 0 else -a_new
+    return np.asarray(a / np.linalg.norm(a))
+
+
+def _diversity(n: Array, a: Array, s: float) -> int:
+    """Distinct wall directions ⟂ a: 5° bins of the in-plane normal angle holding ≥ 2 %."""
+    wall = n[np.abs(n @ a) < s]
+    if len(wall) == 0:
+        return 0
+    k = int(np.argmin(np.abs(a)))
+    e = np.zeros(3)
+    e[k] = 1.0
+    u = np.cross(a, e)
+    u /= np.linalg.norm(u)
+    v = np.cross(a, u)
+    ang = np.mod(np.arctan2(wall @ v, wall @ u), np.pi)
+    hist, _ = np.histogram(ang, bins=36, range=(0.0, np.pi))
+    return int((hist >= 0.02 * len(wall)).sum())
+
+
+def extrusion_axis(normals: Points3D, tol: Tolerances = DEFAULT_TOL) -> tuple[Array, int]:
+    """(3,) unit extrusion axis and the number of side-wall normals (§5 step 3).
+
+    The count of normals with |n·a| < sin(axis_angle) is maximised over a Fibonacci
+    hemisphere. For a jaw only 20 mm deep that count alone is ambiguous: a direction ⟂ the
+    end caps also collects the caps (and a support plane) plus the horizontal faces. So
+    the best three separated maxima of that count and the three densest normal clusters
+    (an end cap's normal is the axis) are refined, and the one whose perpendicular normals
+    show the most distinct wall directions wins (the extruded profile has slanted
+    contact faces; a cap-and-horizontals "profile" has two directions), then the count.
+    """
+    n = np.asarray(normals, dtype=np.float64)
+    s = np.sin(np.radians(tol.axis_angle_deg))
+    step = max(1, len(n) // 4000)
+    sub = n[::step].astype(np.float32)
+    dirs = _fibonacci_hemisphere(tol.axis_candidates)
+    counts = (np.abs(sub @ dirs.T.astype(np.float32)) < s).sum(axis=0)
+    par = (np.abs(sub @ dirs.T.astype(np.float32)) > np.cos(np.radians(tol.axis_angle_deg))).sum(axis=0)
+    picked: list[Array] = []
+    for score in (counts, par):  # ridge maxima, and the densest normal clusters (end caps)
+        order = np.argsort(-score, kind="stable")
+        got = 0
+        for i in order:
+            d = dirs[i]
+            if all(abs(float(d @ p)) < np.cos(np.radians(20.0)) for p in picked):
+                picked.append(d)
+                got += 1
+            if got == 3 or score[i] < 0.3 * score[order[0]]:
+                break
+    best: tuple[int, int, Array] | None = None
+    for d in picked:
+        a = _refine_axis(n, d, s)
+        key = (_diversity(n, a, s), int((np.abs(n @ a) < s).sum()))
+        if best is None or key > best[:2]:
+            best = (key[0], key[1], a)
+    assert best is not None
+    return best[2], best[1]
+
+
+def invariant_samples(nominal: NominalJaw, spacing: float = 0.25) -> tuple[Points2D, Points2D]:
+    """Samples (k, 2) and unit normals (k, 2) of the class-invariant profile lines (W, mm)."""
+    pts, nrm = [], []
+    for _, a, b in nominal.invariant_lines():
+        d = b - a
+        length = float(np.hypot(d[0], d[1]))
+        k = max(2, int(length / spacing) + 1)
+        t = np.linspace(0.0, 1.0, k)[:, None]
+        pts.append(a + t * d)
+        nrm.append(np.tile(np.array([-d[1], d[0]]) / length, (k, 1)))
+    return np.vstack(pts), np.vstack(nrm)
+
+
+@dataclass(frozen=True, slots=True)
+class ProfileMatch:
+    """2D map profile (u, v) -> W (x, z): ``w = M s + c``; det M = ±1 (mirror)."""
+
+    M: Array
+    c: Array
+    inlier_fraction: float
+    rms: float
+
+
+def _rot(th: float) -> Array:
+    c, s = np.cos(th), np.sin(th)
+    return np.array([[c, -s], [s, c]])
+
+
+def _icp(
+    src: Points2D, tree: cKDTree, tpts: Points2D, tnrm: Points2D, M: Array, c: Array,
+    stages: tuple[float, ...], iters: int,
+) -> tuple[Array, Array]:
+    """Point-to-line 2D ICP; returns the refined (M, c)."""
+    for thr in stages:
+        for _ in range(iters):
+            s = src @ M.T + c
+            d, idx = tree.query(s, distance_upper_bound=thr)
+            ok = np.isfinite(d)
+            if ok.sum() < 10:
+                break
+            sp, tp, tn = s[ok], tpts[idx[ok]], tnrm[idx[ok]]
+            cen = sp.mean(axis=0)
+            q = sp - cen
+            r = np.einsum("ij,ij->i", sp - tp, tn)
+            jac = np.c_[tn[:, 0] * -q[:, 1] + tn[:, 1] * q[:, 0], tn]
+            sol, *_ = np.linalg.lstsq(jac, -r, rcond=None)
+            R = _rot(float(sol[0]))
+            M = R @ M
+            c = R @ (c - cen) + cen + sol[1:]
+            if abs(sol[0]) < 1e-7 and np.hypot(sol[1], sol[2]) < 1e-5:
+                break
+    return M, c
+
+
+def match_profile(prof: Points2D, nominal: NominalJaw, tol: Tolerances = DEFAULT_TOL) -> ProfileMatch:
+    """Match projected side-wall points (n, 2) to the nominal profile (§5 step 3).
+
+    Tries both mirror states and 12 start rotations (30° apart) with the bounding-box centres
+    aligned, keeps the best three after a coarse ICP and refines them. Deterministic.
+    """
+    tpts, tnrm = invariant_samples(nominal)
+    tree = cKDTree(tpts)
+    poly = nominal.polygon()
+    tc = 0.5 * (poly.min(axis=0) + poly.max(axis=0))
+    p = np.asarray(prof, dtype=np.float64)
+    step_c = max(1, len(p) // 600)
+    step_f = max(1, len(p) // tol.icp_points)
+    coarse, fine = p[::step_c], p[::step_f]
+    cands = []
+    for mirror in (1.0, -1.0):
+        F = np.diag([mirror, 1.0])
+        for k in range(12):
+            M = _rot(k * np.pi / 6.0) @ F
+            s = coarse @ M.T
+            lo, hi = np.percentile(s, [1, 99], axis=0)
+            c = tc - 0.5 * (lo + hi)
+            M, c = _icp(coarse, tree, tpts, tnrm, M, c, (10.0, 5.0, 2.5), 6)
+            d, _ = tree.query(coarse @ M.T + c)
+            cands.append((float(np.mean(d < 1.0)), -float(np.median(d)), k, mirror, M, c))
+    cands.sort(key=lambda x: (x[0], x[1]), reverse=True)
+    best: ProfileMatch | None = None
+    for frac0, _, _, _, M, c in cands[:3]:
+        if frac0 <= 0.0:
+            continue
+        M, c = _icp(fine, tree, tpts, tnrm, M, c, (2.0, 1.0, 0.5, 0.3), tol.icp_iterations)
+        d, _ = tree.query(fine @ M.T + c)
+        inl = d < tol.align_inlier_dist
+        frac = float(inl.mean())
+        rms = float(np.sqrt(np.mean(d[inl] ** 2))) if inl.any() else float("inf")
+        if best is None or (frac, -rms) > (best.inlier_fraction, -best.rms):
+            best = ProfileMatch(M, c, frac, rms)
+    if best is None:
+        raise AlignmentError("the scan's profile matches the nominal jaw nowhere")
+    return best
+
+
+def profile_basis(axis: Array) -> tuple[Array, Array]:
+    """Two unit vectors (u, v) completing ``axis`` to a right-handed frame."""
+    k = int(np.argmin(np.abs(axis)))
+    e = np.zeros(3)
+    e[k] = 1.0
+    u = np.cross(axis, e)
+    u /= np.linalg.norm(u)
+    v = np.cross(axis, u)
+    return u, v
+
+
+def coarse_pose(axis: Array, match: ProfileMatch) -> Pose:
+    """Scan -> W pose from the extrusion axis and the 2D match (y offset left at 0)."""
+    u, v = profile_basis(axis)
+    B = np.array([u, v])  # (2, 3): p -> (u, v)
+    xz = match.M @ B  # rows: x-hat and z-hat in scan coordinates
+    xh, zh = xz[0], xz[1]
+    yh = np.cross(zh, xh)
+    R = np.array([xh, yh, zh])
+    t = np.array([match.c[0], 0.0, match.c[1]])
+    return Pose(R, t)
+
+
+@dataclass(frozen=True, slots=True)
+class DatumFit:
+    """A datum plane: the least-squares fit in W (coarse) and the band points it used."""
+
+    name: str
+    fit: PlaneFit | FailedFit
+
+
+def _datum_plane(
+    name: str, vox_w: Points3D, nrm_w: Points3D, full_w: Points3D, region: Array, region_full: Array,
+    axis: int, tol: Tolerances, seed: int,
+) -> PlaneFit | FailedFit:
+    cosmin = np.cos(np.radians(tol.face_normal_deg))
+    cand = region & (np.abs(nrm_w[:, axis]) > cosmin)
+    if cand.sum() < tol.min_face_points:
+        return FailedFit(f"datum {name}: {int(cand.sum())} voxel points on the face, too few (unseen?)")
+    found = ransac_plane(vox_w[cand], distance=tol.ransac_distance, iterations=tol.ransac_iterations, seed=seed)
+    if found is None:
+        return FailedFit(f"datum {name}: RANSAC found no plane")
+    plane, _ = found
+    n = plane[:3] / np.linalg.norm(plane[:3])
+    d = plane[3] / np.linalg.norm(plane[:3])
+    pts = full_w[region_full]
+    fit: PlaneFit | FailedFit = FailedFit(f"datum {name}: no points in the band")
+    dist = np.abs(pts @ n + d)
+    for _ in range(3):
+        fit = PlaneFit.from_points(pts[dist <= tol.refit_band], min_points=tol.min_face_points)
+        if isinstance(fit, FailedFit):
+            return FailedFit(f"datum {name}: {fit.reason}")
+        dist = np.abs(fit.signed_distance(pts))
+    return fit
+
+
+def datum_frame(
+    vox: VoxelCloud, full: Points3D, coarse: Pose, nominal: NominalJaw, *, seed: int,
+    tol: Tolerances = DEFAULT_TOL,
+) -> tuple[Pose, PlaneFit, PlaneFit, tuple[float, float]]:
+    """Datum alignment D1|D2|D3 (DESIGN.md §2, §5 step 3).
+
+    Returns the refined scan -> W pose, the D1 and D2 plane fits (in the coarse W frame) and
+    the side-wall y extent (y_lo, y_hi) in the final frame.
+
+    Raises
+    ------
+    AlignmentError
+        D1 or D2 is unseen or cannot be fitted.
+    """
+    pl = nominal.plate
+    vw = apply(coarse, vox.points)
+    nw = vox.normals @ coarse.R.T
+    fw = apply(coarse, full)
+    s_wall = np.sin(np.radians(tol.axis_angle_deg))
+    wall = np.abs(nw[:, 1]) < s_wall
+    y_lo, y_hi = np.percentile(vw[wall, 1], [0.5, 99.5])
+    zin = lambda p: (p[:, 2] > pl.z_lo + tol.corner_trim) & (p[:, 2] < pl.z_hi - tol.corner_trim)  # noqa: E731
+    yin = lambda p: (p[:, 1] > y_lo + tol.end_trim) & (p[:, 1] < y_hi - tol.end_trim)  # noqa: E731
+    xb, xf = nominal.x_back, pl.x_front
+    srch = 4.0 * tol.face_search
+    d1 = _datum_plane(
+        "D1", vw, nw, fw,
+        (np.abs(vw[:, 0] - xb) < srch) & zin(vw) & yin(vw),
+        (np.abs(fw[:, 0] - xb) < srch) & zin(fw) & yin(fw),
+        0, tol, seed,
+    )
+    x_lo, x_hi = min(xb, xf) + tol.corner_trim, max(xb, xf) - tol.corner_trim
+    xin = lambda p: (p[:, 0] > x_lo) & (p[:, 0] < x_hi)  # noqa: E731
+    d2 = _datum_plane(
+        "D2", vw, nw, fw,
+        (np.abs(vw[:, 2] - pl.z_lo) < srch) & xin(vw) & yin(vw),
+        (np.abs(fw[:, 2] - pl.z_lo) < srch) & xin(fw) & yin(fw),
+        2, tol, seed + 1,
+    )
+    for fit in (d1, d2):
+        if isinstance(fit, FailedFit):
+            raise AlignmentError(f"datum alignment failed: {fit.reason}")
+    assert isinstance(d1, PlaneFit) and isinstance(d2, PlaneFit)
+    d1 = d1.orient(np.array([1.0, 0.0, 0.0]))
+    d2 = d2.orient(np.array([0.0, 0.0, 1.0]))
+    xh = d1.normal
+    zh = d2.normal - (d2.normal @ xh) * xh
+    zh /= np.linalg.norm(zh)
+    yh = np.cross(zh, xh)
+    Rd = np.array([xh, yh, zh])
+    # x(D1 centroid) = x_back, z(D2 centroid) = z_lo, y keeps the coarse origin.
+    td = np.array([xb - xh @ d1.centroid, 0.0, pl.z_lo - zh @ d2.centroid])
+    pose = coarse.then(Pose(Rd, td))
+    yw = apply(pose, vox.points[wall])[:, 1]
+    y0, y1 = np.percentile(yw, [0.5, 99.5])
+    pose = Pose(pose.R, pose.t - np.array([0.0, y0, 0.0]))
+    return pose, d1, d2, (0.0, float(y1 - y0))

@@ -1,0 +1,643 @@
+"""Trajectory clearance of the jaws during toppling (MECHANICS.md §8).
+
+In jaw X's frame the part occupies P_X(theta) = R(theta) Part + (t_X(theta), 0).
+Definition (§8.1): for all theta in [0, theta_f], int P_X(theta) ∩ J_X = ∅, judged
+with the part eroded by ``tol.tol_pen`` (collision iff the eroded part meets J_X).
+
+Fast method (§8.2, exact events). The overlap status of two moving polygons can only
+change when a vertex of one crosses an edge of the other. We work with the eroded
+part directly, so every static test is exactly the §8.1 predicate:
+
+* event type 1: eroded part vertex q_k(theta) crossing the line of a jaw edge,
+  f = (b - a) x (q_k - a) / |b - a|;
+* event type 2: jaw vertex w crossing the line of an eroded part edge i,
+  f = (w - q_i(theta)) . n_i(theta).
+
+Crossings of the *lines* are a superset of the crossings with the foot inside the
+edge, which only adds test points; it never removes one. Roots are bracketed on a
+fixed grid of ``tol.grid_per_regime`` intervals per regime (regimes = [0, theta_f]
+split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by vectorised
+bisection to ``tol.root_xtol_deg``. The overlap is tested (separating-axis test of
+the convex eroded part against each convex jaw piece) at theta = 0, at theta_f and
+at the midpoint of every inter-event interval. With the erosion the contact pair
+(A against its own contact edge) is a constant tol_pen, never a root; for
+tol_pen = 0 functions that vanish on a whole regime (|f| <= tol.min_segment_length
+on its grid) are dropped, which is the §8.2 exclusion.
+
+Limit: a vertex that enters and leaves within one grid interval (a double root
+with both crossings in the same grid cell) is not bracketed; the grid spacing is
+theta_f / grid_per_regime per regime (0.39 deg for the seed).
+
+The quasi-vertex test of the paper (§8.3) is provided as a diagnostic: necessary
+but **not sufficient** for clearance (it ignores jaw vertices entering the part,
+horizontal/vertical module faces and the plate).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import shapely
+from numpy.typing import NDArray
+
+from core.errors import GeometryError
+from core.tolerances import DEFAULT_TOL, Tolerances
+from core.typed import Array, Points2D, Side
+
+__all__ = [
+    "JawTrajectory",
+    "QuasiVertexCrossing",
+    "QuasiVertexResult",
+    "TrajectoryResult",
+    "Translation",
+    "combine_trajectories",
+    "erode_convex",
+    "quasi_vertex_test",
+    "trajectory_clearance",
+]
+
+#: t_X(theta): (k,) theta in radians -> (k,) jaw-frame translation in mm (MECHANICS §3).
+Translation = Callable[[Array], Array]
+
+_BISECT_MAX = 60
+
+
+@dataclass(frozen=True, slots=True)
+class JawTrajectory:
+    """Clearance of one jaw over [0, theta_f] (MECHANICS.md §8).
+
+    Attributes
+    ----------
+    side : "right" | "left"
+    ok : bool
+        No collision anywhere on [0, theta_f].
+    fail_theta_deg : float | None
+        Smallest theta (degrees) of a collision, None when clear.
+    intervals_deg : tuple of (from, to) degrees
+        Maximal collision intervals.
+    max_depth_mm : float
+        Depth proxy (§8.1): max over sampled theta and over vertices of
+        part ∩ jaw of the larger distance to the two boundaries; 0 when clear.
+    events : int
+        Number of events found (diagnostic of the §8.2 method).
+    """
+
+    side: Side
+    ok: bool
+    fail_theta_deg: float | None
+    intervals_deg: tuple[tuple[float, float], ...]
+    max_depth_mm: float
+    events: int
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"side", "ok", "fail_theta_deg", "intervals", "max_depth_mm"}``."""
+        return {
+            "side": self.side,
+            "ok": self.ok,
+            "fail_theta_deg": self.fail_theta_deg,
+            "intervals": [list(iv) for iv in self.intervals_deg],
+            "max_depth_mm": self.max_depth_mm,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class TrajectoryResult:
+    """Both jaws (the §11 ``trajectory`` node)."""
+
+    right: JawTrajectory
+    left: JawTrajectory
+
+    @property
+    def ok(self) -> bool:
+        return self.right.ok and self.left.ok
+
+    @property
+    def fail_theta_deg(self) -> float | None:
+        vals = [j.fail_theta_deg for j in (self.right, self.left) if j.fail_theta_deg is not None]
+        return min(vals) if vals else None
+
+    def to_dict(self) -> dict[str, Any]:
+        """``{"ok", "fail_theta_deg", "jaws", "intervals", "max_depth_mm"}`` (issue 3)."""
+        jaws = (self.right, self.left)
+        return {
+            "ok": self.ok,
+            "fail_theta_deg": self.fail_theta_deg,
+            "jaws": [j.side for j in jaws if not j.ok],
+            "intervals": {j.side: [list(iv) for iv in j.intervals_deg] for j in jaws},
+            "max_depth_mm": {j.side: j.max_depth_mm for j in jaws},
+        }
+
+
+def combine_trajectories(right: JawTrajectory, left: JawTrajectory) -> TrajectoryResult:
+    """Bundle the two per-jaw results."""
+    return TrajectoryResult(right=right, left=left)
+
+
+# --------------------------------------------------------------------------- geometry
+
+
+def _check_polygon(poly: Points2D, name: str) -> Array:
+    a = np.asarray(poly, dtype=np.float64)
+    if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3:
+        raise GeometryError(f"{name} must have shape (k>=3, 2), got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise GeometryError(f"{name} must be finite")
+    return a
+
+
+def _signed_area2(poly: Array) -> float:
+    x, z = poly[:, 0], poly[:, 1]
+    return float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+
+
+def erode_convex(vertices: Points2D, delta: float) -> Points2D:
+    """Inward offset of a convex CCW polygon by ``delta`` mm (mitred, exact).
+
+    Each edge line moves inward by delta; vertex k is the intersection of the
+    offset lines of edges k-1 and k.
+
+    Raises
+    ------
+    GeometryError
+        The offset polygon degenerates (delta too large for the polygon).
+    """
+    v = _check_polygon(vertices, "part")
+    if delta == 0.0:
+        return v.copy()
+    e = np.roll(v, -1, axis=0) - v
+    u = e / np.linalg.norm(e, axis=1)[:, None]
+    nrm = np.column_stack([-u[:, 1], u[:, 0]])  # inward for CCW
+    c = np.einsum("ij,ij->i", nrm, v) + delta  # n . x = c on offset line
+    n_prev, c_prev = np.roll(nrm, 1, axis=0), np.roll(c, 1)
+    det = n_prev[:, 0] * nrm[:, 1] - n_prev[:, 1] * nrm[:, 0]
+    x = (c_prev * nrm[:, 1] - c * n_prev[:, 1]) / det
+    z = (n_prev[:, 0] * c - nrm[:, 0] * c_prev) / det
+    out = np.column_stack([x, z])
+    e2 = np.roll(out, -1, axis=0) - out
+    if np.any(np.einsum("ij,ij->i", e2, e) <= 0.0) or _signed_area2(out) <= 0.0:
+        raise GeometryError(f"erosion by {delta} mm collapses the part polygon")
+    return out
+
+
+def _rot(theta: Array) -> tuple[Array, Array]:
+    return np.cos(theta), np.sin(theta)
+
+
+def _pose(body: Array, theta: Array, t: Array) -> Array:
+    """(k, n, 2) positions R(theta) v + (t, 0) in the jaw frame."""
+    c, s = _rot(theta)
+    x = c[:, None] * body[None, :, 0] - s[:, None] * body[None, :, 1] + t[:, None]
+    z = s[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
+    return np.stack([x, z], axis=-1)
+
+
+def _regimes(theta_f: float, breakpoints_deg: Sequence[float]) -> list[tuple[float, float]]:
+    cuts = sorted(math.radians(b) for b in breakpoints_deg if 0.0 < b < math.degrees(theta_f))
+    edges = [0.0, *cuts, theta_f]
+    return [(a, b) for a, b in itertools.pairwise(edges) if b > a]
+
+
+@dataclass(frozen=True, slots=True)
+class _Scene:
+    body: Array  # (n, 2) eroded part, body frame
+    body_n: Array  # (n, 2) inward unit normals of the eroded part edges, body frame
+    ja: Array  # (E, 2) jaw edge starts
+    jd: Array  # (E, 2) jaw edge unit directions
+    jw: Array  # (W, 2) jaw vertices
+    pieces: tuple[Array, ...]
+    piece_axes: tuple[Array, ...]  # per piece (k, 2) unit edge normals
+
+
+def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
+    body = erode_convex(part_vertices, delta)
+    e = np.roll(body, -1, axis=0) - body
+    u = e / np.linalg.norm(e, axis=1)[:, None]
+    body_n = np.column_stack([-u[:, 1], u[:, 0]])
+    pieces: list[Array] = []
+    axes: list[Array] = []
+    starts, dirs = [], []
+    for j, piece in enumerate(jaw_pieces):
+        pc = _check_polygon(piece, f"jaw piece {j}")
+        if _signed_area2(pc) < 0.0:
+            pc = pc[::-1].copy()
+        pe = np.roll(pc, -1, axis=0) - pc
+        ln = np.linalg.norm(pe, axis=1)
+        keep = ln > 0.0
+        pd = pe[keep] / ln[keep][:, None]
+        pieces.append(pc)
+        axes.append(np.column_stack([-pd[:, 1], pd[:, 0]]))
+        starts.append(pc[keep])
+        dirs.append(pd)
+    if not pieces:
+        raise GeometryError("a jaw needs at least one polygon")
+    jw = np.concatenate(pieces)  # shared corners repeat: duplicate events merge later
+    return _Scene(
+        body=body,
+        body_n=body_n,
+        ja=np.concatenate(starts),
+        jd=np.concatenate(dirs),
+        jw=jw,
+        pieces=tuple(pieces),
+        piece_axes=tuple(axes),
+    )
+
+
+def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
+    """(k,) True where the eroded part at (theta, t) meets some jaw piece (SAT)."""
+    q = _pose(sc.body, theta, t)  # (k, n, 2)
+    c, s = _rot(theta)
+    pn = np.stack(
+        [
+            c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1],
+            s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1],
+        ],
+        axis=-1,
+    )  # (k, n, 2) part edge normals
+    hit = np.zeros(len(theta), dtype=bool)
+    for piece, ax in zip(sc.pieces, sc.piece_axes, strict=True):
+        # axes of the piece (fixed)
+        pp = piece @ ax.T  # (m, A)
+        qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
+        sep1 = np.any(
+            (qp.max(axis=1) <= pp.min(axis=0)) | (pp.max(axis=0) <= qp.min(axis=1)), axis=1
+        )
+        # axes of the part (moving)
+        pq = np.einsum("knd,kmd->knm", pn, q)  # (k, axes n, verts n)
+        pj = np.einsum("knd,md->knm", pn, piece)  # (k, axes n, piece verts)
+        sep2 = np.any(
+            (pq.max(axis=2) <= pj.min(axis=2)) | (pj.max(axis=2) <= pq.min(axis=2)), axis=1
+        )
+        hit |= ~(sep1 | sep2)
+    return hit
+
+
+def _f_all(sc: _Scene, theta: Array, t: Array) -> tuple[Array, Array]:
+    """Event functions on a theta grid: type 1 (k, n, E) and type 2 (k, W, n)."""
+    q = _pose(sc.body, theta, t)
+    rel = q[:, :, None, :] - sc.ja[None, None, :, :]
+    f1 = sc.jd[None, None, :, 0] * rel[..., 1] - sc.jd[None, None, :, 1] * rel[..., 0]
+    c, s = _rot(theta)
+    nx = c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1]
+    nz = s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1]
+    dx = sc.jw[None, :, None, 0] - q[:, None, :, 0]
+    dz = sc.jw[None, :, None, 1] - q[:, None, :, 1]
+    f2 = dx * nx[:, None, :] + dz * nz[:, None, :]
+    return f1, f2
+
+
+def _picker(
+    sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]
+) -> Callable[[Array, Array], Array]:
+    """Selected event functions f(theta, t) for brackets.
+
+    kind 1: eroded part vertex i against jaw edge line j; kind 2: jaw vertex i
+    against eroded part edge line j. Both are written as
+    f = A cos(theta) + B sin(theta) + C t + D with per-bracket constants.
+    """
+    m1 = kind == 1
+    # kind 1: d x (q - a), q = R v + (t, 0)
+    #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
+    # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
+    #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
+    ca = np.empty(len(kind))
+    sa = np.empty(len(kind))
+    ta = np.empty(len(kind))
+    da = np.empty(len(kind))
+    v = sc.body[np.where(m1, i, 0)]
+    a, d = sc.ja[np.where(m1, j, 0)], sc.jd[np.where(m1, j, 0)]
+    ca1 = d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]
+    sa1 = d[:, 0] * v[:, 0] + d[:, 1] * v[:, 1]
+    ta1 = -d[:, 1]
+    da1 = -d[:, 0] * a[:, 1] + d[:, 1] * a[:, 0]
+    w = sc.jw[np.where(m1, 0, i)]
+    nb = sc.body_n[np.where(m1, 0, j)]
+    vb = sc.body[np.where(m1, 0, j)]
+    # R^T w = (c w_x + s w_z, -s w_x + c w_z)
+    ca2 = w[:, 0] * nb[:, 0] + w[:, 1] * nb[:, 1]
+    sa2 = w[:, 1] * nb[:, 0] - w[:, 0] * nb[:, 1]
+    da2 = -(vb[:, 0] * nb[:, 0] + vb[:, 1] * nb[:, 1])
+    ca[:] = np.where(m1, ca1, ca2)
+    sa[:] = np.where(m1, sa1, sa2)
+    ta[:] = np.where(m1, ta1, 0.0)
+    da[:] = np.where(m1, da1, da2)
+    tn_c = np.where(m1, 0.0, -nb[:, 0])
+    tn_s = np.where(m1, 0.0, nb[:, 1])
+
+    def f(theta: Array, t: Array) -> Array:
+        c, s = np.cos(theta), np.sin(theta)
+        out: Array = ca * c + sa * s + (ta + tn_c * c + tn_s * s) * t + da
+        return out
+
+    return f
+
+
+def _illinois(
+    f: Callable[[Array], Array], lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: float
+) -> Array:
+    """Vectorised Illinois (modified regula falsi) on brackets with a sign change."""
+    lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
+    x = lo.copy()
+    side = np.zeros(len(lo), dtype=np.int8)
+    for _ in range(_BISECT_MAX):
+        den = f_hi - f_lo
+        x_new = np.where(
+            den != 0.0, hi - f_hi * (hi - lo) / np.where(den != 0.0, den, 1.0), 0.5 * (lo + hi)
+        )
+        x_new = np.clip(x_new, lo, hi)
+        fx = f(x_new)
+        done = float(np.max(np.abs(x_new - x), initial=0.0)) <= xtol
+        x = x_new
+        if done:
+            break
+        left = np.sign(fx) == np.sign(f_lo)
+        # replace lo where fx has the sign of f_lo, else hi; halve the stale end (Illinois)
+        f_hi = np.where(left & (side == 1), 0.5 * f_hi, f_hi)
+        f_lo = np.where(~left & (side == -1), 0.5 * f_lo, f_lo)
+        lo = np.where(left, x, lo)
+        f_lo = np.where(left, fx, f_lo)
+        hi = np.where(left, hi, x)
+        f_hi = np.where(left, f_hi, fx)
+        side = np.where(left, 1, -1).astype(np.int8)
+        exact = fx == 0.0
+        if np.all(exact | (hi - lo <= xtol)):
+            break
+    return x
+
+
+def _brackets(f: Array, zero: float) -> tuple[NDArray[np.intp], ...]:
+    """Grid cells (cell, *index) with a sign change of a not-identically-zero function."""
+    live = np.max(np.abs(f), axis=0) > zero
+    sg = np.sign(f)
+    change = (sg[:-1] != sg[1:]) & live[None, ...]
+    return tuple(np.nonzero(change))
+
+
+def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> float:
+    """Depth proxy of §8.1 at one pose (un-eroded part)."""
+    q = _pose(part_vertices, np.array([theta]), np.array([t]))[0]
+    poly = shapely.Polygon(q)
+    inter = poly.intersection(jaw_union)
+    if inter.is_empty or inter.area <= 0.0:
+        return 0.0
+    pts = shapely.get_coordinates(inter.boundary)
+    if len(pts) == 0:
+        return 0.0
+    mp = shapely.points(pts)
+    d1 = shapely.distance(mp, poly.exterior)
+    d2 = shapely.distance(mp, jaw_union.boundary)
+    return float(np.max(np.maximum(d1, d2)))
+
+
+def trajectory_clearance(
+    part_vertices: Points2D,
+    jaw_pieces: Sequence[Points2D],
+    translation: Translation,
+    theta_f_deg: float,
+    *,
+    side: Side,
+    breakpoints_deg: Sequence[float] = (),
+    depth_samples: int = 8,
+    tol: Tolerances = DEFAULT_TOL,
+) -> JawTrajectory:
+    """Trajectory clearance of one jaw (MECHANICS.md §8.1 by the §8.2 event method).
+
+    Parameters
+    ----------
+    part_vertices : (n, 2) float, mm
+        Part polygon in the body frame (initial pose), convex, CCW, v_1 = P = 0.
+    jaw_pieces : sequence of (k, 2) float, mm
+        Convex pieces of J_X in the jaw frame (= W at the final grasp), e.g.
+        ``core.design.module_polygons``; orientation is normalised to CCW.
+    translation : callable
+        t_X(theta): (k,) theta in **radians** -> (k,) translation in mm of the part
+        in jaw X's frame (MECHANICS §3, ``core.kinematics``); must accept arrays.
+    theta_f_deg : float, degrees
+        Final orientation.
+    side : "right" | "left"
+        Label of the jaw (reported only).
+    breakpoints_deg : sequence of float, degrees
+        Regime boundaries in (0, theta_f) where dt/dtheta jumps (contact-edge
+        switches of this jaw's contact); values outside are ignored.
+    depth_samples : int
+        Poses per colliding inter-event interval at which the depth proxy is
+        evaluated (plus the interval ends).
+    tol : Tolerances
+        ``tol_pen`` (erosion), ``grid_per_regime``, ``root_xtol_deg``,
+        ``min_segment_length`` (identically-zero event functions).
+
+    Returns
+    -------
+    JawTrajectory
+    """
+    if not (math.isfinite(theta_f_deg) and theta_f_deg > 0.0):
+        raise GeometryError(f"theta_f_deg must be positive, got {theta_f_deg!r}")
+    part = _check_polygon(part_vertices, "part")
+    sc = _scene(part, jaw_pieces, tol.tol_pen)
+    theta_f = math.radians(theta_f_deg)
+    xtol = math.radians(tol.root_xtol_deg)
+    g = max(int(tol.grid_per_regime), 2)
+
+    def tr(theta: Array) -> Array:
+        out = np.asarray(translation(theta), dtype=np.float64)
+        if out.shape != theta.shape:
+            raise GeometryError(f"translation returned shape {out.shape}, expected {theta.shape}")
+        return out
+
+    regimes = _regimes(theta_f, breakpoints_deg)
+    grids = [np.linspace(a, b, g + 1) for a, b in regimes]
+    all_theta = np.concatenate(grids)
+    all_t = tr(all_theta)
+    events: list[Array] = []
+    offset = 0
+    for grid in grids:
+        k = len(grid)
+        tg = all_t[offset : offset + k]
+        offset += k
+        f1, f2 = _f_all(sc, grid, tg)
+        cells, kinds, ii, jj = [], [], [], []
+        for kind, f in ((1, f1), (2, f2)):
+            cell, i_idx, j_idx = _brackets(f, tol.min_segment_length)
+            cells.append(cell)
+            kinds.append(np.full(len(cell), kind, dtype=np.intp))
+            ii.append(i_idx)
+            jj.append(j_idx)
+        cell = np.concatenate(cells)
+        if len(cell) == 0:
+            continue
+        kind_a, i_a, j_a = np.concatenate(kinds), np.concatenate(ii), np.concatenate(jj)
+        lo, hi = grid[cell], grid[cell + 1]
+        fpick = _picker(sc, kind_a, i_a, j_a)
+        t_lo, t_hi = tg[cell], tg[cell + 1]
+        f_lo, f_hi = fpick(lo, t_lo), fpick(hi, t_hi)
+
+        def fsel(th: Array, fpick: Any = fpick) -> Array:
+            out: Array = fpick(th, tr(th))
+            return out
+
+        events.append(_illinois(fsel, lo, hi, f_lo, f_hi, xtol))
+    ev = np.unique(np.concatenate(events)) if events else np.empty(0)
+    ev = ev[(ev > 0.0) & (ev < theta_f)]
+    bounds = np.concatenate([[0.0], ev, [theta_f]])
+    if len(bounds) > 2:  # merge events closer than the root tolerance
+        keep = np.concatenate([[True], np.diff(bounds) > xtol])
+        keep[-1] = True
+        bounds = bounds[keep]
+    mids = 0.5 * (bounds[:-1] + bounds[1:])
+    probe = np.concatenate([[0.0], mids, [theta_f]])
+    hit = _overlap(sc, probe, tr(probe))
+    hit_mid = hit[1:-1]
+    intervals: list[tuple[float, float]] = []
+    cells_hit: list[tuple[float, float]] = []
+    for a, b, h in zip(bounds[:-1], bounds[1:], hit_mid, strict=True):
+        if not h:
+            continue
+        cells_hit.append((float(a), float(b)))
+        if intervals and intervals[-1][1] == a:
+            intervals[-1] = (intervals[-1][0], float(b))
+        else:
+            intervals.append((float(a), float(b)))
+    if hit[0] and not (intervals and intervals[0][0] == 0.0):
+        intervals.insert(0, (0.0, 0.0))
+    if hit[-1] and not (intervals and intervals[-1][1] == theta_f):
+        intervals.append((theta_f, theta_f))
+    depth = 0.0
+    if intervals:
+        union = shapely.union_all([shapely.Polygon(p) for p in sc.pieces])
+        samples: list[float] = [0.0] if hit[0] else []
+        for a, b in cells_hit:
+            samples.extend(np.linspace(a, b, max(depth_samples, 1) + 2)[1:-1].tolist())
+        ths = np.asarray(samples, dtype=np.float64)
+        ts = tr(ths)
+        depth = max(
+            (
+                _depth(part, union, float(th_s), float(t_s))
+                for th_s, t_s in zip(ths, ts, strict=True)
+            ),
+            default=0.0,
+        )
+    ivs = tuple((math.degrees(a), math.degrees(b)) for a, b in intervals)
+    return JawTrajectory(
+        side=side,
+        ok=not ivs,
+        fail_theta_deg=ivs[0][0] if ivs else None,
+        intervals_deg=ivs,
+        max_depth_mm=depth,
+        events=len(ev),
+    )
+
+
+# --------------------------------------------------------------------------- §8.3
+
+
+@dataclass(frozen=True, slots=True)
+class QuasiVertexCrossing:
+    """One root of Q_ik,z: part vertex k crosses the final line of edge i.
+
+    vertex, edge : 0-based indices; theta_deg : degrees; x_mm : signed coordinate
+    along u_i(theta_f) from the final v_i (the paper's x_ik, signed);
+    inside : x lies strictly inside a module segment on e_i.
+    """
+
+    edge: int
+    vertex: int
+    theta_deg: float
+    x_mm: float
+    inside: bool
+
+
+@dataclass(frozen=True, slots=True)
+class QuasiVertexResult:
+    """The paper's quasi-vertex test on one edge (§8.3): necessary, not sufficient."""
+
+    edge: int
+    ok: bool
+    crossings: tuple[QuasiVertexCrossing, ...]
+
+
+def quasi_vertex_test(
+    part_vertices: Points2D,
+    theta_f_deg: float,
+    edge: int,
+    modules: Sequence[tuple[float, float]],
+    translation: Translation,
+    *,
+    breakpoints_deg: Sequence[float] = (),
+    tol: Tolerances = DEFAULT_TOL,
+) -> QuasiVertexResult:
+    """Quasi-vertex functions of the paper on edge e_i (MECHANICS.md §8.3).
+
+    Q_ik(theta) = ((q_k(theta) - v_i^f) . u_i^f, (q_k(theta) - v_i^f) . n_i^f),
+    q_k(theta) = R(theta) v_k + (t_X(theta), 0) with t_X of the jaw whose segments
+    lie on e_i. At every root of Q_ik,z on [0, theta_f] (sign change on the grid,
+    or |Q_z| <= tol_pen at an end) x_ik = Q_ik,x is reported; the test passes iff
+    no x_ik lies strictly (by more than tol_pen) inside a module segment.
+
+    This is **necessary but not sufficient** for §8.1: it ignores jaw vertices
+    entering the part, the horizontal/vertical module faces and the plate
+    (MECHANICS §8.3: the paper-label seed overlaps module [a3, a4] throughout, yet
+    its only crossing, v4 at theta_f, x = 47.21 mm, is outside [0, 32.58]).
+
+    Parameters
+    ----------
+    part_vertices : (n, 2) float, mm, body frame.
+    theta_f_deg : float, degrees.
+    edge : int
+        0-based index i of e_i = v_i -> v_{i+1}.
+    modules : sequence of (x_lo, x_hi), mm
+        Module segments on e_i as along-edge coordinates from the final v_i.
+    translation : callable, theta (rad) -> t (mm), as in ``trajectory_clearance``.
+    """
+    v = _check_polygon(part_vertices, "part")
+    n = len(v)
+    if not 0 <= edge < n:
+        raise GeometryError(f"edge index {edge} outside 0..{n - 1}")
+    theta_f = math.radians(theta_f_deg)
+    c, s = math.cos(theta_f), math.sin(theta_f)
+    vf = v @ np.array([[c, s], [-s, c]])
+    e = vf[(edge + 1) % n] - vf[edge]
+    u = e / np.linalg.norm(e)
+    nn = np.array([-u[1], u[0]])
+    g = max(int(tol.grid_per_regime), 2)
+    xtol = math.radians(tol.root_xtol_deg)
+
+    def q_of(theta: Array, k: NDArray[np.intp]) -> tuple[Array, Array]:
+        tt = np.asarray(translation(theta), dtype=np.float64)
+        ct, st = np.cos(theta), np.sin(theta)
+        qx = ct * v[k, 0] - st * v[k, 1] + tt - vf[edge, 0]
+        qz = st * v[k, 0] + ct * v[k, 1] - vf[edge, 1]
+        return qx * u[0] + qz * u[1], qx * nn[0] + qz * nn[1]
+
+    roots: list[tuple[int, float]] = []
+    for a, b in _regimes(theta_f, breakpoints_deg):
+        grid = np.linspace(a, b, g + 1)
+        th = np.repeat(grid, n)
+        kk = np.tile(np.arange(n), len(grid))
+        _, qz = q_of(th, kk)
+        qz = qz.reshape(len(grid), n)
+        cell, k_idx = np.nonzero(np.sign(qz[:-1]) != np.sign(qz[1:]))
+        if len(cell):
+
+            def fz(x: Array, k_idx: Any = k_idx) -> Array:
+                return q_of(x, k_idx)[1]
+
+            r = _illinois(
+                fz, grid[cell], grid[cell + 1], qz[cell, k_idx], qz[cell + 1, k_idx], xtol
+            )
+            roots.extend(zip(k_idx.tolist(), r.tolist(), strict=True))
+    for th0 in (0.0, theta_f):
+        _, qz0 = q_of(np.full(n, th0), np.arange(n))
+        for k0 in np.nonzero(np.abs(qz0) <= tol.tol_pen)[0].tolist():
+            if not any(kk == k0 and abs(tr - th0) <= 10 * xtol for kk, tr in roots):
+                roots.append((int(k0), th0))
+    out: list[QuasiVertexCrossing] = []
+    for k, th0 in sorted(roots, key=lambda r: (r[1], r[0])):
+        x, _ = q_of(np.array([th0]), np.array([k], dtype=np.intp))
+        xv = float(x[0])
+        inside = any(lo + tol.tol_pen < xv < hi - tol.tol_pen for lo, hi in modules)
+        out.append(QuasiVertexCrossing(edge, k, math.degrees(th0), xv, inside))
+    return QuasiVertexResult(edge=edge, ok=not any(cr.inside for cr in out), crossings=tuple(out))

@@ -1,0 +1,2117 @@
+openapi: 3.1.0
+info:
+  title: jawqc
+  description: 'HTTP API of jawqc: parts, jaw designs, tolerance classes (Problem (2)), stateless admissibility
+
+    checks (Problem (1)) and scan inspections of machined gripper jaws.
+
+
+    Authenticate with an API key (`X-API-Key: <key>` or `Authorization: Bearer <key>`); roles
+
+    operator < engineer < admin. Errors are RFC 9457 `application/problem+json` with a stable
+
+    `type` (`urn:jawqc:problem:<kind>`); see docs/api.md for the catalogue.
+
+    '
+  version: 0.1.0
+paths:
+  /healthz:
+    get:
+      tags:
+      - operations
+      summary: Process is alive
+      operationId: operations-healthz
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Health'
+  /readyz:
+    get:
+      tags:
+      - operations
+      summary: Database answers and the data directory is writable
+      operationId: operations-readyz
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Readiness'
+        '503':
+          description: Not ready
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/Readiness'
+  /metrics:
+    get:
+      tags:
+      - operations
+      summary: Prometheus metrics
+      operationId: operations-metrics
+      responses:
+        '200':
+          description: Prometheus text format
+          content:
+            text/plain: {}
+  /v1/parts:
+    post:
+      tags:
+      - parts
+      summary: Create Part
+      description: 'Create a part (the name is unique: 409 when taken).'
+      operationId: parts-create_part
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/PartCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PartPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    get:
+      tags:
+      - parts
+      summary: List Parts
+      operationId: parts-list_parts
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PartsPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/parts/{part_id}:
+    get:
+      tags:
+      - parts
+      summary: Get Part
+      operationId: parts-get_part
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: part_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Part Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/PartPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/designs:
+    post:
+      tags:
+      - designs
+      summary: Create Design
+      description: 'Store a nominal design J_max of a part. The design is parsed by core (422 naming the
+
+        field as a JSON pointer when malformed) and checked for admissibility (Problem (1));
+
+        posting identical content again answers 200 with the stored design.'
+      operationId: designs-create_design
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/DesignCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '200':
+          description: The same design was already stored
+    get:
+      tags:
+      - designs
+      summary: List Designs
+      operationId: designs-list_designs
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: part_id
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Part Id
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignsPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/designs/{design_id}:
+    get:
+      tags:
+      - designs
+      summary: Get Design
+      operationId: designs-get_design
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: design_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Design Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes:
+    post:
+      tags:
+      - tolerance-classes
+      summary: Create Tolerance Class
+      description: 'Compute the tolerance class [J_min, J_max] of a stored design (core.tolerance_class).
+
+        A class is identified by its content hash (``revision``) and never changes; computing the
+
+        same class again answers 200 with the stored revision.'
+      operationId: tolerance-classes-create_tolerance_class
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ToleranceClassCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ToleranceClassPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '200':
+          description: This class revision was already stored
+    get:
+      tags:
+      - tolerance-classes
+      summary: List Tolerance Classes
+      operationId: tolerance-classes-list_tolerance_classes
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: design_id
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Design Id
+      - name: part_id
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Part Id
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ToleranceClassesPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}:
+    get:
+      tags:
+      - tolerance-classes
+      summary: Get Tolerance Class
+      operationId: tolerance-classes-get_tolerance_class
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ToleranceClassPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/toppling-graph.svg:
+    get:
+      tags:
+      - tolerance-classes
+      summary: Get Toppling Graph
+      description: The toppling graph of J_max (MECHANICS.md; rendered by service.figures).
+      operationId: tolerance-classes-get_toppling_graph
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      responses:
+        '200':
+          description: SVG picture
+          content:
+            image/svg+xml: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/figure.svg:
+    get:
+      tags:
+      - tolerance-classes
+      summary: Get Class Figure
+      description: J_max and J_min of the class with the part at final grasp.
+      operationId: tolerance-classes-get_class_figure
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      responses:
+        '200':
+          description: SVG picture
+          content:
+            image/svg+xml: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/admissibility-checks:
+    post:
+      tags:
+      - admissibility
+      summary: Check Admissibility
+      description: 'Run Problem (1) on a design document or a stored design; nothing is stored.
+
+        Answers the core.admissibility result tree (``admissible``, ``failures``, per-condition
+
+        details). A design that is not admissible is a completed check (200), not an error.'
+      operationId: admissibility-check_admissibility
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/AdmissibilityRequest'
+        required: true
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                additionalProperties: true
+                type: object
+                title: Response Admissibility-Check Admissibility
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+  /v1/inspections:
+    post:
+      tags:
+      - inspections
+      summary: Create Inspection
+      description: 'Upload one scan for inspection against a tolerance class.
+
+
+        Metadata comes as multipart form fields or query parameters (form wins). Scans with at
+
+        most the synchronous threshold of points are answered 201 with the verdict; larger ones
+
+        202 with `Location: /v1/jobs/{id}`. With `Idempotency-Key`, a retry of the same request
+
+        answers the original inspection (header `Idempotency-Replayed: true`); the same key with
+
+        another scan or metadata answers 422 `idempotency-key-mismatch`.'
+      operationId: inspections-create_inspection
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: class_revision
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Tolerance-class revision
+          title: Class Revision
+        description: Tolerance-class revision
+      - name: side
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - right
+            - left
+            type: string
+          - type: 'null'
+          description: Jaw side scanned
+          title: Side
+        description: Jaw side scanned
+      - name: serial
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Serial number of the jaw
+          title: Serial
+        description: Serial number of the jaw
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: QC station
+          title: Station
+        description: QC station
+      - name: operator
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Operator
+          title: Operator
+        description: Operator
+      - name: format
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - ply
+            - pcd
+            - xyz
+            - pts
+            - stl
+            - obj
+            type: string
+          - type: 'null'
+          description: Scan format
+          title: Format
+        description: Scan format
+      - name: idempotency-key
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 255
+          - type: 'null'
+          description: 'Retry-safe key: the same key never makes a second inspection'
+          title: Idempotency-Key
+        description: 'Retry-safe key: the same key never makes a second inspection'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/InspectionPublic'
+        '400':
+          description: Bad request
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Upload larger than the configured cap
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '200':
+          description: Idempotent replay of a finished asynchronous inspection
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/InspectionPublic'
+        '202':
+          description: Accepted as a job; `Location` is the job status resource
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/InspectionPublic'
+      requestBody:
+        required: true
+        description: 'The scan: a multipart form (file part `scan` plus metadata fields) or the raw file
+          as the body with the metadata as query parameters.'
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              required:
+              - scan
+              - class_revision
+              - side
+              properties:
+                scan:
+                  type: string
+                  format: binary
+                  description: scan file (ply, pcd, xyz, pts, stl, obj)
+                class_revision:
+                  type: string
+                side:
+                  type: string
+                  enum:
+                  - right
+                  - left
+                serial:
+                  type: string
+                station:
+                  type: string
+                operator:
+                  type: string
+                format:
+                  type: string
+                  enum:
+                  - ply
+                  - pcd
+                  - xyz
+                  - pts
+                  - stl
+                  - obj
+          application/octet-stream:
+            schema:
+              type: string
+              format: binary
+          application/sla:
+            schema:
+              type: string
+              format: binary
+          application/x-pcd:
+            schema:
+              type: string
+              format: binary
+          application/x-ply:
+            schema:
+              type: string
+              format: binary
+          model/obj:
+            schema:
+              type: string
+              format: binary
+          model/stl:
+            schema:
+              type: string
+              format: binary
+          text/plain:
+            schema:
+              type: string
+              format: binary
+    get:
+      tags:
+      - inspections
+      summary: List Inspections
+      description: Inspections, newest first, filtered; follow `next_cursor` for the next page.
+      operationId: inspections-list_inspections
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: class_revision
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Class Revision
+      - name: serial
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Serial
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Station
+      - name: verdict
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - pass
+            - fail
+            - inconclusive
+            type: string
+          - type: 'null'
+          title: Verdict
+      - name: state
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - queued
+            - running
+            - completed
+            - rejected
+            type: string
+          - type: 'null'
+          title: State
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/InspectionsPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}:
+    get:
+      tags:
+      - inspections
+      summary: Get Inspection
+      operationId: inspections-get_inspection
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/InspectionPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}/scan:
+    get:
+      tags:
+      - inspections
+      summary: Download Scan
+      description: The stored raw scan, byte for byte as uploaded (`Digest`-style sha256 in `ETag`).
+      operationId: inspections-download_scan
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: The raw scan as uploaded
+          content:
+            application/octet-stream: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}/overlay.svg:
+    get:
+      tags:
+      - inspections
+      summary: Get Overlay
+      description: The measured jaw profile over J_min/J_max with the verdict (409 until completed).
+      operationId: inspections-get_overlay
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: Overlay picture
+          content:
+            image/svg+xml: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs/{job_id}:
+    get:
+      tags:
+      - jobs
+      summary: Get Job
+      description: State and progress (0..1, with the current stage) of a job; `links.inspection` has
+        the result.
+      operationId: jobs-get_job
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: job_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Job Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/JobPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/jobs:
+    get:
+      tags:
+      - jobs
+      summary: List Jobs
+      description: 'Most recent jobs, optionally by state (the queue: `state=queued`).'
+      operationId: jobs-list_jobs
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: state
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - queued
+            - running
+            - succeeded
+            - failed
+            type: string
+          - type: 'null'
+          title: State
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                type: array
+                items:
+                  $ref: '#/components/schemas/JobPublic'
+                title: Response Jobs-List Jobs
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/api-keys:
+    post:
+      tags:
+      - api-keys
+      summary: Create Api Key
+      operationId: api-keys-create_api_key
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/ApiKeyCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ApiKeyCreated'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    get:
+      tags:
+      - api-keys
+      summary: List Api Keys
+      operationId: api-keys-list_api_keys
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ApiKeysPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/api-keys/{key_id}:
+    delete:
+      tags:
+      - api-keys
+      summary: Revoke Api Key
+      description: Revoke a key (it stays listed with ``revoked_at``).
+      operationId: api-keys-revoke_api_key
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: key_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Key Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/ApiKeyPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+components:
+  schemas:
+    AdmissibilityRequest:
+      properties:
+        design:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Design
+        design_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Design Id
+      additionalProperties: false
+      type: object
+      title: AdmissibilityRequest
+      description: Exactly one of ``design`` (a design document) or ``design_id`` (a stored design).
+    ApiKeyCreate:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          minLength: 1
+          title: Name
+        role:
+          type: string
+          enum:
+          - operator
+          - engineer
+          - admin
+          title: Role
+      additionalProperties: false
+      type: object
+      required:
+      - name
+      - role
+      title: ApiKeyCreate
+    ApiKeyCreated:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        role:
+          type: string
+          title: Role
+        prefix:
+          type: string
+          title: Prefix
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        revoked_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Revoked At
+        key:
+          type: string
+          title: Key
+          description: The secret; shown once, stored only as a hash.
+      type: object
+      required:
+      - id
+      - name
+      - role
+      - prefix
+      - created_at
+      - revoked_at
+      - key
+      title: ApiKeyCreated
+    ApiKeyPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        role:
+          type: string
+          title: Role
+        prefix:
+          type: string
+          title: Prefix
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        revoked_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Revoked At
+      type: object
+      required:
+      - id
+      - name
+      - role
+      - prefix
+      - created_at
+      - revoked_at
+      title: ApiKeyPublic
+    ApiKeysPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/ApiKeyPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: ApiKeysPublic
+    DesignCreate:
+      properties:
+        part_id:
+          type: string
+          title: Part Id
+        name:
+          type: string
+          maxLength: 200
+          minLength: 1
+          title: Name
+        design:
+          additionalProperties: true
+          type: object
+          title: Design
+          description: Design document (docs/formats.md).
+      additionalProperties: false
+      type: object
+      required:
+      - part_id
+      - name
+      - design
+      title: DesignCreate
+    DesignPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        part_id:
+          type: string
+          title: Part Id
+        name:
+          type: string
+          title: Name
+        digest:
+          type: string
+          title: Digest
+          description: sha256 of the canonical design JSON.
+        design:
+          additionalProperties: true
+          type: object
+          title: Design
+        admissible:
+          type: boolean
+          title: Admissible
+          description: Problem (1) on this J_max (core.admissibility).
+        failures:
+          items:
+            type: string
+          type: array
+          title: Failures
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - part_id
+      - name
+      - digest
+      - design
+      - admissible
+      - failures
+      - created_at
+      - links
+      title: DesignPublic
+    DesignsPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/DesignPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: DesignsPublic
+    Health:
+      properties:
+        status:
+          type: string
+          title: Status
+      type: object
+      required:
+      - status
+      title: Health
+    InspectionPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        state:
+          type: string
+          enum:
+          - queued
+          - running
+          - completed
+          - rejected
+          title: State
+        verdict:
+          anyOf:
+          - type: string
+            enum:
+            - pass
+            - fail
+            - inconclusive
+          - type: 'null'
+          title: Verdict
+        class_revision:
+          type: string
+          title: Class Revision
+        side:
+          type: string
+          enum:
+          - right
+          - left
+          title: Side
+        serial:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Serial
+        station:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Station
+        operator:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Operator
+        filename:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Filename
+        scan:
+          $ref: '#/components/schemas/ScanInfo'
+        synchronous:
+          type: boolean
+          title: Synchronous
+        job_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Job Id
+        result:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Result
+          description: core.pipeline InspectionResult.to_dict().
+        problem:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Problem
+          description: RFC 9457 document when rejected.
+        fit_seconds:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Fit Seconds
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        completed_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Completed At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - state
+      - verdict
+      - class_revision
+      - side
+      - serial
+      - station
+      - operator
+      - filename
+      - scan
+      - synchronous
+      - job_id
+      - result
+      - problem
+      - fit_seconds
+      - created_at
+      - completed_at
+      - links
+      title: InspectionPublic
+    InspectionsPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/InspectionPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: InspectionsPublic
+    JobPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        kind:
+          type: string
+          title: Kind
+        state:
+          type: string
+          enum:
+          - queued
+          - running
+          - succeeded
+          - failed
+          title: State
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+        stage:
+          type: string
+          title: Stage
+        attempts:
+          type: integer
+          title: Attempts
+        inspection_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Inspection Id
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        started_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Started At
+        finished_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Finished At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - kind
+      - state
+      - progress
+      - stage
+      - attempts
+      - inspection_id
+      - created_at
+      - started_at
+      - finished_at
+      - links
+      title: JobPublic
+    Links:
+      properties:
+        self:
+          type: string
+          title: Self
+      additionalProperties: true
+      type: object
+      required:
+      - self
+      title: Links
+      description: Hyperlinks to related resources (absolute paths).
+    PartCreate:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          minLength: 1
+          title: Name
+          description: Part number / name (unique).
+        description:
+          type: string
+          maxLength: 10000
+          title: Description
+          default: ''
+      additionalProperties: false
+      type: object
+      required:
+      - name
+      title: PartCreate
+    PartPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        description:
+          type: string
+          title: Description
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - name
+      - description
+      - created_at
+      - links
+      title: PartPublic
+    PartsPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/PartPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+          description: Items matching the filters (all pages).
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: PartsPublic
+    Readiness:
+      properties:
+        status:
+          type: string
+          title: Status
+        database:
+          type: string
+          title: Database
+        data_dir:
+          type: string
+          title: Data Dir
+      type: object
+      required:
+      - status
+      - database
+      - data_dir
+      title: Readiness
+    ScanInfo:
+      properties:
+        sha256:
+          type: string
+          title: Sha256
+        size:
+          type: integer
+          title: Size
+        format:
+          type: string
+          title: Format
+        n_points:
+          type: integer
+          title: N Points
+      type: object
+      required:
+      - sha256
+      - size
+      - format
+      - n_points
+      title: ScanInfo
+    ToleranceClassCreate:
+      properties:
+        design_id:
+          type: string
+          title: Design Id
+        t_vertex:
+          type: number
+          maximum: 10.0
+          exclusiveMinimum: 0.0
+          title: T Vertex
+          description: Vertex position tolerance, mm.
+          default: 0.1
+        t_profile:
+          type: number
+          maximum: 10.0
+          exclusiveMinimum: 0.0
+          title: T Profile
+          description: Profile tolerance, mm.
+          default: 0.1
+        scanner_sigma:
+          anyOf:
+          - type: number
+            maximum: 10.0
+            exclusiveMinimum: 0.0
+          - type: 'null'
+          title: Scanner Sigma
+          description: Stated scanner accuracy (1 sigma), mm; default from core.
+      additionalProperties: false
+      type: object
+      required:
+      - design_id
+      title: ToleranceClassCreate
+    ToleranceClassPublic:
+      properties:
+        revision:
+          type: string
+          title: Revision
+          description: sha256 of the class content; the class's identity.
+        design_id:
+          type: string
+          title: Design Id
+        t_vertex:
+          type: number
+          title: T Vertex
+        t_profile:
+          type: number
+          title: T Profile
+        scanner_sigma:
+          type: number
+          title: Scanner Sigma
+        lambda_max:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lambda Max
+        binding:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Binding
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        document:
+          additionalProperties: true
+          type: object
+          title: Document
+          description: The class file (jawqc.tolerance-class/1).
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - revision
+      - design_id
+      - t_vertex
+      - t_profile
+      - scanner_sigma
+      - lambda_max
+      - binding
+      - created_at
+      - document
+      - links
+      title: ToleranceClassPublic
+    ToleranceClassesPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/ToleranceClassPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: ToleranceClassesPublic
+    Problem:
+      additionalProperties: true
+      description: RFC 9457 problem document (extension members allowed).
+      properties:
+        type:
+          title: Type
+          type: string
+        title:
+          title: Title
+          type: string
+        status:
+          title: Status
+          type: integer
+        detail:
+          anyOf:
+          - type: string
+          - type: 'null'
+          default: null
+          title: Detail
+        instance:
+          anyOf:
+          - type: string
+          - type: 'null'
+          default: null
+          title: Instance
+      required:
+      - type
+      - title
+      - status
+      title: Problem
+      type: object
+  securitySchemes:
+    APIKeyHeader:
+      type: apiKey
+      description: jawqc API key
+      in: header
+      name: X-API-Key
+    HTTPBearer:
+      type: http
+      description: jawqc API key as a bearer token
+      scheme: bearer
+tags:
+- name: parts
+  description: Parts (part numbers).
+- name: designs
+  description: Nominal jaw designs J_max of a part.
+- name: tolerance-classes
+  description: Immutable tolerance classes [J_min, J_max].
+- name: admissibility
+  description: Stateless Problem (1) checks.
+- name: inspections
+  description: Scan uploads and their verdicts.
+- name: jobs
+  description: Asynchronous work and its progress.
+- name: api-keys
+  description: API keys (admin).
+- name: operations
+  description: Health, readiness, metrics.

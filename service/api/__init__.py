@@ -1,0 +1,1 @@
+"""HTTP routers, one per resource; routes only translate HTTP (no maths here)."""

@@ -1,0 +1,149 @@
+"""Tolerance classes: computed on create (Problem (2)), immutable revisions, pictures."""
+
+from __future__ import annotations
+
+from typing import Annotated, Any
+
+from fastapi import APIRouter, Query, Response, status
+from sqlalchemy.exc import IntegrityError
+
+from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.catalog import effective_sigma, make_class, save_class
+from service.deps import RuntimeDep, SessionDep
+from service.figures_adapter import class_figure_svg, toppling_graph_svg
+from service.schemas.classes import (
+    ToleranceClassCreate,
+    ToleranceClassesPublic,
+    ToleranceClassPublic,
+)
+from service.storage import repo
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/tolerance-classes", tags=["tolerance-classes"])
+
+_SVG = {200: {"content": {"image/svg+xml": {}}, "description": "SVG picture"}}
+
+
+@router.post(
+    "",
+    response_model=ToleranceClassPublic,
+    status_code=status.HTTP_201_CREATED,
+    dependencies=ENGINEER,
+    responses={**problems(404), 200: {"description": "This class revision was already stored"}},
+)
+def create_tolerance_class(
+    body: ToleranceClassCreate, rt: RuntimeDep, response: Response
+) -> ToleranceClassPublic:
+    """Compute the tolerance class [J_min, J_max] of a stored design (core.tolerance_class).
+    A class is identified by its content hash (``revision``) and never changes; computing the
+    same class again answers 200 with the stored revision."""
+    sigma = effective_sigma(body.scanner_sigma)
+    with rt.db.session() as s:
+        design = repo.get_design(session=s, design_id=body.design_id)
+        if design is None:
+            raise not_found("design", body.design_id)
+        found = repo.find_class_by_params(
+            session=s,
+            design_id=design.id,
+            t_vertex=body.t_vertex,
+            t_profile=body.t_profile,
+            scanner_sigma=sigma,
+        )
+        doc, design_id = design.document, design.id
+    if found is None:
+        tc = make_class(doc, t_vertex=body.t_vertex, t_profile=body.t_profile, scanner_sigma=sigma)
+        try:
+            with rt.db.transaction() as s:
+                row, created = save_class(
+                    session=s,
+                    design_id=design_id,
+                    tc=tc,
+                    t_vertex=body.t_vertex,
+                    t_profile=body.t_profile,
+                    scanner_sigma=sigma,
+                )
+        except IntegrityError:  # concurrent identical create
+            with rt.db.session() as s:
+                row = repo.get_class(session=s, revision=tc.revision)  # type: ignore[assignment]
+                created = False
+    else:
+        row, created = found, False
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    response.headers["Location"] = f"/v1/tolerance-classes/{row.revision}"
+    return ToleranceClassPublic.from_row(row)
+
+
+@router.get("", response_model=ToleranceClassesPublic, dependencies=OPERATOR, responses=problems())
+def list_tolerance_classes(
+    session: SessionDep,
+    design_id: str | None = None,
+    part_id: str | None = None,
+    cursor: str | None = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+) -> ToleranceClassesPublic:
+    try:
+        page = repo.list_classes(
+            session=session, design_id=design_id, part_id=part_id, cursor=cursor, limit=limit
+        )
+    except repo.InvalidCursor:
+        raise bad_cursor() from None
+    return ToleranceClassesPublic(
+        data=[ToleranceClassPublic.from_row(r) for r in page.items],
+        count=page.count,
+        next_cursor=page.next_cursor,
+    )
+
+
+@router.get(
+    "/{revision}",
+    response_model=ToleranceClassPublic,
+    dependencies=OPERATOR,
+    responses=problems(404),
+)
+def get_tolerance_class(revision: str, session: SessionDep) -> ToleranceClassPublic:
+    row = repo.get_class(session=session, revision=revision)
+    if row is None:
+        raise not_found("tolerance class", revision)
+    return ToleranceClassPublic.from_row(row)
+
+
+@router.get(
+    "/{revision}/toppling-graph.svg",
+    response_class=Response,
+    dependencies=OPERATOR,
+    responses={**problems(404), **_SVG},
+)
+def get_toppling_graph(revision: str, rt: RuntimeDep) -> Response:
+    """The toppling graph of J_max (MECHANICS.md; rendered by service.figures)."""
+    svg = toppling_graph_svg(revision, _class_doc(rt, revision))
+    return Response(
+        svg,
+        media_type="image/svg+xml",
+        headers={"Cache-Control": "public, max-age=31536000, immutable"},
+    )
+
+
+@router.get(
+    "/{revision}/figure.svg",
+    response_class=Response,
+    dependencies=OPERATOR,
+    responses={**problems(404), **_SVG},
+)
+def get_class_figure(revision: str, rt: RuntimeDep) -> Response:
+    """J_max and J_min of the class with the part at final grasp."""
+    svg = class_figure_svg(revision, _class_doc(rt, revision))
+    return Response(
+        svg,
+        media_type="image/svg+xml",
+        headers={"Cache-Control": "public, max-age=31536000, immutable"},
+    )
+
+
+def _class_doc(rt: RuntimeDep, revision: str) -> dict[str, Any]:
+    with rt.db.session() as s:
+        row = repo.get_class(session=s, revision=revision)
+        if row is None:
+            raise not_found("tolerance class", revision)
+        return row.document

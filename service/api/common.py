@@ -1,0 +1,55 @@
+"""Shared route helpers: documented problem responses, role dependencies, cursor errors."""
+
+from __future__ import annotations
+
+from typing import Any
+
+from fastapi import Depends
+
+from service.deps import require_role
+from service.problems import ProblemError
+
+__all__ = ["ADMIN", "ENGINEER", "OPERATOR", "bad_cursor", "not_found", "problems"]
+
+_DESCRIPTIONS = {
+    400: "Bad request",
+    401: "Missing or unknown API key",
+    403: "The key's role is too low",
+    404: "No such resource",
+    409: "Conflict",
+    413: "Upload larger than the configured cap",
+    415: "Unsupported media type",
+    422: "Validation failed or the input was refused (the `type` says why)",
+}
+
+
+def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
+    """OpenAPI ``responses`` for problem+json answers (always 401/403/422)."""
+    out: dict[int | str, dict[str, Any]] = {}
+    for code in sorted({401, 403, 422, *codes}):
+        out[code] = {
+            "description": _DESCRIPTIONS.get(code, "Problem"),
+            "content": {
+                "application/problem+json": {"schema": {"$ref": "#/components/schemas/Problem"}}
+            },
+        }
+    return out
+
+
+OPERATOR = [Depends(require_role("operator"))]
+ENGINEER = [Depends(require_role("engineer"))]
+ADMIN = [Depends(require_role("admin"))]
+
+
+def not_found(what: str, ident: str) -> ProblemError:
+    return ProblemError(404, "not-found", "Not found", f"no {what} {ident!r}")
+
+
+def bad_cursor() -> ProblemError:
+    return ProblemError(
+        422,
+        "validation",
+        "Request validation failed",
+        "invalid: cursor",
+        errors=[{"field": "cursor", "pointer": "/cursor", "message": "not a cursor of this list"}],
+    )

@@ -1,0 +1,75 @@
+"""Jaw designs (validated by core on create; immutable)."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response, status
+from sqlalchemy.exc import IntegrityError
+
+from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.catalog import register_design
+from service.deps import SessionDep
+from service.schemas.designs import DesignCreate, DesignPublic, DesignsPublic
+from service.storage import repo
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/designs", tags=["designs"])
+
+
+@router.post(
+    "",
+    response_model=DesignPublic,
+    status_code=status.HTTP_201_CREATED,
+    dependencies=ENGINEER,
+    responses={**problems(404), 200: {"description": "The same design was already stored"}},
+)
+def create_design(body: DesignCreate, session: SessionDep, response: Response) -> DesignPublic:
+    """Store a nominal design J_max of a part. The design is parsed by core (422 naming the
+    field as a JSON pointer when malformed) and checked for admissibility (Problem (1));
+    posting identical content again answers 200 with the stored design."""
+    if repo.get_part(session=session, part_id=body.part_id) is None:
+        raise not_found("part", body.part_id)
+    try:
+        row, created = register_design(
+            session=session, part_id=body.part_id, name=body.name, doc=body.design
+        )
+        session.commit()
+    except IntegrityError:  # a concurrent identical post won the race
+        session.rollback()
+        row, created = register_design(
+            session=session, part_id=body.part_id, name=body.name, doc=body.design
+        )
+    if not created:
+        response.status_code = status.HTTP_200_OK
+    response.headers["Location"] = f"/v1/designs/{row.id}"
+    return DesignPublic.from_row(row)
+
+
+@router.get("", response_model=DesignsPublic, dependencies=OPERATOR, responses=problems())
+def list_designs(
+    session: SessionDep,
+    part_id: str | None = None,
+    cursor: str | None = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+) -> DesignsPublic:
+    try:
+        page = repo.list_designs(session=session, part_id=part_id, cursor=cursor, limit=limit)
+    except repo.InvalidCursor:
+        raise bad_cursor() from None
+    return DesignsPublic(
+        data=[DesignPublic.from_row(r) for r in page.items],
+        count=page.count,
+        next_cursor=page.next_cursor,
+    )
+
+
+@router.get(
+    "/{design_id}", response_model=DesignPublic, dependencies=OPERATOR, responses=problems(404)
+)
+def get_design(design_id: str, session: SessionDep) -> DesignPublic:
+    row = repo.get_design(session=session, design_id=design_id)
+    if row is None:
+        raise not_found("design", design_id)
+    return DesignPublic.from_row(row)

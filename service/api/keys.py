@@ -1,0 +1,53 @@
+"""API keys (admin only). The secret is returned once on create and stored as a hash."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response, status
+
+from service.api.common import ADMIN, bad_cursor, not_found, problems
+from service.deps import SessionDep
+from service.schemas.keys import ApiKeyCreate, ApiKeyCreated, ApiKeyPublic, ApiKeysPublic
+from service.storage import repo
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/api-keys", tags=["api-keys"], dependencies=ADMIN)
+
+
+@router.post(
+    "", response_model=ApiKeyCreated, status_code=status.HTTP_201_CREATED, responses=problems()
+)
+def create_api_key(body: ApiKeyCreate, session: SessionDep, response: Response) -> ApiKeyCreated:
+    row, key = repo.create_api_key(session=session, name=body.name, role=body.role)
+    session.commit()
+    response.headers["Location"] = f"/v1/api-keys/{row.id}"
+    return ApiKeyCreated(**ApiKeyPublic.from_row(row).model_dump(), key=key)
+
+
+@router.get("", response_model=ApiKeysPublic, responses=problems())
+def list_api_keys(
+    session: SessionDep,
+    cursor: str | None = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+) -> ApiKeysPublic:
+    try:
+        page = repo.list_api_keys(session=session, cursor=cursor, limit=limit)
+    except repo.InvalidCursor:
+        raise bad_cursor() from None
+    return ApiKeysPublic(
+        data=[ApiKeyPublic.from_row(r) for r in page.items],
+        count=page.count,
+        next_cursor=page.next_cursor,
+    )
+
+
+@router.delete("/{key_id}", response_model=ApiKeyPublic, responses=problems(404))
+def revoke_api_key(key_id: str, session: SessionDep) -> ApiKeyPublic:
+    """Revoke a key (it stays listed with ``revoked_at``)."""
+    row = repo.revoke_api_key(session=session, key_id=key_id)
+    if row is None:
+        raise not_found("API key", key_id)
+    session.commit()
+    return ApiKeyPublic.from_row(row)

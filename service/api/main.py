@@ -1,0 +1,25 @@
+"""Router aggregation: ``root_router`` (operations + page, no key) and ``api_router`` (/v1)."""
+
+from __future__ import annotations
+
+from fastapi import APIRouter
+
+from service.api import admissibility, classes, designs, health, inspections, jobs, keys, parts, web
+
+__all__ = ["api_router", "root_router"]
+
+root_router = APIRouter()
+root_router.include_router(health.router)
+root_router.include_router(web.router)
+
+api_router = APIRouter()
+for _r in (
+    parts.router,
+    designs.router,
+    classes.router,
+    admissibility.router,
+    inspections.router,
+    jobs.router,
+    keys.router,
+):
+    api_router.include_router(_r)

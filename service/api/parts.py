@@ -1,0 +1,64 @@
+"""Parts."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+from fastapi import APIRouter, Query, Response, status
+from sqlalchemy.exc import IntegrityError
+
+from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.deps import SessionDep
+from service.problems import ProblemError
+from service.schemas.parts import PartCreate, PartPublic, PartsPublic
+from service.storage import repo
+
+__all__ = ["router"]
+
+router = APIRouter(prefix="/parts", tags=["parts"])
+
+
+@router.post(
+    "",
+    response_model=PartPublic,
+    status_code=status.HTTP_201_CREATED,
+    dependencies=ENGINEER,
+    responses=problems(409),
+)
+def create_part(body: PartCreate, session: SessionDep, response: Response) -> PartPublic:
+    """Create a part (the name is unique: 409 when taken)."""
+    try:
+        row = repo.create_part(session=session, name=body.name, description=body.description)
+        session.commit()
+    except IntegrityError:
+        session.rollback()
+        raise ProblemError(
+            409, "conflict", "Conflict", f"a part named {body.name!r} exists"
+        ) from None
+    response.headers["Location"] = f"/v1/parts/{row.id}"
+    return PartPublic.from_row(row)
+
+
+@router.get("", response_model=PartsPublic, dependencies=OPERATOR, responses=problems())
+def list_parts(
+    session: SessionDep,
+    cursor: str | None = None,
+    limit: Annotated[int, Query(ge=1, le=500)] = 50,
+) -> PartsPublic:
+    try:
+        page = repo.list_parts(session=session, cursor=cursor, limit=limit)
+    except repo.InvalidCursor:
+        raise bad_cursor() from None
+    return PartsPublic(
+        data=[PartPublic.from_row(r) for r in page.items],
+        count=page.count,
+        next_cursor=page.next_cursor,
+    )
+
+
+@router.get("/{part_id}", response_model=PartPublic, dependencies=OPERATOR, responses=problems(404))
+def get_part(part_id: str, session: SessionDep) -> PartPublic:
+    row = repo.get_part(session=session, part_id=part_id)
+    if row is None:
+        raise not_found("part", part_id)
+    return PartPublic.from_row(row)

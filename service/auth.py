@@ -1,0 +1,47 @@
+"""API keys and roles (DESIGN.md §6).
+
+A key reads ``jawqc_<prefix>_<secret>``: the 12-hex prefix indexes the row, the
+SHA-256 of the whole key is stored (keys are 192-bit random, so a fast hash is
+sufficient and no plaintext is ever kept). Roles are ordered
+operator < engineer < admin; a route requires a minimum role.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import hmac
+import secrets
+from typing import Literal
+
+__all__ = ["ROLES", "Role", "generate_key", "hash_key", "key_prefix", "role_at_least", "verify_key"]
+
+Role = Literal["operator", "engineer", "admin"]
+ROLES: tuple[Role, ...] = ("operator", "engineer", "admin")
+
+
+def role_at_least(role: str, minimum: Role) -> bool:
+    """True when ``role`` is ``minimum`` or above it."""
+    return role in ROLES and ROLES.index(role) >= ROLES.index(minimum)  # type: ignore[arg-type]
+
+
+def hash_key(key: str) -> str:
+    return hashlib.sha256(key.encode("utf-8")).hexdigest()
+
+
+def generate_key() -> tuple[str, str, str]:
+    """A new key: returns (key, prefix, hash)."""
+    prefix = secrets.token_hex(6)
+    key = f"jawqc_{prefix}_{secrets.token_urlsafe(24)}"
+    return key, prefix, hash_key(key)
+
+
+def key_prefix(key: str) -> str | None:
+    """The lookup prefix of a presented key, or None when it is not a jawqc key."""
+    parts = key.split("_")
+    if len(parts) < 3 or parts[0] != "jawqc" or len(parts[1]) != 12:
+        return None
+    return parts[1]
+
+
+def verify_key(key: str, stored_hash: str) -> bool:
+    return hmac.compare_digest(hash_key(key), stored_hash)

@@ -1,0 +1,176 @@
+"""Task bodies, independent of the runner (in-process pool today, Celery later).
+
+A runner claims a job (service.jobs.queue) and calls :func:`run_inspection` with
+the claim; the function opens its own sessions (never a request's), runs
+``core.pipeline.inspect_scan`` on the stored scan, and writes the outcome of the
+inspection *and* of its job in one transaction, guarded by the lease token.
+A core error ends the inspection ``rejected`` with its problem document; the
+scan stays stored.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import threading
+import time
+from collections.abc import Callable
+from functools import lru_cache
+from typing import Any
+
+from service.jobs.queue import Claim, finish_job, report_progress
+from service.metrics import Metrics
+from service.problems import problem_for_exception
+from service.storage.blobs import BlobStore
+from service.storage.db import Database
+from service.storage.models import InspectionRow, JobRow, ScanRow, ToleranceClassRow, utcnow
+
+__all__ = ["LeaseLost", "Outcome", "jsonable", "load_class", "load_class_doc", "run_inspection"]
+
+_log = logging.getLogger("jawqc.jobs")
+
+
+class LeaseLost(Exception):
+    """Another worker holds this job now; stop without writing."""
+
+
+class Outcome:
+    __slots__ = ("problem", "state", "verdict")
+
+    def __init__(self, state: str, verdict: str | None, problem: dict[str, Any] | None) -> None:
+        self.state = state
+        self.verdict = verdict
+        self.problem = problem
+
+
+def jsonable(x: Any) -> Any:
+    """Plain JSON values from core dicts (numpy arrays/scalars, tuples; non-finite -> None)."""
+    if isinstance(x, dict):
+        return {str(k): jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [jsonable(v) for v in x]
+    if hasattr(x, "tolist"):
+        return jsonable(x.tolist())
+    if isinstance(x, float):
+        return x if math.isfinite(x) else None
+    return x
+
+
+@lru_cache(maxsize=64)
+def _class_from_json(revision: str, doc_json: str) -> Any:
+    import json
+
+    from core.tolerance_class import ToleranceClass
+
+    return ToleranceClass.from_dict(json.loads(doc_json))
+
+
+def load_class_doc(revision: str, doc: dict[str, Any]) -> Any:
+    """The core ToleranceClass of a stored class document (cached: revisions are immutable)."""
+    import json
+
+    return _class_from_json(revision, json.dumps(doc, sort_keys=True))
+
+
+def load_class(row: ToleranceClassRow) -> Any:
+    """The core ToleranceClass of a stored row."""
+    return load_class_doc(row.revision, row.document)
+
+
+def run_inspection(
+    *,
+    db: Database,
+    blobs: BlobStore,
+    claim: Claim,
+    metrics: Metrics | None = None,
+    cloud: Any = None,
+    progress_interval: float = 0.5,
+    on_progress: Callable[[float, str], None] | None = None,
+) -> Outcome:
+    """Run the inspection of a claimed job to its final state (see module docstring)."""
+    from core.pipeline import inspect_scan
+
+    with db.session() as s:
+        job = s.get(JobRow, claim.job_id)
+        if job is None or job.inspection_id is None:
+            raise LeaseLost(claim.job_id)
+        insp = s.get(InspectionRow, job.inspection_id)
+        assert insp is not None
+        crow = s.get(ToleranceClassRow, insp.class_revision)
+        srow = s.get(ScanRow, insp.scan_sha256)
+        assert crow is not None and srow is not None
+        inspection_id, side, sha, fmt = insp.id, insp.side, srow.sha256, srow.format
+
+    last = [0.0]
+    lock = threading.Lock()
+
+    def progress(frac: float, stage: str) -> None:
+        if on_progress is not None:
+            on_progress(frac, stage)
+        now = time.monotonic()
+        with lock:
+            if now - last[0] < progress_interval:
+                return
+            last[0] = now
+        if not report_progress(
+            db=db, job_id=claim.job_id, token=claim.token, progress=frac, stage=stage
+        ):
+            raise LeaseLost(claim.job_id)
+
+    result_doc: dict[str, Any] | None = None
+    overlay: dict[str, Any] | None = None
+    verdict: str | None = None
+    problem: dict[str, Any] | None = None
+    t0 = time.perf_counter()
+    try:
+        tclass = load_class(crow)
+        if cloud is None:
+            from core.scan_io import read_scan
+
+            cloud = read_scan(blobs.path_for(sha), fmt)
+        result = inspect_scan(cloud, tclass, side, progress=progress)
+        verdict = str(result.verdict)
+        result_doc = jsonable(result.to_dict())
+        overlay = jsonable(result.overlay_data(tclass))
+    except LeaseLost:
+        raise
+    except Exception as exc:  # every failure of an accepted scan ends 'rejected'
+        err = problem_for_exception(exc)
+        if err.status >= 500:
+            _log.exception("inspection failed unexpectedly", extra={"inspection_id": inspection_id})
+        problem = err.to_dict(instance=f"/v1/inspections/{inspection_id}")
+    fit_seconds = time.perf_counter() - t0
+    state = "completed" if problem is None else "rejected"
+
+    with db.transaction() as s:
+        if not finish_job(
+            session=s,
+            job_id=claim.job_id,
+            token=claim.token,
+            state="succeeded" if problem is None else "failed",
+        ):
+            raise LeaseLost(claim.job_id)
+        insp = s.get(InspectionRow, inspection_id)
+        assert insp is not None
+        now = utcnow()
+        insp.state = state
+        insp.verdict = verdict
+        insp.result = result_doc
+        insp.overlay = overlay
+        insp.problem = problem
+        insp.fit_seconds = fit_seconds
+        insp.completed_at = now
+        insp.updated_at = now
+    if metrics is not None:
+        metrics.fit_seconds.observe(fit_seconds)
+        metrics.inspections.labels(verdict=verdict or "rejected").inc()
+    _log.info(
+        "inspection finished",
+        extra={
+            "inspection_id": inspection_id,
+            "state": state,
+            "verdict": verdict,
+            "fit_seconds": round(fit_seconds, 4),
+        },
+    )
+    return Outcome(state, verdict, problem)

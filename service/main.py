@@ -1,0 +1,149 @@
+"""Composition root: ``create_app(settings)`` builds the FastAPI app (no I/O at import)."""
+
+from __future__ import annotations
+
+import importlib.metadata
+import logging
+import re
+import time
+import uuid
+from collections.abc import AsyncIterator, Awaitable, Callable
+from contextlib import asynccontextmanager
+from typing import Any
+
+from fastapi import FastAPI, Request, Response
+from fastapi.openapi.utils import get_openapi
+from fastapi.routing import APIRoute
+
+from service.api.main import api_router, root_router
+from service.logs import request_id_var, setup_logging
+from service.problems import Problem, install_handlers
+from service.runtime import Runtime
+from service.settings import Settings, get_settings
+
+__all__ = ["create_app", "custom_generate_unique_id"]
+
+_access = logging.getLogger("jawqc.access")
+
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("jawqc")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover
+        return "0.0.0"
+
+
+_RID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
+
+DESCRIPTION = """\
+HTTP API of jawqc: parts, jaw designs, tolerance classes (Problem (2)), stateless admissibility
+checks (Problem (1)) and scan inspections of machined gripper jaws.
+
+Authenticate with an API key (`X-API-Key: <key>` or `Authorization: Bearer <key>`); roles
+operator < engineer < admin. Errors are RFC 9457 `application/problem+json` with a stable
+`type` (`urn:jawqc:problem:<kind>`); see docs/api.md for the catalogue.
+"""
+
+
+def custom_generate_unique_id(route: APIRoute) -> str:
+    """Stable operation ids ``<tag>-<function name>`` (openapi.yaml is the contract)."""
+    tag = route.tags[0] if route.tags else "root"
+    return f"{tag}-{route.name}"
+
+
+def create_app(settings: Settings | None = None) -> FastAPI:
+    """The jawqc app for ``settings`` (default: the cached environment settings)."""
+    settings = settings or get_settings()
+    setup_logging(settings.log_level, settings.log_format)
+    runtime = Runtime(settings)
+
+    @asynccontextmanager
+    async def lifespan(app: FastAPI) -> AsyncIterator[None]:
+        runtime.start()
+        try:
+            yield
+        finally:
+            runtime.stop()
+
+    app = FastAPI(
+        title="jawqc",
+        version=_version(),
+        description=DESCRIPTION,
+        lifespan=lifespan,
+        generate_unique_id_function=custom_generate_unique_id,
+        openapi_tags=[
+            {"name": "parts", "description": "Parts (part numbers)."},
+            {"name": "designs", "description": "Nominal jaw designs J_max of a part."},
+            {
+                "name": "tolerance-classes",
+                "description": "Immutable tolerance classes [J_min, J_max].",
+            },
+            {"name": "admissibility", "description": "Stateless Problem (1) checks."},
+            {"name": "inspections", "description": "Scan uploads and their verdicts."},
+            {"name": "jobs", "description": "Asynchronous work and its progress."},
+            {"name": "api-keys", "description": "API keys (admin)."},
+            {"name": "operations", "description": "Health, readiness, metrics."},
+        ],
+    )
+    app.state.runtime = runtime
+    install_handlers(app)
+
+    @app.middleware("http")
+    async def request_context(
+        request: Request, call_next: Callable[[Request], Awaitable[Response]]
+    ) -> Response:
+        given = request.headers.get("x-request-id", "")
+        rid = given if _RID.match(given) else uuid.uuid4().hex
+        request.state.request_id = rid
+        token = request_id_var.set(rid)
+        t0 = time.perf_counter()
+        runtime.metrics.in_flight.inc()
+        status = 500
+        try:
+            response = await call_next(request)
+            status = response.status_code
+            response.headers["X-Request-ID"] = rid
+            return response
+        finally:
+            dt = time.perf_counter() - t0
+            runtime.metrics.in_flight.dec()
+            route = request.scope.get("route")
+            template = getattr(route, "path", "unmatched")
+            if request.url.path.startswith("/v1/") and template.startswith("/") and not template.startswith("/v1"):
+                template = "/v1" + template  # routers are nested under the /v1 prefix
+            runtime.metrics.requests.labels(request.method, template, str(status)).inc()
+            runtime.metrics.latency.labels(request.method, template).observe(dt)
+            _access.info(
+                "request",
+                extra={
+                    "method": request.method,
+                    "path": request.url.path,
+                    "route": template,
+                    "status": status,
+                    "duration_ms": round(dt * 1000, 2),
+                    "api_key_id": getattr(request.state, "api_key_id", None),
+                },
+            )
+            request_id_var.reset(token)
+
+    app.include_router(root_router)
+    app.include_router(api_router, prefix="/v1")
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            schema = get_openapi(
+                title=app.title,
+                version=app.version,
+                description=app.description,
+                routes=app.routes,
+                tags=app.openapi_tags,
+            )
+            schemas = schema.setdefault("components", {}).setdefault("schemas", {})
+            schemas["Problem"] = Problem.model_json_schema()
+            schemas.pop("HTTPValidationError", None)
+            schemas.pop("ValidationError", None)
+            app.openapi_schema = schema
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
+    return app

@@ -1,0 +1,78 @@
+"""The per-app runtime: settings, database, blob store, metrics, job pool.
+
+Built by ``create_app(settings)`` (no I/O); :meth:`Runtime.start` migrates the
+database, seeds it, and starts the job threads; :meth:`Runtime.stop` ends them.
+"""
+
+from __future__ import annotations
+
+import logging
+import sys
+
+from service.jobs import queue
+from service.jobs.worker import LeaseRegistry, WorkerPool
+from service.metrics import Metrics
+from service.settings import Settings
+from service.storage.blobs import BlobStore
+from service.storage.db import Database
+
+__all__ = ["Runtime"]
+
+_log = logging.getLogger("jawqc.service")
+
+
+class Runtime:
+    def __init__(self, settings: Settings) -> None:
+        self.settings = settings
+        self.db = Database(settings.effective_database_url, schema=settings.database_schema)
+        self.blobs = BlobStore(settings.data_dir)
+        self.metrics = Metrics()
+        self.leases = LeaseRegistry(self.db, settings.job_lease_seconds)
+        self.pool = WorkerPool(
+            db=self.db,
+            blobs=self.blobs,
+            leases=self.leases,
+            metrics=self.metrics,
+            n=settings.job_workers,
+            poll_seconds=settings.job_poll_seconds,
+            max_attempts=settings.job_max_attempts,
+        )
+        self.bootstrap_key: str | None = None
+        self.metrics.watch_queue(self._depth)
+
+    def _depth(self) -> dict[str, int]:
+        with self.db.session() as s:
+            return queue.queue_depth(session=s)
+
+    def prepare(self, *, announce: bool = True) -> None:
+        """Migrate, seed and bootstrap (idempotent; serialised between processes)."""
+        from service.seed import bootstrap_admin, seed_example
+        from service.storage.migrate import upgrade
+
+        self.blobs.ensure()
+        with self.db.migration_lock(self.settings.data_dir):
+            upgrade(self.db)
+            if self.settings.bootstrap_admin:
+                self.bootstrap_key = bootstrap_admin(self.db)
+            if self.settings.seed:
+                seed_example(self.db, self.settings.seed_path)
+        if announce and self.bootstrap_key:
+            print(
+                f"jawqc: bootstrap admin API key (shown once, store it now): {self.bootstrap_key}",
+                file=sys.stdout,
+                flush=True,
+            )
+
+    def start(self) -> None:
+        self.prepare()
+        self.leases.start()
+        self.pool.start()
+        _log.info(
+            "jawqc ready",
+            extra={"url": self.settings.url, "job_workers": self.settings.job_workers},
+        )
+
+    def stop(self) -> None:
+        self.pool.stop()
+        self.leases.stop()
+        self.db.dispose()

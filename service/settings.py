@@ -1,0 +1,110 @@
+"""Service settings (pydantic-settings, environment prefix ``JAWQC_``).
+
+Every field is documented in docs/operations.md. Settings are never built at
+import time: :func:`get_settings` builds them once (cached) and FastAPI receives
+them through a dependency so tests can pass their own instance to
+``create_app(settings)``.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+from pydantic import Field, field_validator, model_validator
+from pydantic_settings import BaseSettings, SettingsConfigDict
+
+__all__ = ["Settings", "get_settings"]
+
+_REPO_ROOT = Path(__file__).resolve().parents[1]
+_MiB = 1024 * 1024
+
+
+class Settings(BaseSettings):
+    """Runtime configuration of ``jawqc serve`` (``JAWQC_<FIELD>`` in the environment)."""
+
+    model_config = SettingsConfigDict(env_prefix="JAWQC_", extra="ignore", frozen=True)
+
+    data_dir: Path = Field(Path("./var"), description="Root of the SQLite file, scans, temp files.")
+    database_url: str | None = Field(
+        None, description="SQLAlchemy URL; unset = SQLite (WAL) file <data_dir>/jawqc.sqlite3."
+    )
+    database_schema: str | None = Field(
+        None, description="PostgreSQL schema to use (search_path); created when missing."
+    )
+    host: str = "127.0.0.1"
+    port: int = Field(8000, ge=0, le=65535)
+    workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes.")
+    public_url: str | None = Field(
+        None, description="URL printed on start (default from host/port)."
+    )
+
+    sync_max_points: int = Field(
+        1_000_000,
+        ge=0,
+        description="Scans with at most this many points are inspected synchronously.",
+    )
+    max_upload_bytes: int = Field(512 * _MiB, ge=1, description="Upload size cap (413 above).")
+    max_json_bytes: int = Field(16 * _MiB, ge=1, description="Cap of JSON request bodies.")
+
+    job_workers: int = Field(1, ge=0, le=64, description="In-process job threads (0 = none).")
+    job_lease_seconds: float = Field(
+        60.0, gt=0, description="A running job's lease; renewed by heartbeats."
+    )
+    job_poll_seconds: float = Field(1.0, gt=0, description="Idle poll interval of job workers.")
+    job_max_attempts: int = Field(3, ge=1, description="Attempts before a job is failed for good.")
+    broker_url: str | None = Field(None, description="Reserved for the Celery runner (scale-out).")
+
+    seed: bool = Field(True, description="Preload samples/seed/design.json on start (idempotent).")
+    seed_path: Path = _REPO_ROOT / "samples" / "seed" / "design.json"
+    bootstrap_admin: bool = Field(
+        True, description="Create and print an admin key when none exists."
+    )
+
+    log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = "INFO"
+    log_format: Literal["json", "text"] = "json"
+
+    @field_validator("database_url")
+    @classmethod
+    def _known_backend(cls, v: str | None) -> str | None:
+        if v is None or v == "":
+            return None
+        if not (v.startswith("sqlite") or v.startswith("postgresql")):
+            raise ValueError("only sqlite:// and postgresql+psycopg:// URLs are supported")
+        return v
+
+    @field_validator("database_schema")
+    @classmethod
+    def _safe_schema(cls, v: str | None) -> str | None:
+        if v is not None and not (v.replace("_", "").isalnum() and v[0].isalpha()):
+            raise ValueError(
+                "schema must be letters, digits and underscores, starting with a letter"
+            )
+        return v
+
+    @model_validator(mode="after")
+    def _upload_cap_sane(self) -> Settings:
+        if self.max_json_bytes > self.max_upload_bytes:
+            object.__setattr__(self, "max_json_bytes", self.max_upload_bytes)
+        return self
+
+    @property
+    def effective_database_url(self) -> str:
+        """The configured URL, or the embedded SQLite file under ``data_dir``."""
+        if self.database_url:
+            return self.database_url
+        return f"sqlite:///{(self.data_dir / 'jawqc.sqlite3').resolve()}"
+
+    @property
+    def url(self) -> str:
+        """Base URL printed on start."""
+        if self.public_url:
+            return self.public_url.rstrip("/")
+        return f"http://{self.host}:{self.port}"
+
+
+@lru_cache(maxsize=1)
+def get_settings() -> Settings:
+    """The process settings from the environment, built once."""
+    return Settings()

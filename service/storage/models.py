@@ -1,0 +1,184 @@
+"""ORM rows (SQLAlchemy 2 ``Mapped``). Kept apart from the pydantic schemas in service/schemas.
+
+Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs.
+Tolerance classes and scans are immutable; an inspection changes state only
+together with its job row, in one transaction (service/jobs/queue.py).
+"""
+
+from __future__ import annotations
+
+import datetime as dt
+from typing import Any
+
+from sqlalchemy import (
+    JSON,
+    BigInteger,
+    Boolean,
+    DateTime,
+    Float,
+    ForeignKey,
+    Index,
+    Integer,
+    String,
+    Text,
+    TypeDecorator,
+    UniqueConstraint,
+)
+from sqlalchemy.engine import Dialect
+from sqlalchemy.orm import Mapped, mapped_column
+
+from service.storage.db import Base
+
+__all__ = [
+    "ApiKey",
+    "DesignRow",
+    "InspectionRow",
+    "JobRow",
+    "PartRow",
+    "ScanRow",
+    "ToleranceClassRow",
+    "UTCDateTime",
+    "utcnow",
+]
+
+
+def utcnow() -> dt.datetime:
+    """Aware UTC now (microsecond resolution)."""
+    return dt.datetime.now(dt.UTC)
+
+
+class UTCDateTime(TypeDecorator[dt.datetime]):
+    """Timestamps stored as UTC and always returned timezone-aware."""
+
+    impl = DateTime(timezone=True)
+    cache_ok = True
+
+    def process_bind_param(self, value: dt.datetime | None, dialect: Dialect) -> dt.datetime | None:
+        if value is None:
+            return None
+        if value.tzinfo is None:
+            raise ValueError("naive datetime")
+        value = value.astimezone(dt.UTC)
+        return value.replace(tzinfo=None) if dialect.name == "sqlite" else value
+
+    def process_result_value(
+        self, value: dt.datetime | None, dialect: Dialect
+    ) -> dt.datetime | None:
+        if value is None:
+            return None
+        return value.replace(tzinfo=dt.UTC) if value.tzinfo is None else value.astimezone(dt.UTC)
+
+
+class ApiKey(Base):
+    __tablename__ = "api_keys"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    name: Mapped[str] = mapped_column(String(200))
+    prefix: Mapped[str] = mapped_column(String(16), unique=True)
+    key_hash: Mapped[str] = mapped_column(String(64))
+    role: Mapped[str] = mapped_column(String(16))
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    revoked_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+
+
+class PartRow(Base):
+    __tablename__ = "parts"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), unique=True)
+    description: Mapped[str] = mapped_column(Text, default="")
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+
+
+class DesignRow(Base):
+    __tablename__ = "designs"
+    __table_args__ = (UniqueConstraint("part_id", "digest", name="uq_designs_part_digest"),)
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    part_id: Mapped[str] = mapped_column(ForeignKey("parts.id"), index=True)
+    name: Mapped[str] = mapped_column(String(200))
+    digest: Mapped[str] = mapped_column(String(64))
+    document: Mapped[dict[str, Any]] = mapped_column(JSON)
+    admissible: Mapped[bool] = mapped_column(Boolean)
+    failures: Mapped[list[str]] = mapped_column(JSON)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+
+
+class ToleranceClassRow(Base):
+    __tablename__ = "tolerance_classes"
+    __table_args__ = (
+        UniqueConstraint(
+            "design_id",
+            "t_vertex",
+            "t_profile",
+            "scanner_sigma",
+            name="uq_tolerance_classes_params",
+        ),
+    )
+    revision: Mapped[str] = mapped_column(String(64), primary_key=True)
+    design_id: Mapped[str] = mapped_column(ForeignKey("designs.id"), index=True)
+    t_vertex: Mapped[float] = mapped_column(Float)
+    t_profile: Mapped[float] = mapped_column(Float)
+    scanner_sigma: Mapped[float] = mapped_column(Float)
+    lambda_max: Mapped[float | None] = mapped_column(Float, nullable=True)
+    binding: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    document: Mapped[dict[str, Any]] = mapped_column(JSON)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+
+
+class ScanRow(Base):
+    __tablename__ = "scans"
+    sha256: Mapped[str] = mapped_column(String(64), primary_key=True)
+    size: Mapped[int] = mapped_column(BigInteger)
+    format: Mapped[str] = mapped_column(String(8))
+    n_points: Mapped[int] = mapped_column(BigInteger)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class InspectionRow(Base):
+    __tablename__ = "inspections"
+    __table_args__ = (
+        Index("ix_inspections_created", "created_at", "id"),
+        Index("ix_inspections_serial", "serial"),
+        Index("ix_inspections_station", "station"),
+    )
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    class_revision: Mapped[str] = mapped_column(
+        ForeignKey("tolerance_classes.revision"), index=True
+    )
+    side: Mapped[str] = mapped_column(String(8))
+    serial: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    station: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    operator: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    scan_sha256: Mapped[str] = mapped_column(ForeignKey("scans.sha256"), index=True)
+    filename: Mapped[str | None] = mapped_column(String(255), nullable=True)
+    state: Mapped[str] = mapped_column(String(16), index=True)
+    verdict: Mapped[str | None] = mapped_column(String(16), nullable=True, index=True)
+    result: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    overlay: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    problem: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    idempotency_key: Mapped[str | None] = mapped_column(String(255), unique=True, nullable=True)
+    fingerprint: Mapped[str] = mapped_column(String(64))
+    synchronous: Mapped[bool] = mapped_column(Boolean)
+    api_key_id: Mapped[str | None] = mapped_column(ForeignKey("api_keys.id"), nullable=True)
+    fit_seconds: Mapped[float | None] = mapped_column(Float, nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    completed_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+
+
+class JobRow(Base):
+    __tablename__ = "jobs"
+    __table_args__ = (Index("ix_jobs_state_created", "state", "created_at"),)
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    kind: Mapped[str] = mapped_column(String(32))
+    inspection_id: Mapped[str | None] = mapped_column(
+        ForeignKey("inspections.id"), nullable=True, unique=True
+    )
+    state: Mapped[str] = mapped_column(String(16))
+    progress: Mapped[float] = mapped_column(Float, default=0.0)
+    stage: Mapped[str] = mapped_column(String(64), default="queued")
+    attempts: Mapped[int] = mapped_column(Integer, default=0)
+    lease_token: Mapped[str | None] = mapped_column(String(36), nullable=True)
+    lease_expires_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)

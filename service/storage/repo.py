@@ -1,0 +1,357 @@
+"""Data access: keyword-only functions taking ``*, session`` (no HTTP, no core maths).
+
+Callers own the transaction (``Database.transaction()`` or the request session);
+these functions only add, flush and query. List functions page with an opaque
+cursor over ``(created_at, key)`` in descending order, stable under inserts.
+"""
+
+from __future__ import annotations
+
+import base64
+import datetime as dt
+import json
+import uuid
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any, Generic, TypeVar
+
+from sqlalchemy import ColumnElement, Select, and_, func, or_, select
+from sqlalchemy.orm import InstrumentedAttribute, Session
+
+from service.auth import generate_key, key_prefix, verify_key
+from service.storage.models import (
+    ApiKey,
+    DesignRow,
+    InspectionRow,
+    JobRow,
+    PartRow,
+    ScanRow,
+    ToleranceClassRow,
+    utcnow,
+)
+
+__all__ = [
+    "InvalidCursor",
+    "Page",
+    "add_scan",
+    "authenticate",
+    "count_api_keys",
+    "create_api_key",
+    "create_design",
+    "create_part",
+    "find_class_by_params",
+    "find_design_by_digest",
+    "find_inspection_by_key",
+    "get_class",
+    "get_design",
+    "get_inspection",
+    "get_part",
+    "get_part_by_name",
+    "get_scan",
+    "job_for_inspection",
+    "list_api_keys",
+    "list_classes",
+    "list_designs",
+    "list_inspections",
+    "list_parts",
+    "new_id",
+    "revoke_api_key",
+    "store_class",
+]
+
+T = TypeVar("T")
+
+
+def new_id() -> str:
+    return str(uuid.uuid4())
+
+
+class InvalidCursor(ValueError):
+    """The cursor string was not produced by this service."""
+
+
+@dataclass(slots=True)
+class Page(Generic[T]):
+    items: list[T]
+    count: int
+    next_cursor: str | None
+
+
+def _encode_cursor(t: dt.datetime, key: str) -> str:
+    raw = json.dumps({"t": t.isoformat(), "k": key}, separators=(",", ":")).encode()
+    return base64.urlsafe_b64encode(raw).decode().rstrip("=")
+
+
+def _decode_cursor(cursor: str) -> tuple[dt.datetime, str]:
+    try:
+        raw = base64.urlsafe_b64decode(cursor + "=" * (-len(cursor) % 4))
+        doc = json.loads(raw)
+        t = dt.datetime.fromisoformat(doc["t"])
+        key = str(doc["k"])
+    except (ValueError, KeyError, TypeError) as exc:
+        raise InvalidCursor("cursor is not valid") from exc
+    if t.tzinfo is None:
+        raise InvalidCursor("cursor is not valid")
+    return t, key
+
+
+def _paginate(
+    session: Session,
+    stmt: Select[Any],
+    created: InstrumentedAttribute[dt.datetime],
+    key: InstrumentedAttribute[str],
+    cursor: str | None,
+    limit: int,
+) -> Page[Any]:
+    count = session.scalar(select(func.count()).select_from(stmt.order_by(None).subquery())) or 0
+    if cursor:
+        t, k = _decode_cursor(cursor)
+        stmt = stmt.where(or_(created < t, and_(created == t, key < k)))
+    rows = list(session.scalars(stmt.order_by(created.desc(), key.desc()).limit(limit + 1)))
+    nxt = None
+    if len(rows) > limit:
+        rows = rows[:limit]
+        last = rows[-1]
+        nxt = _encode_cursor(getattr(last, created.key), getattr(last, key.key))
+    return Page(rows, int(count), nxt)
+
+
+# --- API keys -----------------------------------------------------------------------------
+
+
+def create_api_key(*, session: Session, name: str, role: str) -> tuple[ApiKey, str]:
+    """A new key row; returns (row, plaintext key). The plaintext is never stored."""
+    key, prefix, digest = generate_key()
+    row = ApiKey(
+        id=new_id(), name=name, prefix=prefix, key_hash=digest, role=role, created_at=utcnow()
+    )
+    session.add(row)
+    session.flush()
+    return row, key
+
+
+def authenticate(*, session: Session, key: str) -> ApiKey | None:
+    """The live key row matching a presented key, else None."""
+    prefix = key_prefix(key)
+    if prefix is None:
+        return None
+    row = session.scalar(select(ApiKey).where(ApiKey.prefix == prefix))
+    if row is None or row.revoked_at is not None or not verify_key(key, row.key_hash):
+        return None
+    return row
+
+
+def count_api_keys(*, session: Session) -> int:
+    return int(session.scalar(select(func.count()).select_from(ApiKey)) or 0)
+
+
+def list_api_keys(*, session: Session, cursor: str | None = None, limit: int = 50) -> Page[ApiKey]:
+    return _paginate(session, select(ApiKey), ApiKey.created_at, ApiKey.id, cursor, limit)
+
+
+def revoke_api_key(*, session: Session, key_id: str) -> ApiKey | None:
+    row = session.get(ApiKey, key_id)
+    if row is not None and row.revoked_at is None:
+        row.revoked_at = utcnow()
+        session.flush()
+    return row
+
+
+# --- parts ----------------------------------------------------------------------------------
+
+
+def create_part(*, session: Session, name: str, description: str = "") -> PartRow:
+    row = PartRow(id=new_id(), name=name, description=description, created_at=utcnow())
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_part(*, session: Session, part_id: str) -> PartRow | None:
+    return session.get(PartRow, part_id)
+
+
+def get_part_by_name(*, session: Session, name: str) -> PartRow | None:
+    return session.scalar(select(PartRow).where(PartRow.name == name))
+
+
+def list_parts(*, session: Session, cursor: str | None = None, limit: int = 50) -> Page[PartRow]:
+    return _paginate(session, select(PartRow), PartRow.created_at, PartRow.id, cursor, limit)
+
+
+# --- designs --------------------------------------------------------------------------------
+
+
+def create_design(
+    *,
+    session: Session,
+    part_id: str,
+    name: str,
+    digest: str,
+    document: dict[str, Any],
+    admissible: bool,
+    failures: Sequence[str],
+) -> DesignRow:
+    row = DesignRow(
+        id=new_id(),
+        part_id=part_id,
+        name=name,
+        digest=digest,
+        document=document,
+        admissible=admissible,
+        failures=list(failures),
+        created_at=utcnow(),
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_design(*, session: Session, design_id: str) -> DesignRow | None:
+    return session.get(DesignRow, design_id)
+
+
+def find_design_by_digest(*, session: Session, part_id: str, digest: str) -> DesignRow | None:
+    return session.scalar(
+        select(DesignRow).where(DesignRow.part_id == part_id, DesignRow.digest == digest)
+    )
+
+
+def list_designs(
+    *, session: Session, part_id: str | None = None, cursor: str | None = None, limit: int = 50
+) -> Page[DesignRow]:
+    stmt = select(DesignRow)
+    if part_id is not None:
+        stmt = stmt.where(DesignRow.part_id == part_id)
+    return _paginate(session, stmt, DesignRow.created_at, DesignRow.id, cursor, limit)
+
+
+# --- tolerance classes -----------------------------------------------------------------------
+
+
+def store_class(
+    *,
+    session: Session,
+    design_id: str,
+    revision: str,
+    t_vertex: float,
+    t_profile: float,
+    scanner_sigma: float,
+    lambda_max: float | None,
+    binding: str | None,
+    document: dict[str, Any],
+) -> ToleranceClassRow:
+    row = ToleranceClassRow(
+        revision=revision,
+        design_id=design_id,
+        t_vertex=t_vertex,
+        t_profile=t_profile,
+        scanner_sigma=scanner_sigma,
+        lambda_max=lambda_max,
+        binding=binding,
+        document=document,
+        created_at=utcnow(),
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_class(*, session: Session, revision: str) -> ToleranceClassRow | None:
+    return session.get(ToleranceClassRow, revision)
+
+
+def find_class_by_params(
+    *, session: Session, design_id: str, t_vertex: float, t_profile: float, scanner_sigma: float
+) -> ToleranceClassRow | None:
+    return session.scalar(
+        select(ToleranceClassRow).where(
+            ToleranceClassRow.design_id == design_id,
+            ToleranceClassRow.t_vertex == t_vertex,
+            ToleranceClassRow.t_profile == t_profile,
+            ToleranceClassRow.scanner_sigma == scanner_sigma,
+        )
+    )
+
+
+def list_classes(
+    *,
+    session: Session,
+    design_id: str | None = None,
+    part_id: str | None = None,
+    cursor: str | None = None,
+    limit: int = 50,
+) -> Page[ToleranceClassRow]:
+    stmt = select(ToleranceClassRow)
+    if design_id is not None:
+        stmt = stmt.where(ToleranceClassRow.design_id == design_id)
+    if part_id is not None:
+        stmt = stmt.join(DesignRow, DesignRow.id == ToleranceClassRow.design_id).where(
+            DesignRow.part_id == part_id
+        )
+    return _paginate(
+        session, stmt, ToleranceClassRow.created_at, ToleranceClassRow.revision, cursor, limit
+    )
+
+
+# --- scans and inspections ------------------------------------------------------------------
+
+
+def get_scan(*, session: Session, sha256: str) -> ScanRow | None:
+    return session.get(ScanRow, sha256)
+
+
+def add_scan(*, session: Session, sha256: str, size: int, fmt: str, n_points: int) -> ScanRow:
+    """The scan row for a digest (created when new; identical content shares one row)."""
+    row = session.get(ScanRow, sha256)
+    if row is None:
+        row = ScanRow(sha256=sha256, size=size, format=fmt, n_points=n_points, created_at=utcnow())
+        session.add(row)
+        session.flush()
+    return row
+
+
+def get_inspection(*, session: Session, inspection_id: str) -> InspectionRow | None:
+    return session.get(InspectionRow, inspection_id)
+
+
+def find_inspection_by_key(*, session: Session, idempotency_key: str) -> InspectionRow | None:
+    return session.scalar(
+        select(InspectionRow).where(InspectionRow.idempotency_key == idempotency_key)
+    )
+
+
+def list_inspections(
+    *,
+    session: Session,
+    class_revision: str | None = None,
+    serial: str | None = None,
+    station: str | None = None,
+    verdict: str | None = None,
+    state: str | None = None,
+    created_after: dt.datetime | None = None,
+    created_before: dt.datetime | None = None,
+    cursor: str | None = None,
+    limit: int = 50,
+) -> Page[InspectionRow]:
+    conds: list[ColumnElement[bool]] = []
+    if class_revision is not None:
+        conds.append(InspectionRow.class_revision == class_revision)
+    if serial is not None:
+        conds.append(InspectionRow.serial == serial)
+    if station is not None:
+        conds.append(InspectionRow.station == station)
+    if verdict is not None:
+        conds.append(InspectionRow.verdict == verdict)
+    if state is not None:
+        conds.append(InspectionRow.state == state)
+    if created_after is not None:
+        conds.append(InspectionRow.created_at >= created_after)
+    if created_before is not None:
+        conds.append(InspectionRow.created_at < created_before)
+    stmt = select(InspectionRow).where(*conds)
+    return _paginate(session, stmt, InspectionRow.created_at, InspectionRow.id, cursor, limit)
+
+
+def job_for_inspection(*, session: Session, inspection_id: str) -> JobRow | None:
+    return session.scalar(select(JobRow).where(JobRow.inspection_id == inspection_id))

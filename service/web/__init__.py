@@ -1,0 +1,1 @@
+"""Static operator page."""

@@ -1,0 +1,216 @@
+"""Property tests: the fast mechanics agree with the brute-force reference (MECHANICS.md §11/§12).
+
+Designs come from core.testing's generators (random convex parts with jaws built per
+MECHANICS.md, and scaled/jittered seeds), filtered by the slow reference where admissibility is
+needed. The reference runs at a coarse theta step here (CI); the dense 0.01 deg comparison is
+benchmarks/accuracy_mechanics.py. Few examples each: the budget of this file is < 90 s.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from core.design import parse_design
+from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part
+from tests.reference import reference_check
+from tests.reference.brute import reference_jaw_at_lambda
+from tests.reference.corpus import (
+    admitted_random_design,
+    admitted_seed_jitter,
+    reversed_segments,
+    scaled_design,
+    well_conditioned,
+)
+
+STEP = 0.1  # deg, reference sampling in CI
+SEEDS = st.integers(min_value=0, max_value=100_000)
+FEW = settings(
+    max_examples=4,
+    deadline=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much],
+    derandomize=True,
+)
+
+
+def _rho(d: dict[str, Any]) -> float:
+    v = np.asarray(d["part"]["vertices"], dtype=float)
+    return float(np.max(np.hypot(v[:, 0], v[:, 1])))
+
+
+def _raw_design(kind: str, seed: int) -> dict[str, Any]:
+    """A generated design, not filtered (admissible or not)."""
+    rng = np.random.default_rng(seed)
+    if kind == "jitter":
+        return jitter_seed_design(rng, scale=float(rng.uniform(0.5, 2.0)), jitter=2.0)
+    return build_jaws_for_part(random_convex_part(rng), rng)
+
+
+def _admitted(kind: str, seed: int) -> dict[str, Any]:
+    return admitted_seed_jitter(seed) if kind == "jitter" else admitted_random_design(seed)
+
+
+# ----------------------------------------------------------------------------- generators
+
+
+@FEW
+@given(seed=SEEDS)
+def test_generated_parts_and_jaws_pass_validation(seed: int) -> None:
+    """random_convex_part / build_jaws_for_part obey MECHANICS.md §1 steps 1-6."""
+    d = _raw_design("random", seed)
+    ref = reference_check(d, dtheta_deg=1.0, lambda_search=False)
+    bad = {"INPUT_PART", "INPUT_COM", "INPUT_THETA", "INPUT_FRICTION", "INPUT_SEGMENT"}
+    bad |= {"WRONG_SIDE", "INPUT_PLATE", "INPUT_CONTACT"}
+    assert not bad & set(ref["failures"]), ref["validation"]
+    snaps = [max(s["snap_mm"]) for s in ref["validation"]["segments"]]
+    assert max(snaps) < 1e-9  # built exactly on the edges at theta_f
+
+
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(seed=SEEDS, kind=st.sampled_from(["random", "jitter"]))
+def test_admitted_designs_are_admitted_at_the_ci_step(seed: int, kind: str) -> None:
+    d = _admitted(kind, seed)
+    ref = reference_check(d, dtheta_deg=STEP, lambda_search=False)
+    assert ref["admissible"], ref["failures"]
+
+
+# ----------------------------------------------------------------------------- reference invariances
+
+
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(seed=SEEDS, k=st.sampled_from([0.5, 3.0]))
+def test_reference_invariant_under_relabelling_and_scaling(seed: int, k: float) -> None:
+    """Segment order is a labelling; scaling every length by k scales lambda_max by k."""
+    d = admitted_seed_jitter(seed)
+    base = reference_check(d, dtheta_deg=0.25, recheck_jmin=False)
+    rev = reference_check(reversed_segments(d), dtheta_deg=0.25, recheck_jmin=False)
+    big = reference_check(scaled_design(d, k), dtheta_deg=0.25, recheck_jmin=False)
+    assert base["failures"] == rev["failures"] == big["failures"]
+    assert rev["lambda_max"] == pytest.approx(base["lambda_max"], abs=1e-5)
+    assert big["lambda_max"] == pytest.approx(k * base["lambda_max"], abs=1e-5 * k)
+
+
+# ----------------------------------------------------------------------------- fast vs reference
+
+
+def _fast_check() -> Any:
+    mod = pytest.importorskip("core.admissibility")
+    return mod.check_admissible
+
+
+def _fast_class() -> Any:
+    mod = pytest.importorskip("core.tolerance_class")
+    return mod
+
+
+def _assert_agree(fast: dict[str, Any], ref: dict[str, Any], step: float) -> None:
+    assert fast["admissible"] == ref["admissible"]
+    assert list(fast["failures"]) == ref["failures"]
+    for sec in ("toppling", "trajectory"):
+        if sec in ref and sec in fast:
+            a, b = fast[sec].get("fail_theta_deg"), ref[sec]["fail_theta_deg"]
+            assert (a is None) == (b is None), (sec, a, b)
+            if a is not None:
+                # the reference reports the first failing sample: true onset in (b - step, b]
+                assert b - step - 0.02 <= a <= b + 0.02, (sec, a, b)
+
+
+@FEW
+@given(seed=SEEDS, kind=st.sampled_from(["random", "jitter"]))
+def test_fast_check_agrees_with_reference(seed: int, kind: str) -> None:
+    check_admissible = _fast_check()
+    d = _raw_design(kind, seed)
+    ref = reference_check(d, dtheta_deg=STEP, lambda_search=False)
+    if not well_conditioned(ref, _rho(d)):
+        return  # §11: a margin within 1e-3 of its scale; verdicts may legitimately differ
+    fast = check_admissible(parse_design(d)).to_dict()
+    _assert_agree(fast, ref, STEP)
+    if ref["admissible"]:
+        for key in ("N_A", "N_P", "wedge"):
+            assert fast["toppling"]["margins"][key] == pytest.approx(
+                ref["toppling"]["margins"][key], abs=5e-3
+            )
+
+
+def test_fast_check_agrees_with_reference_on_both_seeds(
+    seed_doc: dict[str, Any],
+) -> None:
+    check_admissible = _fast_check()
+    import json
+    from pathlib import Path
+
+    paper = json.loads(
+        (Path(__file__).resolve().parents[2] / "samples/seed/design-paper-labels.json").read_text()
+    )
+    for d in (seed_doc, paper):
+        ref = reference_check(d, dtheta_deg=STEP, lambda_search=False)
+        fast = check_admissible(parse_design(d)).to_dict()
+        _assert_agree(fast, ref, STEP)
+
+
+def _jlam_doc(tc_design: Any, lam: float, tol_on_edge: float) -> dict[str, Any]:
+    """J(lambda) built by the reference from the class's J_max (tips moved by lam, A/A' fixed,
+    plates explicit, contacts declared)."""
+    from core.design import design_to_dict, resolve_plate
+
+    doc = design_to_dict(tc_design)
+    A = np.asarray(doc["toppling_vertex"], float)
+    Ap = np.asarray(doc["pushing_vertex"], float)
+    for side, c in (("right", A), ("left", Ap)):
+        pl = resolve_plate(tc_design, side)
+        doc["jaws"][side]["plate"] = {
+            "x_front": pl.x_front,
+            "thickness": pl.thickness,
+            "z_lo": pl.z_lo,
+            "z_hi": pl.z_hi,
+            "depth": pl.depth,
+        }
+        segs = []
+        for p, q in doc["jaws"][side]["segments"]:
+            p, q = np.asarray(p, float), np.asarray(q, float)
+            p_tip = bool(np.hypot(*(p - c)) > tol_on_edge)
+            q_tip = bool(np.hypot(*(q - c)) > tol_on_edge)
+            a, b = reference_jaw_at_lambda(p, q, p_tip, q_tip, lam)
+            segs.append([a.tolist(), b.tolist()])
+        doc["jaws"][side]["segments"] = segs
+    return doc
+
+
+@settings(max_examples=3, deadline=None, derandomize=True)
+@given(seed=SEEDS, kind=st.sampled_from(["random", "jitter"]))
+def test_lemma1_every_j_lambda_up_to_lambda_max_is_admissible(seed: int, kind: str) -> None:
+    tcm = _fast_class()
+    d = _admitted(kind, seed)
+    ref = reference_check(d, dtheta_deg=0.25, recheck_jmin=False)
+    tc = tcm.tolerance_class(parse_design(d))
+    assert tc.lambda_max is not None
+    # the fast lambda_max is the reference's (the bound does not depend on theta sampling)
+    assert tc.lambda_max == pytest.approx(ref["lambda_max"], abs=1e-4)
+    lam_max = float(tc.lambda_max)
+    for lam in (0.0, lam_max / 3, 2 * lam_max / 3, lam_max - 1e-5):
+        jd = tcm.jaw_at_lambda(tc, lam)
+        r = reference_check(jd, dtheta_deg=0.25, lambda_search=False)
+        assert r["admissible"], (lam, r["failures"])
+    above = _jlam_doc(tc.design, lam_max + 1e-4, 0.05)
+    r = reference_check(above, dtheta_deg=0.25, lambda_search=False)
+    assert not r["admissible"]
+
+
+@settings(max_examples=2, deadline=None, derandomize=True)
+@given(seed=SEEDS, k=st.sampled_from([0.5, 2.5]))
+def test_fast_lambda_max_invariances(seed: int, k: float) -> None:
+    tcm = _fast_class()
+    d = admitted_seed_jitter(seed)
+    base = tcm.tolerance_class(parse_design(d))
+    rev = tcm.tolerance_class(parse_design(reversed_segments(d)))
+    big = tcm.tolerance_class(parse_design(scaled_design(d, k)))
+    assert base.lambda_max is not None
+    assert rev.lambda_max == pytest.approx(base.lambda_max, abs=1e-5)
+    assert big.lambda_max == pytest.approx(k * base.lambda_max, abs=1e-5 * k)
+    assert base.binding.split("(")[0] == rev.binding.split("(")[0] == big.binding.split("(")[0]
+    assert math.isfinite(base.lambda_max)

@@ -1,0 +1,242 @@
+"""Trajectory clearance (MECHANICS.md §8) against the seed (§13) and a dense shapely sweep.
+
+The translation t_X(theta) comes from core.kinematics (the production wiring); a hand-written
+contact-point kinematics of MECHANICS §3 (t_X = x_A - X_i(theta, z_A),
+X_i = (d_i + z cos phi_i) / sin phi_i on the contact edge i(theta)) cross-checks it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pytest
+import shapely
+
+from core.design import Design, module_polygons, parse_design, resolve_plate
+from core.geometry import part_geometry
+from core.kinematics import contact_kinematics
+from core.tolerances import DEFAULT_TOL
+from core.trajectory import (
+    combine_trajectories,
+    erode_convex,
+    quasi_vertex_test,
+    trajectory_clearance,
+)
+
+SAMPLES = Path(__file__).resolve().parents[2] / "samples" / "seed"
+A_ID, AP_ID = (5.905, 95.568), (-6.641, 3.707)  # identified a4, a8
+A_PAPER, AP_PAPER = (33.921, 78.931), (-39.767, 42.044)  # paper's a2, a6
+
+
+def _design(name: str) -> Design:
+    return parse_design((SAMPLES / name).read_text())
+
+
+def contact_translation(
+    vertices: np.ndarray, contact: tuple[float, float], side: str
+) -> tuple[Callable[[np.ndarray], np.ndarray], list[float]]:
+    """t_X(theta) (theta in rad) and the contact-edge switch angles (deg) in (0, 90)."""
+    v = np.asarray(vertices, dtype=float)
+    n = len(v)
+    x_c, z_c = contact
+    e = np.roll(v, -1, axis=0) - v
+    psi = np.arctan2(e[:, 1], e[:, 0])
+    d = v[:, 0] * np.sin(psi) - v[:, 1] * np.cos(psi)
+    r = np.linalg.norm(v, axis=1)
+    alpha = np.arctan2(v[:, 1], v[:, 0])
+
+    def t(theta: np.ndarray) -> np.ndarray:
+        theta = np.asarray(theta, dtype=float)
+        h = r[None, :] * np.sin(theta[:, None] + alpha[None, :])
+        h_next = np.roll(h, -1, axis=1)
+        phi = psi[None, :] + theta[:, None]
+        if side == "right":
+            on = (np.sin(phi) > 0) & (h <= z_c) & (z_c <= h_next)
+        else:
+            on = (np.sin(phi) < 0) & (h_next <= z_c) & (z_c <= h)
+        i = np.argmax(on, axis=1)
+        ph = psi[i] + theta
+        return x_c - (d[i] + z_c * np.cos(ph)) / np.sin(ph)
+
+    switches = []
+    for j in range(n):
+        if 0 < z_c <= r[j]:
+            a = math.asin(z_c / r[j])
+            for th in (a - alpha[j], math.pi - a - alpha[j]):
+                deg = math.degrees((th + math.pi) % (2 * math.pi) - math.pi)
+                if 0.0 < deg < 90.0:
+                    switches.append(deg)
+    return t, sorted(switches)
+
+
+def kinematics_translation(design: Design, a, a2, side: str):
+    """t_X and its switch angles (deg) from core.kinematics."""
+    geom = part_geometry(
+        design.part.vertices, design.part.com, math.radians(design.part.theta_f_deg)
+    )
+    kin = contact_kinematics(geom, np.asarray(a, float), np.asarray(a2, float))
+    return kin.translation(side), [math.degrees(x) for x in kin.switch_angles_for(side)]
+
+
+def _run(design: Design, side: str, contact: tuple[float, float], pieces=None, tol=DEFAULT_TOL):
+    js = design.right if side == "right" else design.left
+    if pieces is None:
+        pieces = module_polygons(js.segments, resolve_plate(design, side), side)
+    pair = (A_ID, AP_ID) if contact in (A_ID, AP_ID) else (A_PAPER, AP_PAPER)
+    t, bps = kinematics_translation(design, *pair, side)
+    res = trajectory_clearance(
+        design.part.vertices,
+        pieces,
+        t,
+        design.part.theta_f_deg,
+        side=side,
+        breakpoints_deg=bps,
+        tol=tol,
+    )
+    return res, pieces, t
+
+
+def dense_collisions(vertices, pieces, t, theta_f_deg, step_deg, tol_pen=DEFAULT_TOL.tol_pen):
+    """Brute force of §8.1: eroded part vs the jaw union at every sampled theta (deg)."""
+    body = shapely.Polygon(vertices).buffer(-tol_pen, join_style="mitre")
+    jaw = shapely.union_all([shapely.Polygon(p) for p in pieces])
+    thetas = np.arange(0.0, theta_f_deg + 1e-12, step_deg)
+    ts = t(np.radians(thetas))
+    hits = []
+    for th, tt in zip(thetas, ts, strict=True):
+        g = shapely.affinity.rotate(body, th, origin=(0, 0))
+        g = shapely.affinity.translate(g, tt, 0.0)
+        hits.append(bool(g.intersects(jaw) and g.intersection(jaw).area > 1e-12))
+    return thetas, np.array(hits)
+
+
+def test_kinematics_translation_matches_the_contact_point_formula() -> None:
+    d = _design("design-paper-labels.json")
+    theta = np.radians(np.linspace(0.0, 25.0, 101))
+    for side, c in (("right", A_PAPER), ("left", AP_PAPER)):
+        t_core, bps_core = kinematics_translation(d, A_PAPER, AP_PAPER, side)
+        t_here, _ = contact_translation(d.part.vertices, c, side)
+        np.testing.assert_allclose(t_core(theta), t_here(theta), atol=1e-9)
+    assert bps_core == [pytest.approx(4.326, abs=1e-3)]  # A' switches e5 -> e4 (§13)
+
+
+def test_seed_identified_contacts_clear_on_both_jaws() -> None:
+    d = _design("design.json")
+    right, _, _ = _run(d, "right", A_ID)
+    left, _, _ = _run(d, "left", AP_ID)
+    assert right.ok and left.ok
+    assert right.fail_theta_deg is None and right.intervals_deg == () and right.max_depth_mm == 0
+    both = combine_trajectories(right, left).to_dict()
+    assert both["ok"] is True and both["jaws"] == [] and both["fail_theta_deg"] is None
+
+
+def test_paper_labels_collide_from_theta_zero_on_both_jaws() -> None:
+    d = _design("design-paper-labels.json")
+    right, _, t_r = _run(d, "right", A_PAPER)
+    left, _, _ = _run(d, "left", AP_PAPER)
+    assert not right.ok and not left.ok
+    assert right.fail_theta_deg == 0.0 and left.fail_theta_deg == 0.0
+    # both collide over (almost) the whole motion; the depth proxy reaches 9.87 mm (§13)
+    assert right.intervals_deg[0][0] == 0.0 and right.intervals_deg[-1][1] > 24.9
+    assert max(right.max_depth_mm, left.max_depth_mm) == pytest.approx(9.87, abs=0.05)
+    # a4 protrudes 16.67 mm horizontally into the part when a2 touches (theta = 0)
+    part0 = shapely.Polygon(d.part.vertices + np.array([t_r(np.array([0.0]))[0], 0.0]))
+    z4 = 95.568
+    chord = shapely.LineString([(-500, z4), (500, z4)]).intersection(part0)
+    assert chord.bounds[2] - 5.905 == pytest.approx(16.67, abs=0.01)
+    out = combine_trajectories(right, left).to_dict()
+    assert out["jaws"] == ["right", "left"] and out["fail_theta_deg"] == 0.0
+
+
+def test_plate_too_close_collides_near_the_final_pose_and_matches_dense_sweep() -> None:
+    d = _design("design.json")
+    pieces = module_polygons(d.right.segments, resolve_plate(d, "right"), "right")
+    plate = np.array([[46.0, 10.0], [56.0, 10.0], [56.0, 100.0], [46.0, 100.0]])  # v2' at x 46.403
+    res, pieces, t = _run(d, "right", A_ID, pieces=[*pieces[:-1], plate])
+    assert not res.ok
+    assert res.intervals_deg[-1][1] == pytest.approx(25.0)
+    assert 0.0 < res.fail_theta_deg < 25.0
+    thetas, hits = dense_collisions(d.part.vertices, pieces, t, 25.0, 0.02)
+    first = thetas[np.argmax(hits)]
+    assert res.fail_theta_deg == pytest.approx(first, abs=0.03)
+    assert 0.3 < res.max_depth_mm < 1.0  # v2' is 0.403 mm deep at theta_f
+
+
+def test_protruding_module_collides() -> None:
+    """Extending module [a3, a4] beyond the contact a4 up to v4' along e3 is a collision."""
+    d = _design("design.json")
+    plate = resolve_plate(d, "right")
+    segs = np.array(d.right.segments, dtype=float).copy()
+    segs[1, 1] = [-0.5, 99.4]  # on e3's final line, 7 mm beyond a4 toward v4'
+    pieces = module_polygons(segs, plate, "right")
+    res, _, t = _run(d, "right", A_ID, pieces=pieces)
+    assert not res.ok
+    thetas, hits = dense_collisions(d.part.vertices, pieces, t, 25.0, 0.05)
+    assert hits.any()
+    assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.06)
+
+
+def test_event_method_equals_dense_sweep_on_random_obstacles() -> None:
+    """§8.2 == §8.1: random rectangles near the part path; verdict and first collision agree."""
+    d = _design("design.json")
+    base = module_polygons(d.right.segments, resolve_plate(d, "right"), "right")
+    t, _ = contact_translation(d.part.vertices, A_ID, "right")
+    rng = np.random.default_rng(11)
+    seen = {True: 0, False: 0}
+    for _ in range(12):
+        x0, z0 = rng.uniform(20.0, 60.0), rng.uniform(0.5, 110.0)
+        w, h = rng.uniform(0.5, 6.0), rng.uniform(0.5, 6.0)
+        box = np.array([[x0, z0], [x0 + w, z0], [x0 + w, z0 + h], [x0, z0 + h]])
+        pieces = [*base, box]
+        res = trajectory_clearance(d.part.vertices, pieces, t, 25.0, side="right")
+        thetas, hits = dense_collisions(d.part.vertices, pieces, t, 25.0, 0.05)
+        seen[res.ok] += 1
+        if not hits.any():
+            assert res.ok or all(b - a < 0.05 for a, b in res.intervals_deg)
+            continue
+        assert not res.ok
+        assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.06)
+        total = sum(b - a for a, b in res.intervals_deg)
+        assert total == pytest.approx(hits.sum() * 0.05, abs=0.25)
+    assert seen[True] and seen[False]
+
+
+def test_quasi_vertex_test_misses_the_paper_label_collision() -> None:
+    """§8.3: only v4 crosses e3's final line (at theta_f, x = 47.21 mm), outside [a3, a4]."""
+    d = _design("design-paper-labels.json")
+    v = d.part.vertices
+    t, bps = contact_translation(v, A_PAPER, "right")
+    th = math.radians(25.0)
+    vf = v @ np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]])
+    u = (vf[3] - vf[2]) / np.linalg.norm(vf[3] - vf[2])
+    lo = float((np.array(A_PAPER) - vf[2]) @ u)
+    hi = float((np.array(A_ID) - vf[2]) @ u)
+    assert hi == pytest.approx(32.58, abs=0.01)
+    qv = quasi_vertex_test(v, 25.0, 2, [(lo, hi)], t, breakpoints_deg=bps)
+    assert qv.ok  # the necessary test passes ...
+    v4 = [c for c in qv.crossings if c.vertex == 3]
+    assert len(v4) == 1 and v4[0].theta_deg == pytest.approx(25.0)
+    assert v4[0].x_mm == pytest.approx(47.21, abs=0.01)
+    full, _, _ = _run(d, "right", A_PAPER)
+    assert not full.ok  # ... yet the part overlaps the module: not sufficient
+
+
+def test_quasi_vertex_test_flags_a_vertex_crossing_inside_a_module() -> None:
+    d = _design("design-paper-labels.json")
+    t, bps = contact_translation(d.part.vertices, A_PAPER, "right")
+    qv = quasi_vertex_test(d.part.vertices, 25.0, 2, [(40.0, 50.0)], t, breakpoints_deg=bps)
+    assert not qv.ok and any(c.inside and c.vertex == 3 for c in qv.crossings)
+
+
+def test_erode_convex_offsets_every_edge() -> None:
+    sq = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 2.0], [0.0, 2.0]])
+    np.testing.assert_allclose(
+        erode_convex(sq, 0.5), [[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5]]
+    )
+    seed = _design("design.json").part.vertices
+    er = shapely.Polygon(erode_convex(seed, 1e-3))
+    ref = shapely.Polygon(seed).buffer(-1e-3, join_style="mitre")
+    assert er.symmetric_difference(ref).area < 1e-9

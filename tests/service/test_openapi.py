@@ -1,0 +1,32 @@
+"""openapi.yaml at the repository root is the published contract: it must equal app.openapi()."""
+
+from __future__ import annotations
+
+import yaml
+
+from service.openapi import OPENAPI_PATH, current_spec, render
+from tests.service.conftest import Svc
+
+
+def test_openapi_yaml_is_what_the_app_serves(svc: Svc) -> None:
+    served = svc.client.get("/openapi.json").json()
+    published = yaml.safe_load(OPENAPI_PATH.read_text(encoding="utf-8"))
+    assert published == served, "openapi.yaml is stale: run `python -m service.openapi`"
+    assert OPENAPI_PATH.read_text(encoding="utf-8") == render(current_spec())
+
+
+def test_operation_ids_are_stable_and_unique() -> None:
+    spec = current_spec()
+    ids = [op["operationId"] for item in spec["paths"].values() for op in item.values()]
+    assert len(ids) == len(set(ids))
+    assert "inspections-create_inspection" in ids and "tolerance-classes-create_tolerance_class" in ids
+
+
+def test_errors_are_documented_as_problem_json() -> None:
+    spec = current_spec()
+    assert "Problem" in spec["components"]["schemas"]
+    op = spec["paths"]["/v1/inspections"]["post"]
+    for code in ("401", "403", "413", "415", "422"):
+        assert "application/problem+json" in op["responses"][code]["content"], code
+    body = op["requestBody"]["content"]
+    assert "multipart/form-data" in body and "application/octet-stream" in body
