@@ -43,7 +43,9 @@ def _row(name: str, ms: list[float]) -> str:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=50)
-    ap.add_argument("--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md")
+    ap.add_argument(
+        "--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md"
+    )
     args = ap.parse_args(argv)
 
     from core.admissibility import check_admissible
@@ -68,12 +70,35 @@ def main(argv: list[str] | None = None) -> int:
     bps = [math.degrees(x) for x in kin.switch_angles_for("right")]
 
     rows = [
-        ("tolerance_class(seed) — Problem (2), target <= 20 ms", _time(lambda: tolerance_class(seed), args.repeat)),
-        ("tolerance_class(paper labels) — J_max fails, FC+length diagnostic", _time(lambda: tolerance_class(paper), args.repeat)),
-        ("check_admissible(seed J_max) — Problem (1)", _time(lambda: check_admissible(seed), args.repeat)),
-        ("form_closure (8 contacts, exact basis LP + hull)", _time(lambda: form_closure(pts, nrm, geom.rho), args.repeat)),
-        ("trajectory_clearance (jaw R, exact events)", _time(lambda: trajectory_clearance(seed.part.vertices, pieces, t_r, 25.0, side="right", breakpoints_deg=bps), args.repeat)),
-        ("ToleranceClass.from_dict (revision check + Problem (1))", _time(lambda: ToleranceClass.from_dict(doc), args.repeat)),
+        (
+            "tolerance_class(seed) — Problem (2), target <= 20 ms",
+            _time(lambda: tolerance_class(seed), args.repeat),
+        ),
+        (
+            "tolerance_class(paper labels) — J_max fails, FC+length diagnostic",
+            _time(lambda: tolerance_class(paper), args.repeat),
+        ),
+        (
+            "check_admissible(seed J_max) — Problem (1)",
+            _time(lambda: check_admissible(seed), args.repeat),
+        ),
+        (
+            "form_closure (8 contacts, exact basis LP + hull)",
+            _time(lambda: form_closure(pts, nrm, geom.rho), args.repeat),
+        ),
+        (
+            "trajectory_clearance (jaw R, exact events)",
+            _time(
+                lambda: trajectory_clearance(
+                    seed.part.vertices, pieces, t_r, 25.0, side="right", breakpoints_deg=bps
+                ),
+                args.repeat,
+            ),
+        ),
+        (
+            "ToleranceClass.from_dict (revision check + Problem (1))",
+            _time(lambda: ToleranceClass.from_dict(doc), args.repeat),
+        ),
     ]
     lines = [
         SECTION,

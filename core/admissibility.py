@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from shapely.errors import GEOSException
 
 from core.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
 from core.contacts import ContactResult, resolve_contacts
@@ -88,12 +89,13 @@ class AdmissibilityResult:
     def to_dict(self) -> dict[str, Any]:
         """The MECHANICS.md §11 diagnostics tree (keys of issue 3; JSON-ready)."""
         fc = self.form_closure
-        return {
+        tree: dict[str, Any] = {
             "admissible": self.admissible,
             "failures": list(self.failures),
             "validation": self.validation.to_dict(),
             "contacts": None if self.contacts is None else self.contacts.to_dict(),
-            "plates": {s: (None if p is None else asdict(p)) for s, p in self.plates.items()} or None,
+            "plates": {s: (None if p is None else asdict(p)) for s, p in self.plates.items()}
+            or None,
             "pushing": None if self.pushing is None else self.pushing.to_dict(),
             "initiation": None if self.initiation is None else self.initiation.to_dict(),
             "toppling": None if self.toppling is None else self.toppling.to_dict(),
@@ -105,6 +107,30 @@ class AdmissibilityResult:
             "length": None if self.length is None else self.length.to_dict(),
             "notes": list(self.notes),
         }
+        if self.contacts is not None:
+            tree["validation"]["errors"] += [i.to_dict() for i in self.contacts.issues]
+            tree["validation"]["ok"] = not tree["validation"]["errors"]
+            tree["validation"]["stopped"] = bool(self.validation.stopped or self.contacts.stopped)
+        out: dict[str, Any] = _jsonable(tree)
+        return out
+
+
+def _jsonable(x: Any) -> Any:
+    """Plain JSON types; non-finite floats become None (JSON has no inf/NaN)."""
+    if isinstance(x, dict):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, list | tuple):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, bool | np.bool_):
+        return bool(x)
+    if isinstance(x, int | np.integer):
+        return int(x)
+    if isinstance(x, float | np.floating):
+        v = float(x)
+        return v if math.isfinite(v) else None
+    return x
 
 
 def _segment_arrays(vd: ValidatedDesign, side: Side) -> Array:
@@ -197,7 +223,9 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
     assert a is not None and a2 is not None
     kin = contact_kinematics(geom, a, a2)
     part = design.part
-    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance)
+    inp = ToppleInputs(
+        geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance
+    )
     top = toppling_check(kin, inp, tol)
     codes |= set(top.codes)
     r0 = kin.regimes[0]
@@ -215,22 +243,28 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
         notes.append("trajectory not evaluated: t_X(theta) is undefined where a contact is lost")
     else:
         per = {}
-        for side in SIDES:
-            plate = vd.plates[side]
-            assert plate is not None
-            pieces = module_polygons(_segment_arrays(vd, side), plate, side)
-            per[side] = trajectory_clearance(
-                geom.vertices,
-                pieces,
-                kin.translation(side),
-                part.theta_f_deg,
-                side=side,
-                breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
-                tol=tol,
-            )
-        traj = combine_trajectories(per["right"], per["left"])
-        if not traj.ok:
-            codes.add("TRAJ_COLLISION")
+        try:
+            for side in SIDES:
+                plate = vd.plates[side]
+                assert plate is not None
+                pieces = module_polygons(_segment_arrays(vd, side), plate, side)
+                per[side] = trajectory_clearance(
+                    geom.vertices,
+                    pieces,
+                    kin.translation(side),
+                    part.theta_f_deg,
+                    side=side,
+                    breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
+                    tol=tol,
+                )
+        except (GeometryError, GEOSException) as e:
+            # only reachable with INPUT_PLATE (modules crossing the plate front make invalid
+            # polygons); the verdict is already negative
+            notes.append(f"trajectory not evaluated: {' '.join(str(e).split())}")
+        else:
+            traj = combine_trajectories(per["right"], per["left"])
+            if not traj.ok:
+                codes.add("TRAJ_COLLISION")
     try:
         fc, ef = _final(vd, tol)
     except GeometryError as e:  # pragma: no cover - degenerate after validation
@@ -259,18 +293,24 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
 # --------------------------------------------------------------------------- picture data
 
 
-def _prepared(design: Design, tol: Tolerances) -> tuple[ValidatedDesign, ContactResult, ContactKinematics]:
+def _prepared(
+    design: Design, tol: Tolerances
+) -> tuple[ValidatedDesign, ContactResult, ContactKinematics]:
     vd = validate_design(design, tol)
     if vd.stopped or vd.geometry is None:
         raise GeometryError(f"design is not valid: {', '.join(vd.codes)}")
     cr = resolve_contacts(vd, tol)
     a, a2 = cr.used["right"], cr.used["left"]
     if cr.stopped or a is None or a2 is None:
-        raise GeometryError(f"contacts are undefined: {', '.join(sorted({i.code for i in cr.issues}))}")
+        raise GeometryError(
+            f"contacts are undefined: {', '.join(sorted({i.code for i in cr.issues}))}"
+        )
     return vd, cr, contact_kinematics(vd.geometry, a, a2)
 
 
-def toppling_graph_data(design: Design, tol: Tolerances = DEFAULT_TOL, *, n_theta: int = 51) -> dict[str, Any]:
+def toppling_graph_data(
+    design: Design, tol: Tolerances = DEFAULT_TOL, *, n_theta: int = 51
+) -> dict[str, Any]:
     """Data of the toppling graph (paper Fig. 5; MECHANICS §5, §13 table). No plotting.
 
     Returns
@@ -294,13 +334,17 @@ def toppling_graph_data(design: Design, tol: Tolerances = DEFAULT_TOL, *, n_thet
     a, a2 = cr.used["right"], cr.used["left"]
     assert a is not None and a2 is not None
     part = design.part
-    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance)
+    inp = ToppleInputs(
+        geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance
+    )
     out = graph_bands(kin, inp, np.linspace(0.0, geom.theta_f, n_theta), tol)
     out["vertex_labels"] = [f"v{j + 1}" for j in range(geom.n)]
     return out
 
 
-def motion_snapshots(design: Design, thetas_deg: Any, tol: Tolerances = DEFAULT_TOL) -> list[dict[str, Any]]:
+def motion_snapshots(
+    design: Design, thetas_deg: Any, tol: Tolerances = DEFAULT_TOL
+) -> list[dict[str, Any]]:
     """Part and jaw polygons at each theta (paper Fig. 6), for pictures.
 
     Frame: the semi-position (P at the origin, part rotated by theta); each jaw X is drawn
@@ -320,7 +364,10 @@ def motion_snapshots(design: Design, thetas_deg: Any, tol: Tolerances = DEFAULT_
         pieces[side] = module_polygons(_segment_arrays(vd, side), plate, side)
     snaps = []
     for j, theta in enumerate(th):
-        snap: dict[str, Any] = {"theta_deg": math.degrees(float(theta)), "part": rotate(geom.vertices, float(theta)).tolist()}
+        snap: dict[str, Any] = {
+            "theta_deg": math.degrees(float(theta)),
+            "part": rotate(geom.vertices, float(theta)).tolist(),
+        }
         snap["t"] = {s: float(t[s][j]) for s in SIDES}
         shift = {s: np.array([-t[s][j], 0.0]) for s in SIDES}
         snap["jaws"] = {s: [(poly + shift[s]).tolist() for poly in pieces[s]] for s in SIDES}

@@ -219,6 +219,10 @@ def lp_t(m: Array, tol: Tolerances = DEFAULT_TOL) -> float:
     if 3 <= m.shape[1] <= _MAX_ENUM:
         value = _lp_t_bases(m, tol)
         if value is not None:
+            if tol.strict:  # self-check of the enumeration against HiGHS
+                ref = _lp_t_highs(m)
+                if abs(ref - value) > 1e3 * tol.fc_lp_t:
+                    raise GeometryError(f"LP self-check failed: bases {value!r} vs HiGHS {ref!r}")
             return value
     return _lp_t_highs(m)
 

@@ -56,7 +56,11 @@ class Identification:
             return {"reason": self.reason}
         out: dict[str, Any] = {"point": self.point.tolist(), "endpoint": self.name}
         if self.runner_up is not None:
-            out["runner_up"] = {"f_mm": self.runner_up[0], "z_mm": self.runner_up[1], "touch": self.runner_up[2]}
+            out["runner_up"] = {
+                "f_mm": self.runner_up[0],
+                "z_mm": self.runner_up[1],
+                "touch": self.runner_up[2],
+            }
             out["lead_mm"] = self.lead
         return out
 
@@ -73,7 +77,9 @@ def _groups(names_pts: list[tuple[str, Vec2]], tol: float) -> list[list[int]]:
     return groups
 
 
-def identify_contact(vd: ValidatedDesign, side: Side, tol: Tolerances = DEFAULT_TOL) -> Identification:
+def identify_contact(
+    vd: ValidatedDesign, side: Side, tol: Tolerances = DEFAULT_TOL
+) -> Identification:
     """Identify A (side "right") or A' ("left") as MECHANICS.md §2.5 says.
 
     O(m) gaps per jaw plus the uniqueness check at O(n + m) candidate heights.
@@ -93,11 +99,15 @@ def identify_contact(vd: ValidatedDesign, side: Side, tol: Tolerances = DEFAULT_
         (name, p, None if not in_range[a] else float(gap[a])) for a, (name, p) in enumerate(ends)
     )
 
-    def fail(reason: str, f_star: float | None = None, ru: tuple[float, float, str] | None = None) -> Identification:
+    def fail(
+        reason: str, f_star: float | None = None, ru: tuple[float, float, str] | None = None
+    ) -> Identification:
         return Identification(side, None, None, reason, gaps, f_star, ru)
 
     if not in_range.any():
-        return fail(f"no endpoint of jaw {side} lies within the part's height range [0, {z_top:g}] mm")
+        return fail(
+            f"no endpoint of jaw {side} lies within the part's height range [0, {z_top:g}] mm"
+        )
     segs = np.array([[s.p, s.q] for s in vd.segments[side]]).reshape(-1, 2, 2)
     pieces = module_polygons(segs, plate, side)
     cand = np.concatenate([p[:, 1] for p in pieces] + [body[:, 1]])
@@ -115,12 +125,10 @@ def identify_contact(vd: ValidatedDesign, side: Side, tol: Tolerances = DEFAULT_
     for g_i, g in enumerate(groups):
         gid[g] = g_i
 
-    def touch_group(x: float, z: float) -> int:
-        d = np.hypot(pts[:, 0] - x, pts[:, 1] - z)
-        a = int(np.argmin(d))
-        return int(gid[a]) if d[a] <= tol.tau_id else -1
-
-    touches = [touch_group(float(x), float(z)) for x, z in zip(xj, cand, strict=True)]
+    dist = np.hypot(pts[None, :, 0] - xj[:, None], pts[None, :, 1] - cand[:, None])  # (K, m)
+    nearest = dist.argmin(axis=1)
+    hit = dist[np.arange(len(cand)), nearest] <= tol.tau_id
+    touches = np.where(hit, gid[nearest], -1).tolist()
     f_star_s = float(f.max())
     f_star = sgn * f_star_s
     near = np.nonzero(np.abs(f - f_star_s) <= tol.tau_id)[0]
@@ -148,7 +156,11 @@ def identify_contact(vd: ValidatedDesign, side: Side, tol: Tolerances = DEFAULT_
         )
     if len(winners) > 1:
         names = sorted(ends[groups[g][0]][0] for g in winners)
-        return fail(f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm", f_star, ru)
+        return fail(
+            f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm",
+            f_star,
+            ru,
+        )
     g0 = groups[winners.pop()]
     name, point = ends[g0[0]]
     return Identification(side, point, name, None, gaps, f_star, ru)
@@ -184,7 +196,10 @@ class ContactResult:
             "declared": declared,
             "source": source,
             "gaps": {
-                s: [{"endpoint": n, "point": p.tolist(), "gap_mm": g} for n, p, g in self.identified[s].gaps]
+                s: [
+                    {"endpoint": n, "point": p.tolist(), "gap_mm": g}
+                    for n, p, g in self.identified[s].gaps
+                ]
                 for s in SIDES
             },
             "roles": dict(self.roles),
@@ -220,7 +235,9 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
                 chosen = own[0][1]
             else:
                 stop = True
-                theirs = [n for n, p in vd.endpoints(other) if np.hypot(*(p - dec)) <= tol.tol_on_edge]
+                theirs = [
+                    n for n, p in vd.endpoints(other) if np.hypot(*(p - dec)) <= tol.tol_on_edge
+                ]
                 if theirs:
                     issues.append(
                         ValidationIssue(

@@ -349,7 +349,7 @@ def parse_design(doc: Mapping[str, Any] | str | bytes) -> Design:
     _object(jaws, "/jaws", ("right", "left"), ())
 
     def opt_point(key: str) -> Vec2 | None:
-        v = doc.get(key)  # type: ignore[union-attr]
+        v = doc.get(key)
         return None if v is None else _frozen(np.array(_point(v, "/" + key)))
 
     mcl = doc.get("min_contact_length")
@@ -421,7 +421,8 @@ def final_part_vertices(part: PartSpec) -> Points2D:
     th = math.radians(part.theta_f_deg)
     c, s = math.cos(th), math.sin(th)
     rot = np.array([[c, -s], [s, c]])
-    return np.asarray(part.vertices, dtype=np.float64) @ rot.T
+    out: Points2D = np.asarray(part.vertices, dtype=np.float64) @ rot.T
+    return out
 
 
 def resolve_plate(design: Design, side: Side) -> Plate:

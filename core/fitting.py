@@ -182,7 +182,9 @@ class PlaneFit:
         """The same plane with its normal toward ``normal``."""
         if float(np.dot(self.normal, normal)) >= 0:
             return self
-        return PlaneFit(self.centroid, _ro(-self.normal), self.n_points, self.rms, self.spread, self.axes)
+        return PlaneFit(
+            self.centroid, _ro(-self.normal), self.n_points, self.rms, self.spread, self.axes
+        )
 
     def signed_distance(self, pts: Points3D) -> Array:
         """(n,) signed distance of points from the plane (mm)."""

@@ -118,12 +118,31 @@ def part_geometry(vertices: Points2D, com: Vec2, theta_f: float) -> PartGeometry
     )
 
 
+def _extreme_edges(a: Array, b: Array, z: Array, side: str) -> Array:
+    za, zb = a[:, 1][None, :], b[:, 1][None, :]
+    zz = z[:, None]
+    inside = (zz >= np.minimum(za, zb)) & (zz <= np.maximum(za, zb))
+    dz = zb - za
+    flat = dz == 0.0
+    s = (zz - za) / np.where(flat, 1.0, dz)
+    x = a[:, 0][None, :] + s * (b[:, 0] - a[:, 0])[None, :]
+    xa = np.broadcast_to(a[:, 0][None, :], x.shape)
+    xb = np.broadcast_to(b[:, 0][None, :], x.shape)
+    if side == "right":
+        x = np.where(flat, np.maximum(xa, xb), x)
+        out = np.where(inside, x, -np.inf).max(axis=1)
+    else:
+        x = np.where(flat, np.minimum(xa, xb), x)
+        out = np.where(inside, x, np.inf).min(axis=1)
+    return np.asarray(np.where(np.isfinite(out), out, np.nan))
+
+
 def extreme_abscissa(poly: Points2D, z: Array, side: str) -> Array:
-    """Right- (side "right") or leftmost ("left") abscissa of a convex polygon at heights z.
+    """Right- (side "right") or leftmost ("left") abscissa of a polygon at heights z.
 
     Parameters
     ----------
-    poly : (n, 2) mm, convex polygon.
+    poly : (n, 2) mm, polygon (convex for a single interval per height).
     z : (k,) mm.
 
     Returns
@@ -132,26 +151,7 @@ def extreme_abscissa(poly: Points2D, z: Array, side: str) -> Array:
     """
     z = np.atleast_1d(np.asarray(z, dtype=np.float64))
     a = np.asarray(poly, dtype=np.float64)
-    b = np.roll(a, -1, axis=0)
-    za, zb = a[:, 1][None, :], b[:, 1][None, :]
-    zz = z[:, None]
-    lo, hi = np.minimum(za, zb), np.maximum(za, zb)
-    inside = (zz >= lo) & (zz <= hi)
-    dz = zb - za
-    with np.errstate(divide="ignore", invalid="ignore"):
-        s = np.where(dz != 0.0, (zz - za) / np.where(dz != 0.0, dz, 1.0), 0.0)
-    x = a[:, 0][None, :] + s * (b[:, 0] - a[:, 0])[None, :]
-    # horizontal edges contribute both endpoints
-    flat = dz == 0.0
-    xa = np.broadcast_to(a[:, 0][None, :], x.shape)
-    xb = np.broadcast_to(b[:, 0][None, :], x.shape)
-    if side == "right":
-        x = np.where(flat, np.maximum(xa, xb), x)
-        out = np.where(inside, x, -np.inf).max(axis=1)
-        return np.where(np.isfinite(out), out, np.nan)
-    x = np.where(flat, np.minimum(xa, xb), x)
-    out = np.where(inside, x, np.inf).min(axis=1)
-    return np.where(np.isfinite(out), out, np.nan)
+    return _extreme_edges(a, np.roll(a, -1, axis=0), z, side)
 
 
 def jaw_extreme_abscissa(pieces: list[Points2D], z: Array, side: str) -> Array:
@@ -166,10 +166,8 @@ def jaw_extreme_abscissa(pieces: list[Points2D], z: Array, side: str) -> Array:
     -------
     (k,) mm; NaN where no piece exists at z.
     """
+    z = np.atleast_1d(np.asarray(z, dtype=np.float64))
+    a = np.concatenate([np.asarray(p, dtype=np.float64) for p in pieces])
+    b = np.concatenate([np.roll(np.asarray(p, dtype=np.float64), -1, axis=0) for p in pieces])
     other = "left" if side == "right" else "right"
-    vals = np.stack([extreme_abscissa(p, z, other) for p in pieces], axis=1)
-    if side == "right":
-        out = np.where(np.isnan(vals), np.inf, vals).min(axis=1)
-    else:
-        out = np.where(np.isnan(vals), -np.inf, vals).max(axis=1)
-    return np.where(np.isfinite(out), out, np.nan)
+    return _extreme_edges(a, b, z, other)

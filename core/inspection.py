@@ -21,7 +21,7 @@ Verdict: FAIL if any characteristic nonconforms, PASS if all conform, else INCON
 from __future__ import annotations
 
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
@@ -43,7 +43,7 @@ __all__ = [
 ]
 
 
-class Decision(str, Enum):
+class Decision(StrEnum):
     """ISO 14253-1 decision of one characteristic."""
 
     CONFORM = "conform"
@@ -51,7 +51,7 @@ class Decision(str, Enum):
     INCONCLUSIVE = "inconclusive"
 
 
-class InspectionVerdict(str, Enum):
+class InspectionVerdict(StrEnum):
     """Overall verdict of an inspection."""
 
     PASS = "pass"
@@ -136,8 +136,16 @@ class SegmentFinding:
         }
 
 
-def _char(name: str, kind: str, feature: str, value: float | None, lower: float | None,
-          upper: float | None, U: float, reason: str = "") -> Characteristic:
+def _char(
+    name: str,
+    kind: str,
+    feature: str,
+    value: float | None,
+    lower: float | None,
+    upper: float | None,
+    U: float,
+    reason: str = "",
+) -> Characteristic:
     dec = decide(value, lower, upper, U)
     if value is None and not reason:
         reason = "not measured"
@@ -164,8 +172,18 @@ def judge_measurement(
                 seen_fixed.append(T)
                 role = "toppling vertex A" if nominal.side == "right" else "pushing vertex A'"
                 if mv.point is None or mv.cov is None:
-                    chars.append(_char(f"vertex:{mv.label}", "vertex_position", mv.label, None, None,
-                                       nominal.t_vertex, 0.0, f"{role}: {mv.reason}"))
+                    chars.append(
+                        _char(
+                            f"vertex:{mv.label}",
+                            "vertex_position",
+                            mv.label,
+                            None,
+                            None,
+                            nominal.t_vertex,
+                            0.0,
+                            f"{role}: {mv.reason}",
+                        )
+                    )
                     continue
                 dv = mv.point - T
                 dist = float(np.hypot(*dv))
@@ -173,23 +191,59 @@ def judge_measurement(
                     u = projected_u(mv.cov, dv)
                 else:
                     u = float(np.sqrt(np.linalg.eigvalsh(mv.cov).max()))
-                chars.append(_char(f"vertex:{mv.label}", "vertex_position", mv.label, dist, None,
-                                   nominal.t_vertex, expanded(u, tol)))
+                chars.append(
+                    _char(
+                        f"vertex:{mv.label}",
+                        "vertex_position",
+                        mv.label,
+                        dist,
+                        None,
+                        nominal.t_vertex,
+                        expanded(u, tol),
+                    )
+                )
                 continue
             into = nominal.direction(k) * (1.0 if end == 0 else -1.0)
             if mv.point is None or mv.cov is None:
-                chars.append(_char(f"lambda:{mv.label}", "lambda", mv.label, None, 0.0, lam_max, 0.0, mv.reason))
+                chars.append(
+                    _char(
+                        f"lambda:{mv.label}", "lambda", mv.label, None, 0.0, lam_max, 0.0, mv.reason
+                    )
+                )
                 continue
             lam = float((mv.point - T) @ into)
             lams[end] = lam
             U = expanded(projected_u(mv.cov, into), tol)
             reason = "" if lam_max is not None else "the class is empty (no lambda_max)"
-            chars.append(_char(f"lambda:{mv.label}", "lambda", mv.label, lam if lam_max is not None else None,
-                               0.0, lam_max, U, reason))
+            chars.append(
+                _char(
+                    f"lambda:{mv.label}",
+                    "lambda",
+                    mv.label,
+                    lam if lam_max is not None else None,
+                    0.0,
+                    lam_max,
+                    U,
+                    reason,
+                )
+            )
         # profile of the contact face over the measured segment
         if not isinstance(fit, LineFit):
-            segs.append(SegmentFinding(lab, None, None, None, None, None, None, None, 0, fit.reason))
-            chars.append(_char(f"profile:{lab}", "profile", lab, None, None, nominal.t_profile / 2, 0.0, fit.reason))
+            segs.append(
+                SegmentFinding(lab, None, None, None, None, None, None, None, 0, fit.reason)
+            )
+            chars.append(
+                _char(
+                    f"profile:{lab}",
+                    "profile",
+                    lab,
+                    None,
+                    None,
+                    nominal.t_profile / 2,
+                    0.0,
+                    fit.reason,
+                )
+            )
             continue
         ends = []
         for end in (0, 1):
@@ -207,14 +261,25 @@ def judge_measurement(
             if abs(dev) >= abs(best_dev):
                 best_dev, best_u = dev, u
         U_prof = expanded(best_u, tol)
-        segs.append(SegmentFinding(
-            lab,
-            None if ends[0] is None else [float(x) for x in ends[0]],
-            None if ends[1] is None else [float(x) for x in ends[1]],
-            lams[0], lams[1], abs(best_dev), U_prof, fit.rms, fit.n_points,
-            "; ".join(v.reason for v in meas.vertices[k] if v.reason),
-        ))
-        chars.append(_char(f"profile:{lab}", "profile", lab, abs(best_dev), None, nominal.t_profile / 2, U_prof))
+        segs.append(
+            SegmentFinding(
+                lab,
+                None if ends[0] is None else [float(x) for x in ends[0]],
+                None if ends[1] is None else [float(x) for x in ends[1]],
+                lams[0],
+                lams[1],
+                abs(best_dev),
+                U_prof,
+                fit.rms,
+                fit.n_points,
+                "; ".join(v.reason for v in meas.vertices[k] if v.reason),
+            )
+        )
+        chars.append(
+            _char(
+                f"profile:{lab}", "profile", lab, abs(best_dev), None, nominal.t_profile / 2, U_prof
+            )
+        )
     return segs, chars
 
 

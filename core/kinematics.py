@@ -18,6 +18,7 @@ sigma_A = sign X_A, sigma_A' = -sign X_A' and the signs of h are constant.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -39,6 +40,7 @@ __all__ = [
     "vertex_functions",
 ]
 
+_PROBE = 1e-7  # rad: one-sided probe distance of a switch angle
 _MERGE = 1e-10  # rad: breakpoints closer than this (also to 0, theta_f) are one (round-off)
 
 
@@ -207,7 +209,16 @@ def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinemati
     sw_a, sw_a2 = switch_angles(geom, za, theta_f), switch_angles(geom, za2, theta_f)
     # pass 1: switch angles (edges constant between them); pass 2: zeros of X and h of the
     # edges actually in contact on each piece (signs constant between them)
-    b0 = _clean([*sw_a[:, 0].tolist(), *sw_a2[:, 0].tolist()], theta_f)
+    # keep only the switch angles where the contact edge really changes (or contact is lost)
+    keep: list[float] = []
+    probes: tuple[tuple[Array, float, Side], ...] = ((sw_a, za, "right"), (sw_a2, za2, "left"))
+    for sw, z, side in probes:
+        if len(sw):
+            th = sw[:, 0]
+            before = contact_edges(geom, z, np.maximum(th - _PROBE, 0.0), side)
+            after = contact_edges(geom, z, np.minimum(th + _PROBE, theta_f), side)
+            keep += th[before != after].tolist()
+    b0 = _clean(keep, theta_f)
     m0 = 0.5 * (b0[:-1] + b0[1:])
     i0 = contact_edges(geom, za, m0, "right")
     k0 = contact_edges(geom, za2, m0, "left")
@@ -231,12 +242,16 @@ def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinemati
         xa2 = float(edge_abscissa(geom.d[k], pk, za2))
         ha = float(normal_line_height(geom.d[i], pi_, za))
         ha2 = float(normal_line_height(geom.d[k], pk, za2))
-        regs.append(Regime(float(lo), float(hi), int(i), int(k), _sgn(xa), -_sgn(xa2), _sgn(ha), _sgn(ha2)))
+        regs.append(
+            Regime(float(lo), float(hi), int(i), int(k), _sgn(xa), -_sgn(xa2), _sgn(ha), _sgn(ha2))
+        )
     switches: list[Switch] = []
-    for r0, r1 in zip(regs[:-1], regs[1:], strict=True):
+    for r0, r1 in itertools.pairwise(regs):
         for name, e0, e1 in (("toppling", r0.i, r1.i), ("pushing", r0.k, r1.k)):
             if e0 != e1 and e0 >= 0 and e1 >= 0:
                 n = geom.n
                 vert = e1 if e1 == (e0 + 1) % n else (e0 if e0 == (e1 + 1) % n else -1)
                 switches.append(Switch(name, vert, r0.hi, e0, e1))
-    return ContactKinematics(geom, np.asarray(a, float), np.asarray(a2, float), tuple(regs), tuple(switches))
+    return ContactKinematics(
+        geom, np.asarray(a, float), np.asarray(a2, float), tuple(regs), tuple(switches)
+    )

@@ -50,13 +50,13 @@ class MeasuredJaw:
     rough_ends: tuple[tuple[Array | None, Array | None], ...]
 
 
-def _found_line(
-    vox: Points3D, cand: Array, tol: Tolerances, seed: int
-) -> LineFit | FailedFit:
+def _found_line(vox: Points3D, cand: Array, tol: Tolerances, seed: int) -> LineFit | FailedFit:
     """RANSAC (seeded) on candidate voxel points -> start line in (x, z) from its inliers."""
     if cand.sum() < tol.min_face_points // 3 + 3:
         return FailedFit(f"{int(cand.sum())} voxel points near the nominal face (unseen)")
-    found = ransac_plane(vox[cand], distance=tol.ransac_distance, iterations=tol.ransac_iterations, seed=seed)
+    found = ransac_plane(
+        vox[cand], distance=tol.ransac_distance, iterations=tol.ransac_iterations, seed=seed
+    )
     if found is None:
         return FailedFit("RANSAC found no plane")
     _, inl = found
@@ -119,7 +119,11 @@ def measure_jaw(
         t = fit.along(inb)
         t_lo, t_hi = float(np.percentile(t, 0.1)), float(np.percentile(t, 99.9))
         final = band_refit_line(
-            inb, fit, band=tol.refit_band, t_range=(t_lo + tol.corner_trim, t_hi - tol.corner_trim), tol=tol
+            inb,
+            fit,
+            band=tol.refit_band,
+            t_range=(t_lo + tol.corner_trim, t_hi - tol.corner_trim),
+            tol=tol,
         )
         if isinstance(final, FailedFit):
             contacts.append(FailedFit(f"contact face {lab}: {final.reason}"))
@@ -144,14 +148,25 @@ def measure_jaw(
             cf = contacts[k]
             r = rough[k][end]
             if isinstance(cf, FailedFit) or r is None:
-                pair.append(MeasuredVertex(lab, None, None, "none", f"contact face unmeasured: {cf.reason if isinstance(cf, FailedFit) else ''}", None))
+                pair.append(
+                    MeasuredVertex(
+                        lab,
+                        None,
+                        None,
+                        "none",
+                        f"contact face unmeasured: {cf.reason if isinstance(cf, FailedFit) else ''}",
+                        None,
+                    )
+                )
                 continue
             h_lim = tol.horizontal_search
             other = shared.get((k, end))
             if other is not None and rough[other[0]][other[1]] is not None:
                 gap = abs(float(r[1] - rough[other[0]][other[1]][1]))  # type: ignore[index]
                 h_lim = min(h_lim, 0.5 * gap)
-            hz = _horizontal(full_xz, vox_w, nxz, wall, nominal, k, end, r, h_lim, cosmin, seed, tol)
+            hz = _horizontal(
+                full_xz, vox_w, nxz, wall, nominal, k, end, r, h_lim, cosmin, seed, tol
+            )
             hz_cache[(k, end)] = hz
             if isinstance(hz, LineFit):
                 v = intersect_lines(cf, hz)
@@ -167,27 +182,58 @@ def measure_jaw(
                     cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v)
                     pair.append(MeasuredVertex(lab, v, cov, "corner", "", None))
                     continue
-            why = hz.reason if isinstance(hz, FailedFit) else "horizontal parallel to the contact face"
-            pair.append(MeasuredVertex(lab, None, None, "none", f"horizontal face through {lab} unmeasured: {why}", None))
+            why = (
+                hz.reason
+                if isinstance(hz, FailedFit)
+                else "horizontal parallel to the contact face"
+            )
+            pair.append(
+                MeasuredVertex(
+                    lab,
+                    None,
+                    None,
+                    "none",
+                    f"horizontal face through {lab} unmeasured: {why}",
+                    None,
+                )
+            )
         verts.append((pair[0], pair[1]))
     return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough))
 
 
 def _horizontal(
-    full_xz: Points2D, vox_w: Points3D, nxz: Points2D, wall: Array, nominal: NominalJaw, k: int, end: int,
-    rough: Array, h: float, cosmin: float, seed: int, tol: Tolerances,
+    full_xz: Points2D,
+    vox_w: Points3D,
+    nxz: Points2D,
+    wall: Array,
+    nominal: NominalJaw,
+    k: int,
+    end: int,
+    rough: Array,
+    h: float,
+    cosmin: float,
+    seed: int,
+    tol: Tolerances,
 ) -> LineFit | FailedFit:
     """The horizontal face through endpoint (k, end), searched beside its rough position."""
     if h <= tol.refit_band:
         return FailedFit("no room for a horizontal face (closed corner)")
     xf = nominal.plate.x_front
     trim = tol.corner_trim
-    x_a, x_b = (rough[0] + trim, xf - trim) if nominal.side == "right" else (xf + trim, rough[0] - trim)
+    x_a, x_b = (
+        (rough[0] + trim, xf - trim) if nominal.side == "right" else (xf + trim, rough[0] - trim)
+    )
     if x_b - x_a < 3 * tol.refit_band:
         return FailedFit(f"the horizontal face would be {max(x_b - x_a + 2 * trim, 0):.2f} mm long")
     z0 = float(rough[1])
     vxz = vox_w[:, [0, 2]]
-    reg = wall & (vxz[:, 0] > x_a) & (vxz[:, 0] < x_b) & (np.abs(vxz[:, 1] - z0) < h) & (np.abs(nxz[:, 1]) > cosmin)
+    reg = (
+        wall
+        & (vxz[:, 0] > x_a)
+        & (vxz[:, 0] < x_b)
+        & (np.abs(vxz[:, 1] - z0) < h)
+        & (np.abs(nxz[:, 1]) > cosmin)
+    )
     if reg.sum() < 3:
         return FailedFit(f"{int(reg.sum())} voxel points on it (unseen)")
     start = _found_line(vox_w, reg, tol, seed + 1000 + 10 * k + end)
@@ -201,5 +247,7 @@ def _horizontal(
     if isinstance(fit, FailedFit):
         return fit
     if abs(fit.normal[1]) < cosmin:
-        return FailedFit(f"the face found is not horizontal (normal {fit.normal.round(3).tolist()})")
+        return FailedFit(
+            f"the face found is not horizontal (normal {fit.normal.round(3).tolist()})"
+        )
     return fit.orient(np.array([0.0, sign]))

@@ -109,7 +109,9 @@ class NominalJaw:
             n = -n
         return n
 
-    def shared_corners(self, tol: Tolerances = DEFAULT_TOL) -> list[tuple[tuple[int, int], tuple[int, int]]]:
+    def shared_corners(
+        self, tol: Tolerances = DEFAULT_TOL
+    ) -> list[tuple[tuple[int, int], tuple[int, int]]]:
         """Pairs of endpoints ((k, end), (k', end')) that coincide in J_max (e.g. a2 = a3)."""
         pts = self.segments.reshape(-1, 2)
         out: list[tuple[tuple[int, int], tuple[int, int]]] = []

@@ -36,13 +36,28 @@ from core.inspection import (
 )
 from core.measurement import MeasuredJaw, measure_jaw
 from core.nominal import NominalJaw, nominal_from_class
-from core.registration import Pose, apply, coarse_pose, datum_frame, extrusion_axis, match_profile, profile_basis
+from core.registration import (
+    Pose,
+    apply,
+    coarse_pose,
+    datum_frame,
+    extrusion_axis,
+    match_profile,
+    profile_basis,
+)
 from core.scan_io import ScanCloud, check_scan_extent, read_scan
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Side
 from core.uncertainty import DatumUncertainty
 
-__all__ = ["InspectOptions", "InspectionResult", "Measurement", "inspect_scan", "measure_scan", "read_scan"]
+__all__ = [
+    "InspectOptions",
+    "InspectionResult",
+    "Measurement",
+    "inspect_scan",
+    "measure_scan",
+    "read_scan",
+]
 
 Progress = Callable[[float, str], None]
 
@@ -107,14 +122,17 @@ def measure_scan(
     say(0.1, "clean")
     vox = voxel_cloud(pts, tol)
     tm["clean"] = time.perf_counter() - t0
-    axis, _ = extrusion_axis(vox.normals, tol)
+    axis, _ = extrusion_axis(vox.normals, tol, points=vox.points, depth=nominal.plate.depth)
     u, v = profile_basis(axis)
     wall = np.abs(vox.normals @ axis) < np.sin(np.radians(tol.axis_angle_deg))
     prof = np.c_[vox.points[wall] @ u, vox.points[wall] @ v]
     say(0.3, "match")
     match = match_profile(prof, nominal, tol)
     if opt.check_side and other is not None:
-        alt = match_profile(prof, other, tol)
+        mine = match.coarse_fraction
+        alt = match_profile(prof, other, tol, coarse_only=True)
+        if alt.inlier_fraction > mine + 0.1:
+            alt = match_profile(prof, other, tol)
         if alt.inlier_fraction > max(match.inlier_fraction + 0.15, tol.align_min_inliers):
             raise ScanSideError(
                 f"the scan matches the {other.side} jaw ({alt.inlier_fraction:.0%} of its profile on the "
@@ -155,20 +173,29 @@ def measure_scan(
         "D3": {"method": "side-wall extent along y", "depth_measured": y_hi - y_lo},
         "u_x": du.u_x, "u_z": du.u_z, "u_rot_rad": du.u_rot,
     }  # fmt: skip
-    return Measurement(pose, meas, int(len(full_xz)), cloud.n_points, match.inlier_fraction,
-                       alignment, datum, full_xz, tm)
+    return Measurement(
+        pose,
+        meas,
+        len(full_xz),
+        cloud.n_points,
+        match.inlier_fraction,
+        alignment,
+        datum,
+        full_xz,
+        tm,
+    )
 
 
-def _best_fit(full_xz: np.ndarray, vox_w: np.ndarray, nominal: NominalJaw, tol: Tolerances) -> tuple[np.ndarray, np.ndarray]:
+def _best_fit(
+    full_xz: np.ndarray, vox_w: np.ndarray, nominal: NominalJaw, tol: Tolerances
+) -> tuple[np.ndarray, np.ndarray]:
     """In-plane least-squares refinement on the class-invariant faces (optional mode)."""
-    from scipy.spatial import cKDTree
+    from core.registration import _icp, _Segments
 
-    from core.registration import _icp, invariant_samples
-
-    tp, tn = invariant_samples(nominal, spacing=0.1)
-    tree = cKDTree(tp)
     step = max(1, len(full_xz) // 20000)
-    M, c = _icp(full_xz[::step], tree, tp, tn, np.eye(2), np.zeros(2), (0.5, 0.3, tol.refit_band), 10)
+    M, c = _icp(
+        full_xz[::step], _Segments(nominal), np.eye(2), np.zeros(2), (0.5, 0.3, tol.refit_band), 10
+    )
     xz = full_xz @ M.T + c
     vxz = vox_w[:, [0, 2]] @ M.T + c
     vw = vox_w.copy()
@@ -224,15 +251,24 @@ class InspectionResult:
         if nom.lambda_max is not None:
             try:
                 out["j_min"] = nom.polygon(nom.state(nom.lambda_max)).tolist()
-            except Exception:  # noqa: BLE001 - a degenerate J_min outline is only not drawn
+            except Exception:
                 out["j_min"] = None
         zones = []
         half = nom.t_profile / 2
         for k, lab in enumerate(nom.labels()):
             p, q = nom.segments[k]
             n = nom.outward_normal(k)
-            zones.append({"label": lab, "polygon": [(p + half * n).tolist(), (q + half * n).tolist(),
-                                                     (q - half * n).tolist(), (p - half * n).tolist()]})
+            zones.append(
+                {
+                    "label": lab,
+                    "polygon": [
+                        (p + half * n).tolist(),
+                        (q + half * n).tolist(),
+                        (q - half * n).tolist(),
+                        (p - half * n).tolist(),
+                    ],
+                }
+            )
         out["zones"] = zones
         xz = self.profile_xz
         step = max(1, len(xz) // max_points)
@@ -251,15 +287,22 @@ class InspectionResult:
         out["residuals"] = [None if not np.isfinite(r) else float(r) for r in res]
         out["vertices"] = [
             {"label": v.label, "point": None if v.point is None else v.point.tolist()}
-            for pair in self.measured.vertices for v in pair
+            for pair in self.measured.vertices
+            for v in pair
         ]
-        out["failing"] = [c.feature for c in self.characteristics if c.decision == Decision.NONCONFORM]
-        out["inconclusive"] = [c.feature for c in self.characteristics if c.decision == Decision.INCONCLUSIVE]
+        out["failing"] = [
+            c.feature for c in self.characteristics if c.decision == Decision.NONCONFORM
+        ]
+        out["inconclusive"] = [
+            c.feature for c in self.characteristics if c.decision == Decision.INCONCLUSIVE
+        ]
         out["t_profile"] = nom.t_profile
         return out
 
 
-def _measured_design(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw) -> tuple[Design | None, str]:
+def _measured_design(
+    tclass: Any, nominal: NominalJaw, meas: MeasuredJaw
+) -> tuple[Design | None, str]:
     """Design with the measured jaw (endpoints projected on the nominal lines), or a reason."""
     segs = np.array(nominal.segments, dtype=np.float64)
     for k in range(nominal.m):
@@ -278,16 +321,30 @@ def _measured_design(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw) -> tup
         spec = PlateSpec(pl.x_front, pl.thickness, pl.z_lo, pl.z_hi, pl.depth)
         src = segs if s == nominal.side else np.asarray(getattr(base, s).segments)
         jaws[s] = JawSpec(side=s, segments=src, plate=spec)  # type: ignore[arg-type]
-    d = Design(part=base.part, right=jaws["right"], left=jaws["left"], toppling_vertex=None,
-               pushing_vertex=None, min_contact_length=base.min_contact_length)
+    d = Design(
+        part=base.part,
+        right=jaws["right"],
+        left=jaws["left"],
+        toppling_vertex=None,
+        pushing_vertex=None,
+        min_contact_length=base.min_contact_length,
+    )
     return d, ""
 
 
-def _admissibility(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tolerances) -> tuple[Characteristic, bool | None, dict[str, Any] | None]:
+def _admissibility(
+    tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tolerances
+) -> tuple[Characteristic, bool | None, dict[str, Any] | None]:
     name = "admissibility"
     design, why = _measured_design(tclass, nominal, meas)
     if design is None:
-        return Characteristic(name, "admissibility", "jaw", None, 1.0, None, 0.0, Decision.INCONCLUSIVE, why), None, None
+        return (
+            Characteristic(
+                name, "admissibility", "jaw", None, 1.0, None, 0.0, Decision.INCONCLUSIVE, why
+            ),
+            None,
+            None,
+        )
     from core.admissibility import check_admissible
 
     res = check_admissible(design, tol)
@@ -296,7 +353,9 @@ def _admissibility(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tol
     reason = "" if ok else "not admissible: " + ", ".join(res.failures)
     # identified contacts must be the measured counterparts of the class's A, A'
     used = res.contacts_used
-    for idx, (cls_pt, lab) in enumerate(((tclass.toppling_vertex, "A"), (tclass.pushing_vertex, "A'"))):
+    for idx, (cls_pt, lab) in enumerate(
+        ((tclass.toppling_vertex, "A"), (tclass.pushing_vertex, "A'"))
+    ):
         side = "right" if idx == 0 else "left"
         if cls_pt is None:
             continue
@@ -309,6 +368,8 @@ def _admissibility(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tol
         else:
             target = np.asarray(cls_pt, dtype=np.float64)
         got = used[idx]
+        if not res.admissible:
+            break
         if got is None or float(np.hypot(*(np.asarray(got) - target))) > tol.tol_on_edge:
             ok = False
             reason = (reason + "; " if reason else "") + (
@@ -316,7 +377,13 @@ def _admissibility(tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tol
                 f"measured counterpart {np.round(target, 3).tolist()} of the class's {lab}"
             )
     dec = Decision.CONFORM if ok else Decision.NONCONFORM
-    return Characteristic(name, "admissibility", "jaw", 1.0 if ok else 0.0, 1.0, None, 0.0, dec, reason), ok, doc
+    return (
+        Characteristic(
+            name, "admissibility", "jaw", 1.0 if ok else 0.0, 1.0, None, 0.0, dec, reason
+        ),
+        ok,
+        doc,
+    )
 
 
 def inspect_scan(
@@ -343,7 +410,9 @@ def inspect_scan(
     t_read = time.perf_counter() - t0
     nominal = nominal_from_class(tclass, side, tol)
     other = nominal_from_class(tclass, _side_of(side), tol)
-    meas = measure_scan(cloud, nominal, other=other, options=opt, seed=seed, tol=tol, progress=progress)
+    meas = measure_scan(
+        cloud, nominal, other=other, options=opt, seed=seed, tol=tol, progress=progress
+    )
     segs, chars = judge_measurement(meas.measured, nominal, tol)
     notes = [
         "functional admissibility uses the measured endpoints projected onto their nominal part "

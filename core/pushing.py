@@ -49,7 +49,12 @@ class PushingResult:
 
 
 def pushing_check(
-    geom: PartGeometry, k: int, z_a2: float, mu_g: FrictionRange, mu_s: FrictionRange, tol: Tolerances = DEFAULT_TOL
+    geom: PartGeometry,
+    k: int,
+    z_a2: float,
+    mu_g: FrictionRange,
+    mu_s: FrictionRange,
+    tol: Tolerances = DEFAULT_TOL,
 ) -> PushingResult:
     """MECHANICS §7 with A' at height z_a2 on left-chain edge k (at theta = 0)."""
     _ = tol
@@ -67,7 +72,9 @@ def pushing_check(
         den = math.cos(ph) + ms * math.sin(ph)
         n_val = math.cos(ph) / den if den != 0 else math.nan
         x_n = x_c + ms * (z_a2 + (x_c - x_p) * math.tan(ph))
-        combos.append({"phi_deg": math.degrees(ph), "mu_s": ms, "den": den, "N": n_val, "x_N_mm": x_n})
+        combos.append(
+            {"phi_deg": math.degrees(ph), "mu_s": ms, "den": den, "N": n_val, "x_N_mm": x_n}
+        )
         if not den > 0:
             codes.add("PUSH_JAM")
             continue
@@ -94,7 +101,9 @@ class InitiationResult:
         return {"ok": self.ok, "rate_mm_per_rad": self.rate}
 
 
-def initiation_check(geom: PartGeometry, i: int, k: int, z_a: float, z_a2: float) -> InitiationResult:
+def initiation_check(
+    geom: PartGeometry, i: int, k: int, z_a: float, z_a2: float
+) -> InitiationResult:
     """MECHANICS §5.5 (CW tipping about v_2 must open the jaws) with A on edge i, A' on edge k."""
     phi_i, phi_k = float(geom.psi[i]), float(geom.psi[k])
     ha = float(normal_line_height(geom.d[i], np.array(phi_i), z_a))

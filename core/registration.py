@@ -19,7 +19,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from core.cloud import VoxelCloud, ransac_plane
 from core.errors import AlignmentError
@@ -52,8 +51,18 @@ class Pose:
 
 
 def apply(pose: Pose, pts: Points3D) -> Points3D:
-    """(n, 3) points mapped by ``pose``."""
-    return np.asarray(np.asarray(pts) @ pose.R.T + pose.t)
+    """(n, 3) points mapped by ``pose`` (column arithmetic: no BLAS threads on big clouds)."""
+    p = np.asarray(pts, dtype=np.float64)
+    out = np.empty((len(p), 3))
+    x, y, z = p[:, 0], p[:, 1], p[:, 2]
+    R, t = pose.R, pose.t
+    for i in range(3):
+        col = out[:, i]
+        np.multiply(x, R[i, 0], out=col)
+        col += R[i, 1] * y
+        col += R[i, 2] * z
+        col += t[i]
+    return out
 
 
 def _fibonacci_hemisphere(k: int) -> Array:
@@ -76,7 +85,7 @@ def _refine_axis(n: Array, a: Array, s: float) -> Array:
 
 
 def _diversity(n: Array, a: Array, s: float) -> int:
-    """Distinct wall directions ⟂ a: 5° bins of the in-plane normal angle holding ≥ 2 %."""
+    """Distinct wall directions ⟂ a: runs of 5° bins of the in-plane normal angle holding ≥ 2 %."""
     wall = n[np.abs(n @ a) < s]
     if len(wall) == 0:
         return 0
@@ -88,10 +97,20 @@ def _diversity(n: Array, a: Array, s: float) -> int:
     v = np.cross(a, u)
     ang = np.mod(np.arctan2(wall @ v, wall @ u), np.pi)
     hist, _ = np.histogram(ang, bins=36, range=(0.0, np.pi))
-    return int((hist >= 0.02 * len(wall)).sum())
+    occ = hist >= 0.02 * len(wall)
+    if occ.all():
+        return 1
+    # clusters = runs of occupied bins on the circle of unoriented directions
+    return int(np.sum(occ & ~np.roll(occ, 1)))
 
 
-def extrusion_axis(normals: Points3D, tol: Tolerances = DEFAULT_TOL) -> tuple[Array, int]:
+def extrusion_axis(
+    normals: Points3D,
+    tol: Tolerances = DEFAULT_TOL,
+    *,
+    points: Points3D | None = None,
+    depth: float | None = None,
+) -> tuple[Array, int]:
     """(3,) unit extrusion axis and the number of side-wall normals (§5 step 3).
 
     The count of normals with |n·a| < sin(axis_angle) is maximised over a Fibonacci
@@ -101,6 +120,9 @@ def extrusion_axis(normals: Points3D, tol: Tolerances = DEFAULT_TOL) -> tuple[Ar
     (an end cap's normal is the axis) are refined, and the one whose perpendicular normals
     show the most distinct wall directions wins (the extruded profile has slanted
     contact faces; a cap-and-horizontals "profile" has two directions), then the count.
+    With ``points`` and the nominal ``depth`` (mm), a candidate whose wall points span that
+    depth along it (within 25 %) is preferred first: it tells the extrusion from the profile's
+    own straight directions when the contact faces are short.
     """
     n = np.asarray(normals, dtype=np.float64)
     s = np.sin(np.radians(tol.axis_angle_deg))
@@ -108,7 +130,9 @@ def extrusion_axis(normals: Points3D, tol: Tolerances = DEFAULT_TOL) -> tuple[Ar
     sub = n[::step].astype(np.float32)
     dirs = _fibonacci_hemisphere(tol.axis_candidates)
     counts = (np.abs(sub @ dirs.T.astype(np.float32)) < s).sum(axis=0)
-    par = (np.abs(sub @ dirs.T.astype(np.float32)) > np.cos(np.radians(tol.axis_angle_deg))).sum(axis=0)
+    par = (np.abs(sub @ dirs.T.astype(np.float32)) > np.cos(np.radians(tol.axis_angle_deg))).sum(
+        axis=0
+    )
     picked: list[Array] = []
     for score in (counts, par):  # ridge maxima, and the densest normal clusters (end caps)
         order = np.argsort(-score, kind="stable")
@@ -120,14 +144,19 @@ def extrusion_axis(normals: Points3D, tol: Tolerances = DEFAULT_TOL) -> tuple[Ar
                 got += 1
             if got == 3 or score[i] < 0.3 * score[order[0]]:
                 break
-    best: tuple[int, int, Array] | None = None
+    best: tuple[tuple[int, int, int], Array] | None = None
     for d in picked:
         a = _refine_axis(n, d, s)
-        key = (_diversity(n, a, s), int((np.abs(n @ a) < s).sum()))
-        if best is None or key > best[:2]:
-            best = (key[0], key[1], a)
+        wall = np.abs(n @ a) < s
+        fits_depth = 0
+        if points is not None and depth is not None and wall.sum() > 10:
+            lo, hi = np.percentile(np.asarray(points)[wall] @ a, [1.0, 99.0])
+            fits_depth = int(abs((hi - lo) - depth) < 0.25 * depth)
+        key = (fits_depth, _diversity(n, a, s), int(wall.sum()))
+        if best is None or key > best[0]:
+            best = (key, a)
     assert best is not None
-    return best[2], best[1]
+    return best[1], best[0][2]
 
 
 def invariant_samples(nominal: NominalJaw, spacing: float = 0.25) -> tuple[Points2D, Points2D]:
@@ -151,6 +180,7 @@ class ProfileMatch:
     c: Array
     inlier_fraction: float
     rms: float
+    coarse_fraction: float = float("nan")
 
 
 def _rot(th: float) -> Array:
@@ -158,24 +188,58 @@ def _rot(th: float) -> Array:
     return np.array([[c, -s], [s, c]])
 
 
+class _Segments:
+    """Exact nearest-point queries against a few line segments (the invariant profile)."""
+
+    def __init__(self, nominal: NominalJaw) -> None:
+        lines = nominal.invariant_lines()
+        self.a = np.array([ln[1] for ln in lines], dtype=np.float64)
+        self.b = np.array([ln[2] for ln in lines], dtype=np.float64)
+        d = self.b - self.a
+        self.len2 = np.einsum("ij,ij->i", d, d)
+        self.d = d
+        nrm = np.c_[-d[:, 1], d[:, 0]]
+        self.n = nrm / np.sqrt(self.len2)[:, None]
+
+    def query(self, s: Points2D, thr: float) -> tuple[Array, Array, Array]:
+        """(distance, nearest point, segment normal) per point; inf beyond ``thr``."""
+        L = np.sqrt(self.len2)
+        ex, ez = self.d[:, 0] / L, self.d[:, 1] / L
+        rx = s[:, 0:1] - self.a[None, :, 0]
+        rz = s[:, 1:2] - self.a[None, :, 1]
+        t = rx * ex + rz * ez
+        tc = np.clip(t, 0.0, L)
+        perp = rx * ez - rz * ex
+        d2 = perp * perp + (t - tc) ** 2
+        j = np.argmin(d2, axis=1)
+        rows = np.arange(len(s))
+        dd = np.sqrt(d2[rows, j])
+        tj = tc[rows, j]
+        proj = self.a[j] + tj[:, None] * np.c_[ex[j], ez[j]]
+        dd[dd > thr] = np.inf
+        return dd, proj, self.n[j]
+
+
 def _icp(
-    src: Points2D, tree: cKDTree, tpts: Points2D, tnrm: Points2D, M: Array, c: Array,
-    stages: tuple[float, ...], iters: int,
+    src: Points2D, target: _Segments, M: Array, c: Array, stages: tuple[float, ...], iters: int
 ) -> tuple[Array, Array]:
-    """Point-to-line 2D ICP; returns the refined (M, c)."""
+    """Point-to-line 2D ICP against the segments; returns the refined (M, c)."""
     for thr in stages:
         for _ in range(iters):
             s = src @ M.T + c
-            d, idx = tree.query(s, distance_upper_bound=thr)
+            d, tp, tn = target.query(s, thr)
             ok = np.isfinite(d)
             if ok.sum() < 10:
                 break
-            sp, tp, tn = s[ok], tpts[idx[ok]], tnrm[idx[ok]]
+            sp, tp, tn = s[ok], tp[ok], tn[ok]
             cen = sp.mean(axis=0)
             q = sp - cen
             r = np.einsum("ij,ij->i", sp - tp, tn)
             jac = np.c_[tn[:, 0] * -q[:, 1] + tn[:, 1] * q[:, 0], tn]
-            sol, *_ = np.linalg.lstsq(jac, -r, rcond=None)
+            try:
+                sol = np.linalg.solve(jac.T @ jac, -(jac.T @ r))
+            except np.linalg.LinAlgError:
+                break
             R = _rot(float(sol[0]))
             M = R @ M
             c = R @ (c - cen) + cen + sol[1:]
@@ -184,43 +248,47 @@ def _icp(
     return M, c
 
 
-def match_profile(prof: Points2D, nominal: NominalJaw, tol: Tolerances = DEFAULT_TOL) -> ProfileMatch:
+def match_profile(
+    prof: Points2D, nominal: NominalJaw, tol: Tolerances = DEFAULT_TOL, *, coarse_only: bool = False
+) -> ProfileMatch:
     """Match projected side-wall points (n, 2) to the nominal profile (§5 step 3).
 
-    Tries both mirror states and 12 start rotations (30° apart) with the bounding-box centres
-    aligned, keeps the best three after a coarse ICP and refines them. Deterministic.
+    Tries both mirror states and 8 start rotations (45° apart) with the bounding-box centres
+    aligned, keeps the best two after a coarse ICP and refines them (``coarse_only``: returns
+    the best coarse start, its fraction within 1 mm). Deterministic.
     """
-    tpts, tnrm = invariant_samples(nominal)
-    tree = cKDTree(tpts)
+    target = _Segments(nominal)
     poly = nominal.polygon()
     tc = 0.5 * (poly.min(axis=0) + poly.max(axis=0))
     p = np.asarray(prof, dtype=np.float64)
-    step_c = max(1, len(p) // 600)
+    step_c = max(1, len(p) // 400)
     step_f = max(1, len(p) // tol.icp_points)
     coarse, fine = p[::step_c], p[::step_f]
     cands = []
     for mirror in (1.0, -1.0):
         F = np.diag([mirror, 1.0])
-        for k in range(12):
-            M = _rot(k * np.pi / 6.0) @ F
+        for k in range(8):
+            M = _rot(k * np.pi / 4.0) @ F
             s = coarse @ M.T
             lo, hi = np.percentile(s, [1, 99], axis=0)
             c = tc - 0.5 * (lo + hi)
-            M, c = _icp(coarse, tree, tpts, tnrm, M, c, (10.0, 5.0, 2.5), 6)
-            d, _ = tree.query(coarse @ M.T + c)
-            cands.append((float(np.mean(d < 1.0)), -float(np.median(d)), k, mirror, M, c))
-    cands.sort(key=lambda x: (x[0], x[1]), reverse=True)
+            M, c = _icp(coarse, target, M, c, (12.0, 6.0, 3.0), 4)
+            d, _, _ = target.query(coarse @ M.T + c, 1.0)
+            cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
+    cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
+    if coarse_only:
+        return ProfileMatch(cands[0][3], cands[0][4], cands[0][0], float("nan"), cands[0][0])
     best: ProfileMatch | None = None
-    for frac0, _, _, _, M, c in cands[:3]:
+    for frac0, _, _, M, c in cands[:2]:
         if frac0 <= 0.0:
             continue
-        M, c = _icp(fine, tree, tpts, tnrm, M, c, (2.0, 1.0, 0.5, 0.3), tol.icp_iterations)
-        d, _ = tree.query(fine @ M.T + c)
-        inl = d < tol.align_inlier_dist
+        M, c = _icp(fine, target, M, c, (2.0, 0.8, 0.4), tol.icp_iterations)
+        d, _, _ = target.query(fine @ M.T + c, tol.align_inlier_dist)
+        inl = np.isfinite(d)
         frac = float(inl.mean())
         rms = float(np.sqrt(np.mean(d[inl] ** 2))) if inl.any() else float("inf")
         if best is None or (frac, -rms) > (best.inlier_fraction, -best.rms):
-            best = ProfileMatch(M, c, frac, rms)
+            best = ProfileMatch(M, c, frac, rms, cands[0][0])
     if best is None:
         raise AlignmentError("the scan's profile matches the nominal jaw nowhere")
     return best
@@ -258,14 +326,25 @@ class DatumFit:
 
 
 def _datum_plane(
-    name: str, vox_w: Points3D, nrm_w: Points3D, full_w: Points3D, region: Array, region_full: Array,
-    axis: int, tol: Tolerances, seed: int,
+    name: str,
+    vox_w: Points3D,
+    nrm_w: Points3D,
+    full_w: Points3D,
+    region: Array,
+    region_full: Array,
+    axis: int,
+    tol: Tolerances,
+    seed: int,
 ) -> PlaneFit | FailedFit:
     cosmin = np.cos(np.radians(tol.face_normal_deg))
     cand = region & (np.abs(nrm_w[:, axis]) > cosmin)
     if cand.sum() < tol.min_face_points:
-        return FailedFit(f"datum {name}: {int(cand.sum())} voxel points on the face, too few (unseen?)")
-    found = ransac_plane(vox_w[cand], distance=tol.ransac_distance, iterations=tol.ransac_iterations, seed=seed)
+        return FailedFit(
+            f"datum {name}: {int(cand.sum())} voxel points on the face, too few (unseen?)"
+        )
+    found = ransac_plane(
+        vox_w[cand], distance=tol.ransac_distance, iterations=tol.ransac_iterations, seed=seed
+    )
     if found is None:
         return FailedFit(f"datum {name}: RANSAC found no plane")
     plane, _ = found
@@ -283,7 +362,12 @@ def _datum_plane(
 
 
 def datum_frame(
-    vox: VoxelCloud, full: Points3D, coarse: Pose, nominal: NominalJaw, *, seed: int,
+    vox: VoxelCloud,
+    full: Points3D,
+    coarse: Pose,
+    nominal: NominalJaw,
+    *,
+    seed: int,
     tol: Tolerances = DEFAULT_TOL,
 ) -> tuple[Pose, PlaneFit, PlaneFit, tuple[float, float]]:
     """Datum alignment D1|D2|D3 (DESIGN.md §2, §5 step 3).
@@ -308,18 +392,28 @@ def datum_frame(
     xb, xf = nominal.x_back, pl.x_front
     srch = 4.0 * tol.face_search
     d1 = _datum_plane(
-        "D1", vw, nw, fw,
+        "D1",
+        vw,
+        nw,
+        fw,
         (np.abs(vw[:, 0] - xb) < srch) & zin(vw) & yin(vw),
         (np.abs(fw[:, 0] - xb) < srch) & zin(fw) & yin(fw),
-        0, tol, seed,
+        0,
+        tol,
+        seed,
     )
     x_lo, x_hi = min(xb, xf) + tol.corner_trim, max(xb, xf) - tol.corner_trim
     xin = lambda p: (p[:, 0] > x_lo) & (p[:, 0] < x_hi)  # noqa: E731
     d2 = _datum_plane(
-        "D2", vw, nw, fw,
+        "D2",
+        vw,
+        nw,
+        fw,
         (np.abs(vw[:, 2] - pl.z_lo) < srch) & xin(vw) & yin(vw),
         (np.abs(fw[:, 2] - pl.z_lo) < srch) & xin(fw) & yin(fw),
-        2, tol, seed + 1,
+        2,
+        tol,
+        seed + 1,
     )
     for fit in (d1, d2):
         if isinstance(fit, FailedFit):
@@ -335,7 +429,18 @@ def datum_frame(
     # x(D1 centroid) = x_back, z(D2 centroid) = z_lo, y keeps the coarse origin.
     td = np.array([xb - xh @ d1.centroid, 0.0, pl.z_lo - zh @ d2.centroid])
     pose = coarse.then(Pose(Rd, td))
-    yw = apply(pose, vox.points[wall])[:, 1]
-    y0, y1 = np.percentile(yw, [0.5, 99.5])
+    vw2 = apply(pose, vox.points)
+    nw2 = vox.normals @ pose.R.T
+    w0, w1 = np.percentile(vw2[wall, 1], [0.5, 99.5])
+    cap = np.abs(nw2[:, 1]) > np.cos(np.radians(tol.axis_angle_deg))
+    mid = 0.5 * (w0 + w1)
+    # D3: the end faces where seen (or the support plane they rest on), else the wall extent
+    # widened by the normal radius (wall normals bend near the edges).
+    ends = []
+    for sel, fallback, sgn in ((cap & (vw2[:, 1] < mid), w0, -1.0), (cap & (vw2[:, 1] > mid), w1, 1.0)):
+        ys = vw2[sel, 1]
+        near = ys[np.abs(ys - fallback) < 2 * tol.normal_radius]
+        ends.append(float(np.median(near)) if len(near) >= tol.min_face_points else fallback + sgn * tol.normal_radius)
+    y0, y1 = ends
     pose = Pose(pose.R, pose.t - np.array([0.0, y0, 0.0]))
     return pose, d1, d2, (0.0, float(y1 - y0))

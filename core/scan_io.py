@@ -22,7 +22,13 @@ from typing import Any
 
 import numpy as np
 
-from core.errors import InsufficientPointsError, ScanExtentError, ScanFormatError, ScanUnitsError, ScanValueError
+from core.errors import (
+    InsufficientPointsError,
+    ScanExtentError,
+    ScanFormatError,
+    ScanUnitsError,
+    ScanValueError,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points3D
 
@@ -94,7 +100,9 @@ def _check_values(pts: Array, name: str, tol: Tolerances) -> None:
     bad = ~np.isfinite(pts).all(axis=1)
     nbad = int(bad.sum())
     if nbad:
-        raise ScanValueError(f"{name}: {nbad} of {len(pts)} points have NaN or infinite coordinates")
+        raise ScanValueError(
+            f"{name}: {nbad} of {len(pts)} points have NaN or infinite coordinates"
+        )
     if len(pts) < tol.min_scan_points:
         raise InsufficientPointsError(
             f"{name}: {len(pts)} points, at least {tol.min_scan_points} are needed"
@@ -105,7 +113,9 @@ def _fmt_of(path: Path, fmt: str | None) -> str:
     if fmt is not None:
         f = fmt.lower().lstrip(".")
         if f not in FORMATS.values():
-            raise ScanFormatError(f"unknown scan format {fmt!r} (known: {', '.join(sorted(set(FORMATS.values())))})")
+            raise ScanFormatError(
+                f"unknown scan format {fmt!r} (known: {', '.join(sorted(set(FORMATS.values())))})"
+            )
         return f
     ext = path.suffix.lower()
     if ext not in FORMATS:
@@ -120,7 +130,7 @@ def _ply_header(data: bytes, name: str) -> tuple[str, int, list[tuple[str, int, 
     """(format, header length, elements [(name, count, property types)])."""
     if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n")):
         raise ScanFormatError(f"{name}: not a PLY file (no 'ply' magic)")
-    m = re.search(rb"end_header\r?\n", data[:1 << 20])
+    m = re.search(rb"end_header\r?\n", data[: 1 << 20])
     if m is None:
         raise ScanFormatError(f"{name}: PLY header is truncated (no end_header)")
     fmt = ""
@@ -154,13 +164,17 @@ def _check_ply(data: bytes, name: str) -> bool:
         lines = body.count(b"\n") + (0 if body.endswith(b"\n") or not body else 1)
         need = sum(e[1] for e in elements)
         if lines < need:
-            raise ScanFormatError(f"{name}: truncated PLY: {lines} data lines, header declares {need}")
+            raise ScanFormatError(
+                f"{name}: truncated PLY: {lines} data lines, header declares {need}"
+            )
         if nf == 0:
-            first = body.split(b"\n", nv)[: nv]
+            first = body.split(b"\n", nv)[:nv]
             last = first[-1].split() if first else []
             nprops = len(elements[[e[0] for e in elements].index("vertex")][2])
             if len(last) < nprops:
-                raise ScanFormatError(f"{name}: truncated PLY: last vertex line has {len(last)} of {nprops} values")
+                raise ScanFormatError(
+                    f"{name}: truncated PLY: last vertex line has {len(last)} of {nprops} values"
+                )
         return nf > 0
     need_b = 0
     for el, count, props in elements:
@@ -213,9 +227,12 @@ def _check_text(data: bytes, name: str, n_read: int, pts_header: bool) -> None:
     lines = [ln for ln in data.split(b"\n") if ln.strip()]
     if pts_header and lines and len(lines[0].split()) == 1:
         declared = int(lines[0]) if lines[0].strip().isdigit() else -1
-        if declared >= 0 and n_read < declared:
-            raise ScanFormatError(f"{name}: truncated PTS: {n_read} points, header declares {declared}")
         lines = lines[1:]
+        got = min(n_read, len(lines))
+        if declared >= 0 and got < declared:
+            raise ScanFormatError(f"{name}: truncated PTS: {got} points, header declares {declared}")
+    if lines and len(lines[-1].split()) < 3:
+        raise ScanFormatError(f"{name}: truncated: the last line {lines[-1][:40]!r} is not 'x y z'")
     if n_read < len(lines):
         raise ScanFormatError(
             f"{name}: {len(lines) - n_read} of {len(lines)} lines are not 'x y z' points (truncated or malformed)"
@@ -233,7 +250,9 @@ def _check_stl(data: bytes, name: str) -> None:
     if n == 0:
         raise ScanFormatError(f"{name}: the STL holds no triangles")
     if len(data) < 84 + 50 * n:
-        raise ScanFormatError(f"{name}: truncated binary STL: {len(data)} bytes, {84 + 50 * n} declared")
+        raise ScanFormatError(
+            f"{name}: truncated binary STL: {len(data)} bytes, {84 + 50 * n} declared"
+        )
 
 
 def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAULT_TOL) -> ScanCloud:
@@ -271,13 +290,19 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
         if mesh:
             m = o3d.io.read_triangle_mesh(os.fspath(p))
             if len(m.triangles) == 0:
-                raise ScanFormatError(f"{name}: the mesh holds no triangles (unreadable or truncated)")
+                raise ScanFormatError(
+                    f"{name}: the mesh holds no triangles (unreadable or truncated)"
+                )
             verts = np.asarray(m.vertices)
             if not np.isfinite(verts).all():
                 bad = int((~np.isfinite(verts).all(axis=1)).sum())
-                raise ScanValueError(f"{name}: {bad} mesh vertices have NaN or infinite coordinates")
+                raise ScanValueError(
+                    f"{name}: {bad} mesh vertices have NaN or infinite coordinates"
+                )
             area = float(m.get_surface_area())
-            n = int(np.clip(area * tol.mesh_sample_density, tol.mesh_min_points, tol.mesh_max_points))
+            n = int(
+                np.clip(area * tol.mesh_sample_density, tol.mesh_min_points, tol.mesh_max_points)
+            )
             o3d.utility.random.seed(0)
             pc = m.sample_points_uniformly(number_of_points=n)
         else:
@@ -299,7 +324,9 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
     return ScanCloud(pts, nrm, kind, os.fspath(path), mesh)
 
 
-def check_scan_extent(points: Points3D, nominal_extent: float, tol: Tolerances = DEFAULT_TOL) -> float:
+def check_scan_extent(
+    points: Points3D, nominal_extent: float, tol: Tolerances = DEFAULT_TOL
+) -> float:
     """Check that the scan's size fits a jaw of bounding-box diagonal ``nominal_extent`` (mm).
 
     The robust diagonal (``tol.extent_percentile`` trimmed on each axis) divided by the
@@ -366,7 +393,9 @@ def write_mesh(vertices: Points3D, triangles: Any, path: str | Path) -> Path:
     m.compute_triangle_normals()
     m.compute_vertex_normals()
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        ok = o3d.io.write_triangle_mesh(os.fspath(p), m, write_vertex_normals=p.suffix.lower() != ".obj")
+        ok = o3d.io.write_triangle_mesh(
+            os.fspath(p), m, write_vertex_normals=p.suffix.lower() != ".obj"
+        )
     if not ok:
         raise ScanFormatError(f"{p.name}: could not write the mesh")
     return p

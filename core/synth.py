@@ -24,7 +24,15 @@ from core.nominal import NominalJaw, endpoint_label, profile_polygon
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 
-__all__ = ["SampleOptions", "SynthJaw", "jaw_mesh", "sample_scan", "synth_jaw"]
+__all__ = [
+    "SAMPLE_FORMATS",
+    "SampleOptions",
+    "SynthJaw",
+    "jaw_mesh",
+    "sample_scan",
+    "synth_jaw",
+    "write_sample",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -50,7 +58,9 @@ class SynthJaw:
             "segments": self.segments.tolist(),
             "vertices": {k: v.tolist() for k, v in self.vertices.items()},
             "lambda_i": dict(self.lambdas),
-            "face_offsets": {k: {"offset_mm": o, "tilt_deg": t} for k, (o, t) in self.offsets.items()},
+            "face_offsets": {
+                k: {"offset_mm": o, "tilt_deg": t} for k, (o, t) in self.offsets.items()
+            },
             "polygon": self.polygon.tolist(),
         }
 
@@ -66,7 +76,9 @@ def _line_of(p: Array, q: Array) -> LineFit:
 
 
 def synth_jaw(
-    nominal: NominalJaw, lam: float, offsets: dict[str, tuple[float, float]] | None = None,
+    nominal: NominalJaw,
+    lam: float,
+    offsets: dict[str, tuple[float, float]] | None = None,
     tol: Tolerances = DEFAULT_TOL,
 ) -> SynthJaw:
     """The solid of J(lam) with contact-face ``offsets`` {"R1": (offset mm, tilt deg)}.
@@ -93,7 +105,9 @@ def synth_jaw(
             segs[k, end] = mid + t * e
     poly = profile_polygon(segs, nominal.plate, nominal.side)
     lines = [_line_of(segs[k, 0], segs[k, 1]) for k in range(nominal.m)]
-    shared = {a: b for a, b in nominal.shared_corners(tol)} | {b: a for a, b in nominal.shared_corners(tol)}
+    shared = {a: b for a, b in nominal.shared_corners(tol)} | {
+        b: a for a, b in nominal.shared_corners(tol)
+    }
     verts: dict[str, Array] = {}
     lambdas: dict[str, float] = {}
     for k in range(nominal.m):
@@ -109,7 +123,9 @@ def synth_jaw(
             if not nominal.fixed[k, end]:
                 into = nominal.direction(k) * (1.0 if end == 0 else -1.0)
                 lambdas[lab] = float((w - nominal.segments[k, end]) @ into)
-    return SynthJaw(nominal, float(lam), segs, poly, _edge_labels(poly, nominal, segs), verts, lambdas, offs)
+    return SynthJaw(
+        nominal, float(lam), segs, poly, _edge_labels(poly, nominal, segs), verts, lambdas, offs
+    )
 
 
 def _edge_labels(poly: Points2D, nominal: NominalJaw, segs: Array) -> tuple[str, ...]:
@@ -128,7 +144,13 @@ def _edge_labels(poly: Points2D, nominal: NominalJaw, segs: Array) -> tuple[str,
             if abs(a[0] - b[0]) < 1e-9:
                 lab = "D1" if abs(a[0] - nominal.x_back) < 1e-6 else "front"
             elif abs(a[1] - b[1]) < 1e-9:
-                lab = "D2" if abs(a[1] - pl.z_lo) < 1e-6 else "top" if abs(a[1] - pl.z_hi) < 1e-6 else "horizontal"
+                lab = (
+                    "D2"
+                    if abs(a[1] - pl.z_lo) < 1e-6
+                    else "top"
+                    if abs(a[1] - pl.z_hi) < 1e-6
+                    else "horizontal"
+                )
         out.append(lab)
     return tuple(out)
 
@@ -156,7 +178,9 @@ class SampleOptions:
 
 
 def sample_scan(
-    jaw: SynthJaw, options: SampleOptions | None = None, rng: np.random.Generator | int | None = None
+    jaw: SynthJaw,
+    options: SampleOptions | None = None,
+    rng: np.random.Generator | int | None = None,
 ) -> tuple[Points3D, dict[str, Any]]:
     """Sample (n, 3) scan points of ``jaw`` and return them with the truth dict."""
     opt = options or SampleOptions()
@@ -198,13 +222,15 @@ def sample_scan(
         xz = gen.uniform(lo - m, hi + m, (k, 2))
         xz = xz[~shapely.contains_xy(shp, xz[:, 0], xz[:, 1])]
         extra.append(np.c_[xz[:, 0], gen.normal(0.0, opt.sigma, len(xz)), xz[:, 1]])
-    n_out = int(round(opt.outlier_fraction * opt.n_points))
+    n_out = round(opt.outlier_fraction * opt.n_points)
     if n_out:
         box_lo = np.r_[lo[0] - 5, -5.0, lo[1] - 5]
         box_hi = np.r_[hi[0] + 5, depth + 5, hi[1] + 5]
         u = gen.uniform(box_lo, box_hi, (n_out // 2, 3))
         idx = gen.integers(0, len(P), n_out - n_out // 2)
-        spikes = P[idx] + N[idx] * gen.uniform(0.5, 3.0, (len(idx), 1)) * gen.choice([-1.0, 1.0], (len(idx), 1))
+        spikes = P[idx] + N[idx] * gen.uniform(0.5, 3.0, (len(idx), 1)) * gen.choice(
+            [-1.0, 1.0], (len(idx), 1)
+        )
         extra += [u, spikes]
     W = np.vstack([P, *extra]) if extra else P
     W = W[gen.permutation(len(W))]
@@ -216,7 +242,7 @@ def sample_scan(
     scan = (W @ R.T + t) * opt.scale
     truth = jaw.truth() | {
         "format": "jawqc.scan-truth/1",
-        "n_points": int(len(scan)),
+        "n_points": len(scan),
         "sigma": opt.sigma,
         "outlier_fraction": opt.outlier_fraction,
         "unseen": sorted(unseen),
@@ -243,7 +269,12 @@ def jaw_mesh(jaw: SynthJaw, pose: tuple[Array, Array] | None = None) -> tuple[Po
     """Triangle mesh (vertices (v, 3), triangles (f, 3)) of the extruded jaw solid (CAD-like)."""
     poly, depth = jaw.polygon, jaw.nominal.plate.depth
     k = len(poly)
-    verts = np.vstack([np.c_[poly[:, 0], np.zeros(k), poly[:, 1]], np.c_[poly[:, 0], np.full(k, depth), poly[:, 1]]])
+    verts = np.vstack(
+        [
+            np.c_[poly[:, 0], np.zeros(k), poly[:, 1]],
+            np.c_[poly[:, 0], np.full(k, depth), poly[:, 1]],
+        ]
+    )
     tris: list[list[int]] = []
     index = {(round(x, 9), round(z, 9)): i for i, (x, z) in enumerate(poly)}
     for tri in shapely.constrained_delaunay_triangles(Polygon(poly)).geoms:
@@ -263,3 +294,54 @@ def jaw_mesh(jaw: SynthJaw, pose: tuple[Array, Array] | None = None) -> tuple[Po
         R, t = pose
         V = verts @ np.asarray(R).T + np.asarray(t)
     return V, np.asarray(tris, dtype=np.int64)
+
+
+#: sample formats: name -> (file suffix, kind)
+SAMPLE_FORMATS: dict[str, tuple[str, str]] = {
+    "ply": (".ply", "points-binary"),
+    "ply-ascii": (".ascii.ply", "points-ascii"),
+    "pcd": (".pcd", "points-binary"),
+    "pcd-ascii": (".ascii.pcd", "points-ascii"),
+    "xyz": (".xyz", "points-ascii"),
+    "pts": (".pts", "points-ascii"),
+    "stl": (".stl", "mesh"),
+    "obj": (".obj", "mesh"),
+    "ply-mesh": (".mesh.ply", "mesh"),
+}
+
+
+def write_sample(
+    jaw: SynthJaw,
+    points: Points3D,
+    truth: dict[str, Any],
+    out_dir: Any,
+    name: str,
+    formats: tuple[str, ...],
+) -> list[Any]:
+    """Write ``points`` in the point formats and the (noise-free, posed) solid in the mesh
+    formats of ``formats`` (``SAMPLE_FORMATS``) plus ``<name>.truth.json``; returns the paths."""
+    import json
+    from pathlib import Path
+
+    from core.scan_io import write_mesh, write_scan
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    paths: list[Any] = []
+    pose = truth["pose"]
+    scale = float(truth.get("scale", 1.0))
+    for f in formats:
+        if f not in SAMPLE_FORMATS:
+            raise ValueError(f"unknown sample format {f!r} (known: {', '.join(SAMPLE_FORMATS)})")
+        suffix, kind = SAMPLE_FORMATS[f]
+        p = out / f"{name}{suffix}"
+        if kind == "mesh":
+            V, T = jaw_mesh(jaw, (np.asarray(pose["R"]), np.asarray(pose["t"])))
+            write_mesh(V * scale, T, p)
+        else:
+            write_scan(points, p, ascii=kind == "points-ascii")
+        paths.append(p)
+    tp = out / f"{name}.truth.json"
+    tp.write_text(json.dumps(truth | {"files": [p.name for p in paths]}, indent=1) + "\n")
+    paths.append(tp)
+    return paths

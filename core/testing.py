@@ -36,6 +36,7 @@ from core.typed import Points2D
 
 __all__ = [
     "SEED_DESIGN",
+    "assert_jaw_close",
     "build_jaws_for_part",
     "jitter_seed_design",
     "random_convex_part",
@@ -326,3 +327,40 @@ def build_jaws_for_part(
         if accept is None or accept(design):
             return design
     raise GeometryError(f"build_jaws_for_part: no accepted design in {max_tries} tries")
+
+
+def assert_jaw_close(actual: Any, desired: Any, tol: float = 1e-9) -> None:
+    """Assert two jaws (``JawSpec``, ``Design`` = both jaws, or (m, 2, 2) arrays) are equal to tol mm.
+
+    Compares the segment endpoints in order (labels R1, R2, ... / L1, ...) and, for JawSpec,
+    the side; the error names the worst segment endpoint and its deviation.
+
+    Raises
+    ------
+    AssertionError
+        Different segment counts, sides, or an endpoint farther apart than ``tol`` (mm).
+    """
+    from core.design import Design, JawSpec
+
+    if isinstance(actual, Design) and isinstance(desired, Design):
+        assert_jaw_close(actual.right, desired.right, tol)
+        assert_jaw_close(actual.left, desired.left, tol)
+        return
+    prefix = "S"
+    if isinstance(actual, JawSpec) and isinstance(desired, JawSpec):
+        if actual.side != desired.side:
+            raise AssertionError(f"jaw sides differ: {actual.side} != {desired.side}")
+        prefix = "R" if actual.side == "right" else "L"
+    a = np.asarray(getattr(actual, "segments", actual), dtype=np.float64).reshape(-1, 2, 2)
+    b = np.asarray(getattr(desired, "segments", desired), dtype=np.float64).reshape(-1, 2, 2)
+    if a.shape != b.shape:
+        raise AssertionError(f"segment counts differ: {a.shape[0]} != {b.shape[0]}")
+    if a.size == 0:
+        return
+    dev = np.hypot(*(a - b).transpose(2, 0, 1))  # (m, 2)
+    k, e = np.unravel_index(int(np.argmax(dev)), dev.shape)
+    if dev[k, e] > tol:
+        raise AssertionError(
+            f"endpoint {prefix}{k + 1}.{'pq'[e]} differs by {dev[k, e]:.3g} mm > {tol:g} mm: "
+            f"{a[k, e].tolist()} vs {b[k, e].tolist()}"
+        )

@@ -394,7 +394,7 @@ class ToleranceClass:
             raise ClassFileError(f"malformed design: {exc}") from None
         try:
             check = check_admissible(j_max, tol)
-            vd = validate_design(j_max, tol)
+            vd = check.validation
             contacts = (_opt_pt(doc["toppling_vertex"]), _opt_pt(doc["pushing_vertex"]))
             segments = _segments_from_doc(doc["segments"], vd.geometry)
             limits = doc["limits"]
@@ -520,7 +520,7 @@ def tolerance_class(
         if not (math.isfinite(val) and val >= 0.0):
             raise DesignError(f"{name} must be a finite length >= 0, got {val!r}")
     check = check_admissible(design, tol)
-    vd = validate_design(design, tol)
+    vd = check.validation
     contacts: tuple[Vec2 | None, Vec2 | None] = tuple(check.contacts_used)  # type: ignore[assignment]
     plates: dict[Side, PlateSpec | None] = {}
     for side in SIDES:

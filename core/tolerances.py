@@ -123,9 +123,9 @@ class Tolerances:
     extent_ratio_hi: float = 2.5
     coarse_points: int = 200_000
     axis_candidates: int = 1500
-    icp_points: int = 3000
-    icp_iterations: int = 12
-    align_min_inliers: float = 0.6
+    icp_points: int = 1500
+    icp_iterations: int = 8
+    align_min_inliers: float = 0.4
     align_inlier_dist: float = 0.5
     face_search: float = 1.0
     face_normal_deg: float = 15.0

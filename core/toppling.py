@@ -27,11 +27,18 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from core.design import FrictionRange
 from core.geometry import PartGeometry
-from core.kinematics import ContactKinematics, Regime, edge_abscissa, normal_line_height, vertex_functions
+from core.kinematics import (
+    ContactKinematics,
+    Regime,
+    edge_abscissa,
+    normal_line_height,
+    vertex_functions,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array
 
@@ -40,6 +47,7 @@ __all__ = [
     "ToppleInputs",
     "ToppleResult",
     "evaluate_conditions",
+    "graph_bands",
     "jam_margin",
     "toppling_check",
 ]
@@ -47,6 +55,22 @@ __all__ = [
 #: Codes of the toppling phase in the order of MECHANICS §5.6 (ties of fail_theta go first).
 TOPPLING_CODES = ("CONTACT_LOST", "EPS_MOVING", "TOPPLE_KIN", "SEPARATION", "LIFTOFF", "JAM")
 _STRICT = {"CONTACT_LOST": True, "EPS_MOVING": True}
+ALL_PARTS = frozenset({"forces", "jam", "eps", "contact"})
+#: parts of evaluate_conditions each condition function / margin needs
+_NEEDS = {
+    "g_CONTACT_LOST": frozenset({"contact"}),
+    "g_EPS_MOVING": frozenset({"eps"}),
+    "g_TOPPLE_KIN": frozenset(),
+    "g_SEPARATION": frozenset({"forces"}),
+    "g_LIFTOFF": frozenset({"forces"}),
+    "g_JAM": frozenset({"forces", "jam"}),
+    "u_L": frozenset(),
+    "N_A": frozenset({"forces"}),
+    "N_A'": frozenset({"forces"}),
+    "N_P": frozenset({"forces"}),
+    "m_jam": frozenset({"forces", "jam"}),
+    "contact": frozenset({"contact"}),
+}
 
 # --------------------------------------------------------------------------- closed-form m_jam
 # m_jam = min_{x in Q} ||x||_1, Q = conv{w_1..w_6} (a polytope in R^3). The minimum of the convex
@@ -59,7 +83,12 @@ _TRIPLES = np.array(list(itertools.combinations(range(6), 3)))  # (20, 3)
 _TETRA = np.array(list(itertools.combinations(range(6), 4)))  # (15, 4)
 _TIDX = {tuple(t): a for a, t in enumerate(_TRIPLES.tolist())}
 # barycentric numerators of the origin in tetra (a, b, c, d): T[bcd], -T[acd], T[abd], -T[abc]
-_TET_TRI = np.array([[_TIDX[(b, c, d)], _TIDX[(a, c, d)], _TIDX[(a, b, d)], _TIDX[(a, b, c)]] for a, b, c, d in _TETRA])
+_TET_TRI = np.array(
+    [
+        [_TIDX[(b, c, d)], _TIDX[(a, c, d)], _TIDX[(a, b, d)], _TIDX[(a, b, c)]]
+        for a, b, c, d in _TETRA
+    ]
+)
 _TET_SGN = np.array([1.0, -1.0, 1.0, -1.0])
 _AX_OTHER = np.array([[1, 2], [0, 2], [0, 1]])
 
@@ -144,6 +173,7 @@ def evaluate_conditions(
     sh_a2: Array,
     z_a: Array | None = None,
     tol: Tolerances = DEFAULT_TOL,
+    need: frozenset[str] | None = None,
 ) -> dict[str, Array]:
     """All condition functions and margins at points (theta, edges, signs), MECHANICS §5.
 
@@ -153,6 +183,8 @@ def evaluate_conditions(
     s_a, s_a2 : (p,) slip signs sigma_A, sigma_A'. sh_a, sh_a2 : (p,) signs of h_A, h_A'
         (the table slip sign sigma_P ranges over these, mode any).
     z_a : optional (p,) heights of A (toppling graph scans); default inp.z_a.
+    need : parts to compute, a subset of ``ALL_PARTS`` = {"forces", "jam", "eps", "contact"}
+        (kinematics always); default all.
 
     Returns
     -------
@@ -161,90 +193,95 @@ def evaluate_conditions(
     """
     geom = inp.geom
     th = np.asarray(theta, dtype=np.float64)
+    want = ALL_PARTS if need is None else need
     za = np.full(th.shape, inp.z_a) if z_a is None else np.asarray(z_a, dtype=np.float64)
     za2 = inp.z_a2
     phi_i = geom.psi[i] + th
     phi_k = geom.psi[k] + th
     di, dk = geom.d[i], geom.d[k]
     si, ci, sk, ck = np.sin(phi_i), np.cos(phi_i), np.sin(phi_k), np.cos(phi_k)
-    xa = edge_abscissa(di, phi_i, za)
-    xa2 = edge_abscissa(dk, phi_k, za2)
-    ha = normal_line_height(di, phi_i, za)
-    ha2 = normal_line_height(dk, phi_k, za2)
+    xa = (di + za * ci) / si
+    xa2 = (dk + za2 * ck) / sk
+    ha = (za + di * ci) / (si * si)
+    ha2 = (za2 + dk * ck) / (sk * sk)
     u_l = ha - ha2
-    xc = geom.com[0] * np.cos(th) - geom.com[1] * np.sin(th)
-    # ---- intended-motion forces, 16 corners (§5.2, §6)
-    m_a, m_a2, m_s, sig_p = _corners(inp)
-    sa, sa2 = s_a[:, None], s_a2[:, None]
-    a1x = -si[:, None] - sa * m_a * ci[:, None]
-    a1z = ci[:, None] - sa * m_a * si[:, None]
-    t1 = (si * ha)[:, None] - sa * m_a * di[:, None]
-    a2x = -sk[:, None] - sa2 * m_a2 * ck[:, None]
-    a2z = ck[:, None] - sa2 * m_a2 * sk[:, None]
-    t2 = (sk * ha2)[:, None] - sa2 * m_a2 * dk[:, None]
-    p = -sig_p * m_s  # (16,)
-    x = xc[:, None]
-    det = -a1x * t2 + a2x * t1 + p * (a1z * t2 - a2z * t1)
-    d_a = a2x * x + p * (t2 - a2z * x)
-    d_a2 = -a1x * x + p * (a1z * x - t1)
-    d_p = a1x * (a2z * x - t2) - a2x * (a1z * x - t1)
-    valid = (sig_p[None, :] == sh_a[:, None]) | (sig_p[None, :] == sh_a2[:, None])
-    ref = det[:, :1]
-    cons = det * ref
-    big = np.inf
-    with np.errstate(divide="ignore", invalid="ignore"):
-        n_a = np.where(valid, d_a / det, big).min(axis=1)
-        n_a2 = np.where(valid, d_a2 / det, big).min(axis=1)
-        n_p = np.where(valid, d_p / det, big).min(axis=1)
-    g_cons = np.where(valid, cons, big).min(axis=1)
-    g_sep = np.minimum(np.where(valid, np.minimum(d_a * det, d_a2 * det), big).min(axis=1), g_cons)
-    g_lift = np.minimum(np.where(valid, d_p * det, big).min(axis=1), g_cons)
-    tiny = np.where(valid, np.abs(det), big).min(axis=1) / geom.rho <= tol.det_rel
-    # ---- wedge (§5.3) at (mu_g,max, mu_s,max)
-    mu, mus = inp.mu_g.hi, inp.mu_s.hi
-    ng = 1.0 / math.sqrt(1.0 + mu * mu)
-    w = np.empty((len(th), 6, 3))
-    for col, (sn, cs, h_, d_, s_) in enumerate(((si, ci, ha, di, 1.0), (sk, ck, ha2, dk, 1.0))):
-        _ = s_
-        for sgn_i, sgn in enumerate((1.0, -1.0)):
-            r = 2 * col + sgn_i
-            w[:, r, 0] = (-sn + sgn * mu * cs) * ng
-            w[:, r, 1] = (cs + sgn * mu * sn) * ng
-            w[:, r, 2] = (sn * h_ + sgn * mu * d_) * ng / geom.rho
-    nps = 1.0 / math.sqrt(1.0 + mus * mus)
-    w[:, 4, :] = (mus * nps, nps, 0.0)
-    w[:, 5, :] = (-mus * nps, nps, 0.0)
-    m_jam = jam_margin(w)
-    # ---- moving clearance (§2.4): contact points in the body frame
-    c, s = np.cos(th), np.sin(th)
-    v = geom.vertices
-    dist = np.full(th.shape, np.inf)
-    for xx, zz in ((xa, za), (xa2, np.full(th.shape, za2))):
-        bx, bz = c * xx + s * zz, -s * xx + c * zz
-        dd = np.hypot(bx[:, None] - v[None, :, 0], bz[:, None] - v[None, :, 1]).min(axis=1)
-        dist = np.minimum(dist, dd)
-    vmax = vertex_functions(geom, th).max(axis=1)
-    contact = np.minimum(np.minimum(vmax - za, vmax - za2), np.minimum(za, za2))
-    return {
+    out: dict[str, Array] = {
         "u_L": u_l,
         "h_A": ha,
         "h_A'": ha2,
         "X_A": xa,
         "X_A'": xa2,
-        "N_A": n_a,
-        "N_A'": n_a2,
-        "N_P": n_p,
-        "m_jam": m_jam,
-        "eps_dist": dist,
-        "contact": contact,
-        "det_tiny": tiny.astype(np.float64),
-        "g_CONTACT_LOST": contact,
-        "g_EPS_MOVING": dist - inp.eps,
         "g_TOPPLE_KIN": u_l,
-        "g_SEPARATION": g_sep,
-        "g_LIFTOFF": g_lift,
-        "g_JAM": np.where(tiny, -1.0, m_jam - tol.jam_margin),
     }
+    tiny: Array | None = None
+    if "forces" in want or "jam" in want:
+        # ---- intended-motion forces, 16 corners (§5.2, §6)
+        xc = geom.com[0] * np.cos(th) - geom.com[1] * np.sin(th)
+        m_a, m_a2, m_s, sig_p = _corners(inp)
+        sa, sa2 = s_a[:, None], s_a2[:, None]
+        a1x = -si[:, None] - sa * m_a * ci[:, None]
+        a1z = ci[:, None] - sa * m_a * si[:, None]
+        t1 = (si * ha)[:, None] - sa * m_a * di[:, None]
+        a2x = -sk[:, None] - sa2 * m_a2 * ck[:, None]
+        a2z = ck[:, None] - sa2 * m_a2 * sk[:, None]
+        t2 = (sk * ha2)[:, None] - sa2 * m_a2 * dk[:, None]
+        p = -sig_p * m_s  # (16,)
+        x = xc[:, None]
+        det = -a1x * t2 + a2x * t1 + p * (a1z * t2 - a2z * t1)
+        d_a = a2x * x + p * (t2 - a2z * x)
+        d_a2 = -a1x * x + p * (a1z * x - t1)
+        d_p = a1x * (a2z * x - t2) - a2x * (a1z * x - t1)
+        valid = (sig_p[None, :] == sh_a[:, None]) | (sig_p[None, :] == sh_a2[:, None])
+        big = np.inf
+        adet = np.abs(det)
+        tiny = np.where(valid, adet, big).min(axis=1) / geom.rho <= tol.det_rel
+        safe = np.where(adet > 0.0, det, 1.0)
+        g_cons = np.where(valid, det * det[:, :1], big).min(axis=1)
+        out["N_A"] = np.where(valid, d_a / safe, big).min(axis=1)
+        out["N_A'"] = np.where(valid, d_a2 / safe, big).min(axis=1)
+        out["N_P"] = np.where(valid, d_p / safe, big).min(axis=1)
+        out["g_SEPARATION"] = np.minimum(
+            np.where(valid, np.minimum(d_a * det, d_a2 * det), big).min(axis=1), g_cons
+        )
+        out["g_LIFTOFF"] = np.minimum(np.where(valid, d_p * det, big).min(axis=1), g_cons)
+        out["det_tiny"] = tiny.astype(np.float64)
+    if "jam" in want:
+        # ---- wedge (§5.3) at (mu_g,max, mu_s,max)
+        mu, mus = inp.mu_g.hi, inp.mu_s.hi
+        ng = 1.0 / math.sqrt(1.0 + mu * mu)
+        w = np.empty((len(th), 6, 3))
+        for col, (sn, cs, h_, d_) in enumerate(((si, ci, ha, di), (sk, ck, ha2, dk))):
+            for sgn_i, sgn in enumerate((1.0, -1.0)):
+                r = 2 * col + sgn_i
+                w[:, r, 0] = (-sn + sgn * mu * cs) * ng
+                w[:, r, 1] = (cs + sgn * mu * sn) * ng
+                w[:, r, 2] = (sn * h_ + sgn * mu * d_) * (ng / geom.rho)
+        nps = 1.0 / math.sqrt(1.0 + mus * mus)
+        w[:, 4, :] = (mus * nps, nps, 0.0)
+        w[:, 5, :] = (-mus * nps, nps, 0.0)
+        m_jam = jam_margin(w)
+        out["m_jam"] = m_jam
+        assert tiny is not None
+        out["g_JAM"] = np.where(tiny, -1.0, m_jam - tol.jam_margin)
+    if "eps" in want:
+        # ---- moving clearance (§2.4): contact points in the body frame
+        c, s = np.cos(th), np.sin(th)
+        v = geom.vertices
+        b1 = np.stack(
+            [c * xa + s * za, -s * xa + c * za, c * xa2 + s * za2, -s * xa2 + c * za2], axis=1
+        )
+        dd = np.hypot(
+            b1[:, [0, 2], None] - v[None, None, :, 0], b1[:, [1, 3], None] - v[None, None, :, 1]
+        )
+        dist = dd.min(axis=(1, 2))
+        out["eps_dist"] = dist
+        out["g_EPS_MOVING"] = dist - inp.eps
+    if "contact" in want:
+        vmax = vertex_functions(geom, th).max(axis=1)
+        contact = np.minimum(np.minimum(vmax - za, vmax - za2), np.minimum(za, za2))
+        out["contact"] = contact
+        out["g_CONTACT_LOST"] = contact
+    return out
 
 
 # --------------------------------------------------------------------------- the check
@@ -294,18 +331,27 @@ def _regime_arrays(reg: Regime, theta: Array) -> tuple[Array, ...]:
     )
 
 
+def _eval(
+    inp: ToppleInputs, arr: tuple[Array, ...], tol: Tolerances, need: frozenset[str] | None = None
+) -> dict[str, Array]:
+    th, i, k, s_a, s_a2, sh_a, sh_a2 = arr
+    return evaluate_conditions(inp, th, i, k, s_a, s_a2, sh_a, sh_a2, tol=tol, need=need)
+
+
 _MARGIN_KEYS = {
     "u_L": "u_L",
     "N_A": "N_A",
     "N_A'": "N_A'",
     "N_P": "N_P",
     "wedge": "m_jam",
-    "eps": "g_EPS_MOVING",
+    "eps": "g_EPS_MOVING",  # eps_dist - eps
     "contact": "contact",
 }
 
 
-def toppling_check(kin: ContactKinematics, inp: ToppleInputs, tol: Tolerances = DEFAULT_TOL) -> ToppleResult:
+def toppling_check(
+    kin: ContactKinematics, inp: ToppleInputs, tol: Tolerances = DEFAULT_TOL
+) -> ToppleResult:
     """Conditions of MECHANICS §2.2, §2.4, §5.1-§5.4 on [0, theta_f] (§5.6 evaluation)."""
     g = max(int(tol.grid_per_regime), 2)
     xtol = math.radians(tol.root_xtol_deg)
@@ -316,13 +362,13 @@ def toppling_check(kin: ContactKinematics, inp: ToppleInputs, tol: Tolerances = 
     if live:
         parts = [_regime_arrays(r, gr) for r, gr in zip(live, grids, strict=True)]
         cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
-        ev = evaluate_conditions(inp, *cat, tol=tol)  # type: ignore[arg-type]
+        ev = _eval(inp, tuple(cat), tol)
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
     geom = inp.geom
 
     def scalar(reg: Regime, key: str) -> Any:
         def f(t: float) -> float:
-            out = evaluate_conditions(inp, *_regime_arrays(reg, np.array([t])), tol=tol)
+            out = _eval(inp, _regime_arrays(reg, np.array([t])), tol, _NEEDS[key])
             return float(out[key][0])
 
         return f
@@ -362,8 +408,13 @@ def toppling_check(kin: ContactKinematics, inp: ToppleInputs, tol: Tolerances = 
         fail_theta, fail_code = ft, fc
     margins = _margins(inp, live, grids, ev, tol) if live else {}
     switches = [
-        {"contact": s.contact, "vertex": f"v{s.vertex + 1}" if s.vertex >= 0 else None,
-         "theta_deg": math.degrees(s.theta), "from_edge": f"e{s.from_edge + 1}", "to_edge": f"e{s.to_edge + 1}"}
+        {
+            "contact": s.contact,
+            "vertex": f"v{s.vertex + 1}" if s.vertex >= 0 else None,
+            "theta_deg": math.degrees(s.theta),
+            "from_edge": f"e{s.from_edge + 1}",
+            "to_edge": f"e{s.to_edge + 1}",
+        }
         for s in kin.switches
     ]
     edges: list[dict[str, Any]] = []
@@ -374,7 +425,14 @@ def toppling_check(kin: ContactKinematics, inp: ToppleInputs, tol: Tolerances = 
             if edges and edges[-1]["contact"] == name and edges[-1]["edge"] == lab:
                 edges[-1]["to_deg"] = math.degrees(r.hi)
             else:
-                edges.append({"contact": name, "edge": lab, "from_deg": math.degrees(r.lo), "to_deg": math.degrees(r.hi)})
+                edges.append(
+                    {
+                        "contact": name,
+                        "edge": lab,
+                        "from_deg": math.degrees(r.lo),
+                        "to_deg": math.degrees(r.hi),
+                    }
+                )
     _ = geom
     return ToppleResult(
         ok=fail_code is None,
@@ -435,7 +493,126 @@ def _margins(
     if fine_parts:
         parts = [_regime_arrays(r, th) for r, th in fine_parts]
         cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
-        sub = evaluate_conditions(inp, *cat, tol=tol)  # type: ignore[arg-type]
+        need = frozenset().union(*(_NEEDS[key] for _, key, _ in wanted))
+        sub = _eval(inp, tuple(cat), tol, need)
         for name, key, s0 in wanted:
             best[name] = min(best[name], float(sub[key][s0 : s0 + 33].min()))
     return best
+
+
+# --------------------------------------------------------------------------- toppling graph data
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    out: list[tuple[int, int]] = []
+    j = 0
+    n = len(mask)
+    while j < n:
+        if mask[j]:
+            e = j
+            while e + 1 < n and mask[e + 1]:
+                e += 1
+            out.append((j, e))
+            j = e + 1
+        else:
+            j += 1
+    return out
+
+
+def graph_bands(
+    kin: ContactKinematics,
+    inp: ToppleInputs,
+    theta: Array,
+    tol: Tolerances = DEFAULT_TOL,
+    z_step: float = 0.5,
+) -> dict[str, Any]:
+    """Toppling-graph curves on A's contact-edge line (paper Fig. 5, MECHANICS §5, §13 table).
+
+    For each theta: H_i (§5.1), the force-feasible z set (§5.2, all friction corners) and the
+    wedge-feasible z set (m_jam <= jam_margin, §5.3) of a contact at height z on edge i's line,
+    z scanned in [0, 1.1 rho] with ``z_step`` and band ends refined by bisection to 1e-6 mm.
+    A's own slip sign and h sign follow z; A' is the used pushing contact.
+    """
+    geom = inp.geom
+    th = np.asarray(theta, dtype=np.float64)
+    bps = kin.breakpoints
+    reg_idx = np.clip(np.searchsorted(bps, th, side="right") - 1, 0, len(kin.regimes) - 1)
+    regs = [kin.regimes[r] for r in reg_idx]
+    vv = vertex_functions(geom, th)
+    zs = np.arange(0.0, 1.1 * geom.rho + z_step, z_step)
+    nz = len(zs)
+    h_curve = np.full(len(th), np.nan)
+    f_curve = np.full(len(th), np.nan)
+    force_bands: list[list[list[float]]] = []
+    wedge_bands: list[list[list[float]]] = []
+    edges: list[list[str | None]] = []
+    for t_j, (t, r) in enumerate(zip(th, regs, strict=True)):
+        edges.append([f"e{r.i + 1}" if r.i >= 0 else None, f"e{r.k + 1}" if r.k >= 0 else None])
+        if r.lost:
+            force_bands.append([])
+            wedge_bands.append([])
+            continue
+        phi_i, phi_k = geom.psi[r.i] + t, geom.psi[r.k] + t
+        ha2 = float(normal_line_height(geom.d[r.k], np.array(phi_k), inp.z_a2))
+        h_curve[t_j] = math.sin(phi_i) ** 2 * ha2 - geom.d[r.i] * math.cos(phi_i)
+
+        def pred(
+            z: Array, r: Regime = r, t: float = float(t), phi_i: float = float(phi_i)
+        ) -> tuple[Array, Array]:
+            n = len(z)
+            xa = edge_abscissa(geom.d[r.i], np.full(n, phi_i), z)
+            ha = normal_line_height(geom.d[r.i], np.full(n, phi_i), z)
+            args = _regime_arrays(r, np.full(n, t))
+            ev = evaluate_conditions(
+                inp,
+                args[0],
+                args[1],
+                args[2],
+                np.where(xa >= 0, 1.0, -1.0),
+                args[4],
+                np.where(ha >= 0, 1.0, -1.0),
+                args[6],
+                z_a=z,
+                tol=tol,
+            )
+            force = (ev["g_SEPARATION"] > 0) & (ev["g_LIFTOFF"] > 0)
+            return force.astype(np.float64), (ev["g_JAM"] <= 0).astype(np.float64)
+
+        fz, wz = pred(zs)
+        bands = []
+        for mask, which in ((fz, 0), (wz, 1)):
+            out: list[list[float]] = []
+            for a, b in _runs(mask > 0.5):
+                lo = zs[a] if a == 0 else _bisect_z(pred, which, zs[a - 1], zs[a])
+                hi = zs[b] if b == nz - 1 else _bisect_z(pred, which, zs[b + 1], zs[b])
+                out.append([float(lo), float(hi)])
+            bands.append(out)
+        force_bands.append(bands[0])
+        wedge_bands.append(bands[1])
+        if bands[0] and bands[0][-1][1] >= zs[-1]:
+            f_curve[t_j] = bands[0][-1][0]
+    return {
+        "theta_deg": np.degrees(th).tolist(),
+        "V": vv.tolist(),
+        "max_V": vv.max(axis=1).tolist(),
+        "z_A": inp.z_a,
+        "z_A'": inp.z_a2,
+        "H": h_curve.tolist(),
+        "F": f_curve.tolist(),
+        "force_bands": force_bands,
+        "wedge_bands": wedge_bands,
+        "contact_edges": edges,
+        "z_scan_mm": [0.0, float(zs[-1]), z_step],
+    }
+
+
+def _bisect_z(pred: Any, which: int, outside: float, inside: float, xtol: float = 1e-6) -> float:
+    """Boundary between a z where pred[which] is False (outside) and True (inside)."""
+    a, b = outside, inside
+    while abs(b - a) > xtol:
+        m = 0.5 * (a + b)
+        if bool(pred(np.array([m]))[which][0]):
+            b = m
+        else:
+            a = m
+    return b

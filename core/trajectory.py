@@ -65,6 +65,7 @@ __all__ = [
 Translation = Callable[[Array], Array]
 
 _BISECT_MAX = 60
+_GOLDEN_ITERS = 40  # 0.618^40 ~ 4e-9 of two grid cells
 
 
 @dataclass(frozen=True, slots=True)
@@ -377,6 +378,55 @@ def _brackets(f: Array, zero: float) -> tuple[NDArray[np.intp], ...]:
     return tuple(np.nonzero(change))
 
 
+def _dips(f: Array, zero: float) -> tuple[NDArray[np.intp], ...]:
+    """Interior grid points (j, *index) where f may touch zero without a sign change on the grid.
+
+    A discrete extremum of f toward zero at grid point j (same sign at j - 1, j, j + 1, |f_j|
+    within one grid step's change) may hide two roots in [theta_{j-1}, theta_{j+1}]: a vertex
+    that dips into a jaw and leaves again between two samples.
+    """
+    live = np.max(np.abs(f), axis=0) > zero
+    mid = f[1:-1]
+    d_prev = mid - f[:-2]
+    d_next = f[2:] - mid
+    sg = np.sign(mid)
+    cand = (
+        (d_prev * d_next < 0.0)
+        & (np.sign(d_next) == sg)
+        & (sg != 0.0)
+        & (np.sign(f[:-2]) == sg)
+        & (np.sign(f[2:]) == sg)
+        & (np.abs(mid) <= np.maximum(np.abs(d_prev), np.abs(d_next)))
+        & live[None, ...]
+    )
+    j, *rest = np.nonzero(cand)
+    return (j + 1, *rest)
+
+
+def _golden_extremum(
+    f: Callable[[Array], Array], lo: Array, hi: Array, sign: Array, iters: int
+) -> tuple[Array, Array]:
+    """Vectorised golden-section search of min sign * f on [lo, hi]: (theta, f(theta))."""
+    g = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = lo.copy(), hi.copy()
+    c, d = b - g * (b - a), a + g * (b - a)
+    fc, fd = sign * f(c), sign * f(d)
+    for _ in range(iters):
+        left = fc < fd  # the minimum is in [a, d]
+        a = np.where(left, a, c)
+        b = np.where(left, d, b)
+        x = np.where(left, b - g * (b - a), a + g * (b - a))
+        fx = sign * f(x)
+        c, d, fc, fd = (
+            np.where(left, x, d),
+            np.where(left, c, x),
+            np.where(left, fx, fd),
+            np.where(left, fc, fx),
+        )
+    best = np.where(fc < fd, c, d)
+    return best, sign * np.minimum(fc, fd)
+
+
 def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> float:
     """Depth proxy of §8.1 at one pose (un-eroded part)."""
     q = _pose(part_vertices, np.array([theta]), np.array([t]))[0]
@@ -401,7 +451,7 @@ def trajectory_clearance(
     *,
     side: Side,
     breakpoints_deg: Sequence[float] = (),
-    depth_samples: int = 8,
+    depth_samples: int = 3,
     tol: Tolerances = DEFAULT_TOL,
 ) -> JawTrajectory:
     """Trajectory clearance of one jaw (MECHANICS.md §8.1 by the §8.2 event method).
@@ -460,26 +510,73 @@ def trajectory_clearance(
         offset += k
         f1, f2 = _f_all(sc, grid, tg)
         cells, kinds, ii, jj = [], [], [], []
+        dips, dkinds, di, dj = [], [], [], []
         for kind, f in ((1, f1), (2, f2)):
             cell, i_idx, j_idx = _brackets(f, tol.min_segment_length)
             cells.append(cell)
             kinds.append(np.full(len(cell), kind, dtype=np.intp))
             ii.append(i_idx)
             jj.append(j_idx)
+            pt, i_idx, j_idx = _dips(f, tol.min_segment_length)
+            dips.append(pt)
+            dkinds.append(np.full(len(pt), kind, dtype=np.intp))
+            di.append(i_idx)
+            dj.append(j_idx)
+        lo_l, hi_l, flo_l, fhi_l, k_l, i_l, j_l = [], [], [], [], [], [], []
         cell = np.concatenate(cells)
-        if len(cell) == 0:
-            continue
-        kind_a, i_a, j_a = np.concatenate(kinds), np.concatenate(ii), np.concatenate(jj)
-        lo, hi = grid[cell], grid[cell + 1]
-        fpick = _picker(sc, kind_a, i_a, j_a)
-        t_lo, t_hi = tg[cell], tg[cell + 1]
-        f_lo, f_hi = fpick(lo, t_lo), fpick(hi, t_hi)
+        if len(cell):
+            kind_a, i_a, j_a = np.concatenate(kinds), np.concatenate(ii), np.concatenate(jj)
+            fpick = _picker(sc, kind_a, i_a, j_a)
+            lo, hi = grid[cell], grid[cell + 1]
+            lo_l.append(lo)
+            hi_l.append(hi)
+            flo_l.append(fpick(lo, tg[cell]))
+            fhi_l.append(fpick(hi, tg[cell + 1]))
+            k_l.append(kind_a)
+            i_l.append(i_a)
+            j_l.append(j_a)
+        pt = np.concatenate(dips)
+        if len(pt):  # a possible dip through zero between grid points: find the extremum
+            kind_d, i_d, j_d = np.concatenate(dkinds), np.concatenate(di), np.concatenate(dj)
+            dpick = _picker(sc, kind_d, i_d, j_d)
+            lo, hi = grid[pt - 1], grid[pt + 1]
+            f_mid = dpick(grid[pt], tg[pt])
+            sign = np.sign(f_mid)
 
-        def fsel(th: Array, fpick: Any = fpick) -> Array:
+            def fdip(th: Array, dpick: Any = dpick) -> Array:
+                out: Array = dpick(th, tr(th))
+                return out
+
+            x, fx = _golden_extremum(fdip, lo, hi, sign, _GOLDEN_ITERS)
+            crossed = np.sign(fx) != sign
+            if np.any(crossed):
+                c = crossed
+                f_lo, f_hi = dpick(lo, tg[pt - 1])[c], dpick(hi, tg[pt + 1])[c]
+                lo_l += [lo[c], x[c]]
+                hi_l += [x[c], hi[c]]
+                flo_l += [f_lo, fx[c]]
+                fhi_l += [fx[c], f_hi]
+                k_l += [kind_d[c], kind_d[c]]
+                i_l += [i_d[c], i_d[c]]
+                j_l += [j_d[c], j_d[c]]
+        if not lo_l:
+            continue
+        fpick_all = _picker(sc, np.concatenate(k_l), np.concatenate(i_l), np.concatenate(j_l))
+
+        def fsel(th: Array, fpick: Any = fpick_all) -> Array:
             out: Array = fpick(th, tr(th))
             return out
 
-        events.append(_illinois(fsel, lo, hi, f_lo, f_hi, xtol))
+        events.append(
+            _illinois(
+                fsel,
+                np.concatenate(lo_l),
+                np.concatenate(hi_l),
+                np.concatenate(flo_l),
+                np.concatenate(fhi_l),
+                xtol,
+            )
+        )
     ev = np.unique(np.concatenate(events)) if events else np.empty(0)
     ev = ev[(ev > 0.0) & (ev < theta_f)]
     bounds = np.concatenate([[0.0], ev, [theta_f]])

@@ -134,7 +134,7 @@ class ValidatedDesign:
 
 
 def segment_label(side: Side, index: int) -> str:
-    """"R1" for the first right segment, "L2" for the second left one (interfaces.md)."""
+    """ "R1" for the first right segment, "L2" for the second left one (interfaces.md)."""
     return f"{'R' if side == 'right' else 'L'}{index + 1}"
 
 
@@ -165,9 +165,7 @@ def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> 
     if np.any(turn <= tol.convex_tol):
         j = int(np.argmin(turn))
         kind = "collinear" if abs(turn[j]) <= tol.convex_tol else "a reflex (clockwise) turn"
-        bad(
-            f"the part must be strictly convex and counter-clockwise: {kind} at v{(j + 1) % n + 1}"
-        )
+        bad(f"the part must be strictly convex and counter-clockwise: {kind} at v{(j + 1) % n + 1}")
     else:
         # all left turns: CCW and convex iff the edge directions wind once
         ang = np.arctan2(turn, np.einsum("ij,ij->i", e, np.roll(e, -1, axis=0)))
@@ -207,7 +205,9 @@ def _check_com(design: Design, part_ok: bool, out: list[ValidationIssue]) -> boo
         ok = False
         out.append(
             ValidationIssue(
-                "INPUT_COM", f"the COM ({c[0]:g}, {c[1]:g}) must lie strictly inside the part", "part.com"
+                "INPUT_COM",
+                f"the COM ({c[0]:g}, {c[1]:g}) must lie strictly inside the part",
+                "part.com",
             )
         )
     if not (0 < c[0] < v[1, 0]):
@@ -227,7 +227,11 @@ def _check_theta(design: Design, out: list[ValidationIssue]) -> bool:
     th = design.part.theta_f_deg
     if not 0 < th < 180:
         out.append(
-            ValidationIssue("INPUT_THETA", f"theta_f must lie in (0, 180) degrees, got {th:g}", "part.theta_f_deg")
+            ValidationIssue(
+                "INPUT_THETA",
+                f"theta_f must lie in (0, 180) degrees, got {th:g}",
+                "part.theta_f_deg",
+            )
         )
         return False
     if len(v) < 2:
@@ -248,12 +252,17 @@ def _check_theta(design: Design, out: list[ValidationIssue]) -> bool:
 
 def _check_friction(design: Design, out: list[ValidationIssue]) -> bool:
     ok = True
-    for name, fr in (("mu_gripper", design.part.mu_gripper), ("mu_surface", design.part.mu_surface)):
+    for name, fr in (
+        ("mu_gripper", design.part.mu_gripper),
+        ("mu_surface", design.part.mu_surface),
+    ):
         if not (0 <= fr.lo <= fr.hi):
             ok = False
             out.append(
                 ValidationIssue(
-                    "INPUT_FRICTION", f"{name} needs 0 <= min <= max, got [{fr.lo:g}, {fr.hi:g}]", f"part.{name}"
+                    "INPUT_FRICTION",
+                    f"{name} needs 0 <= min <= max, got [{fr.lo:g}, {fr.hi:g}]",
+                    f"part.{name}",
                 )
             )
     if design.part.vertex_clearance < 0:
@@ -295,7 +304,9 @@ def _assign(
         dist = np.abs(cross2(u[:, None, :], rel))  # (n, 2)
         along = np.einsum("nd,nkd->nk", u, rel)
         worst = dist.max(axis=1)
-        inside = np.all((along >= -tol.tol_on_edge) & (along <= geom.length[:, None] + tol.tol_on_edge), axis=1)
+        inside = np.all(
+            (along >= -tol.tol_on_edge) & (along <= geom.length[:, None] + tol.tol_on_edge), axis=1
+        )
         cand = np.where(inside, worst, np.inf)
         i = int(np.argmin(cand))
         if not np.isfinite(cand[i]) or cand[i] > tol.tol_on_edge:
@@ -312,7 +323,11 @@ def _assign(
                     label,
                 )
             )
-            res.append(SegmentInfo(label, side, idx, -1, p.copy(), q.copy(), (math.nan, math.nan), float(dseg[j])))
+            res.append(
+                SegmentInfo(
+                    label, side, idx, -1, p.copy(), q.copy(), (math.nan, math.nan), float(dseg[j])
+                )
+            )
             continue
         s = np.clip(along[i], 0.0, geom.length[i])
         snapped = vf[i][None, :] + s[:, None] * u[i][None, :]
@@ -320,16 +335,32 @@ def _assign(
         sp, sq = snapped[0].copy(), snapped[1].copy()
         sp.setflags(write=False)
         sq.setflags(write=False)
-        info = SegmentInfo(label, side, idx, i, sp, sq, (float(snap[0]), float(snap[1])), float(worst[i]))
+        info = SegmentInfo(
+            label, side, idx, i, sp, sq, (float(snap[0]), float(snap[1])), float(worst[i])
+        )
         res.append(info)
         if info.length <= tol.min_segment_length:
-            out.append(ValidationIssue("INPUT_SEGMENT", f"segment {label} is degenerate (length {info.length:.3g} mm)", label))
+            out.append(
+                ValidationIssue(
+                    "INPUT_SEGMENT",
+                    f"segment {label} is degenerate (length {info.length:.3g} mm)",
+                    label,
+                )
+            )
         elif abs(sq[1] - sp[1]) <= tol.min_segment_length:
-            out.append(ValidationIssue("INPUT_SEGMENT", f"segment {label} is horizontal (a module needs a slanted face)", label))
+            out.append(
+                ValidationIssue(
+                    "INPUT_SEGMENT",
+                    f"segment {label} is horizontal (a module needs a slanted face)",
+                    label,
+                )
+            )
     return tuple(res)
 
 
-def _check_sides(geom: PartGeometry, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]) -> None:
+def _check_sides(
+    geom: PartGeometry, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]
+) -> None:
     for s in segs:
         if s.edge < 0:
             continue
@@ -346,7 +377,9 @@ def _check_sides(geom: PartGeometry, segs: tuple[SegmentInfo, ...], out: list[Va
             )
 
 
-def _check_plate(side: Side, plate: Plate, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]) -> None:
+def _check_plate(
+    side: Side, plate: Plate, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]
+) -> None:
     where = f"jaws.{side}.plate"
     for s in segs:
         for name, pt in (("p", s.p), ("q", s.q)):
@@ -361,11 +394,25 @@ def _check_plate(side: Side, plate: Plate, segs: tuple[SegmentInfo, ...], out: l
                     )
                 )
     if plate.z_lo <= 0:
-        out.append(ValidationIssue("INPUT_PLATE", f"plate z_lo = {plate.z_lo:g} must be above the table", where))
+        out.append(
+            ValidationIssue(
+                "INPUT_PLATE", f"plate z_lo = {plate.z_lo:g} must be above the table", where
+            )
+        )
     if plate.z_hi <= plate.z_lo:
-        out.append(ValidationIssue("INPUT_PLATE", f"plate z_hi = {plate.z_hi:g} must exceed z_lo = {plate.z_lo:g}", where))
+        out.append(
+            ValidationIssue(
+                "INPUT_PLATE",
+                f"plate z_hi = {plate.z_hi:g} must exceed z_lo = {plate.z_lo:g}",
+                where,
+            )
+        )
     if plate.thickness <= 0:
-        out.append(ValidationIssue("INPUT_PLATE", f"plate thickness {plate.thickness:g} must be positive", where))
+        out.append(
+            ValidationIssue(
+                "INPUT_PLATE", f"plate thickness {plate.thickness:g} must be positive", where
+            )
+        )
 
 
 def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedDesign:
@@ -383,7 +430,9 @@ def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedD
     _check_friction(design, issues)
     if issues:
         return ValidatedDesign(design, tuple(issues), True, None)
-    geom = part_geometry(design.part.vertices, design.part.com, math.radians(design.part.theta_f_deg))
+    geom = part_geometry(
+        design.part.vertices, design.part.com, math.radians(design.part.theta_f_deg)
+    )
     segs = {side: _assign(geom, side, tol, issues, design) for side in SIDES}
     for side in SIDES:
         _check_sides(geom, segs[side], issues)

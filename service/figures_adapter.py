@@ -17,13 +17,15 @@ __all__ = ["class_figure_svg", "overlay_svg", "toppling_graph_svg"]
 
 _cache: dict[tuple[str, str], bytes] = {}
 _lock = threading.Lock()
+_render_lock = threading.Lock()  # matplotlib (rc_context) is not thread-safe
 
 
 def _cached(kind: str, revision: str, build: Any) -> bytes:
     with _lock:
         hit = _cache.get((kind, revision))
     if hit is None:
-        hit = build()
+        with _render_lock:
+            hit = build()
         with _lock:
             if len(_cache) > 64:
                 _cache.clear()
@@ -41,13 +43,15 @@ def class_figure_svg(revision: str, doc: dict[str, Any]) -> bytes:
 
 def _toppling_graph_svg(revision: str, doc: dict[str, Any]) -> bytes:
     from core.admissibility import toppling_graph_data
-
     from service.figures import mechanics
 
     tc = load_class_doc(revision, doc)
     if tc.toppling_vertex is None:
         raise ProblemError(
-            409, "no-toppling-graph", "No toppling graph", "the class's J_max has no toppling vertex"
+            409,
+            "no-toppling-graph",
+            "No toppling graph",
+            "the class's J_max has no toppling vertex",
         )
     data = toppling_graph_data(tc.design)
     return _svg_bytes(mechanics.toppling_graph_svg(data))
@@ -63,7 +67,8 @@ def _class_figure_svg(revision: str, doc: dict[str, Any]) -> bytes:
 def overlay_svg(inspection_id: str, data: dict[str, Any], result: dict[str, Any] | None) -> bytes:
     from service.figures import overlay
 
-    return _svg_bytes(overlay.overlay_svg(data))
+    with _render_lock:
+        return _svg_bytes(overlay.overlay_svg(data))
 
 
 def _svg_bytes(svg: str | bytes) -> bytes:

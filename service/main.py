@@ -3,27 +3,22 @@
 from __future__ import annotations
 
 import importlib.metadata
-import logging
-import re
-import time
-import uuid
-from collections.abc import AsyncIterator, Awaitable, Callable
+from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI, Request, Response
+from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 from fastapi.routing import APIRoute
 
 from service.api.main import api_router, root_router
-from service.logs import request_id_var, setup_logging
+from service.logs import setup_logging
+from service.middleware import RequestContextMiddleware
 from service.problems import Problem, install_handlers
 from service.runtime import Runtime
 from service.settings import Settings, get_settings
 
 __all__ = ["create_app", "custom_generate_unique_id"]
-
-_access = logging.getLogger("jawqc.access")
 
 
 def _version() -> str:
@@ -32,8 +27,6 @@ def _version() -> str:
     except importlib.metadata.PackageNotFoundError:  # pragma: no cover
         return "0.0.0"
 
-
-_RID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
 
 DESCRIPTION = """\
 HTTP API of jawqc: parts, jaw designs, tolerance classes (Problem (2)), stateless admissibility
@@ -88,43 +81,9 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     app.state.runtime = runtime
     install_handlers(app)
 
-    @app.middleware("http")
-    async def request_context(
-        request: Request, call_next: Callable[[Request], Awaitable[Response]]
-    ) -> Response:
-        given = request.headers.get("x-request-id", "")
-        rid = given if _RID.match(given) else uuid.uuid4().hex
-        request.state.request_id = rid
-        token = request_id_var.set(rid)
-        t0 = time.perf_counter()
-        runtime.metrics.in_flight.inc()
-        status = 500
-        try:
-            response = await call_next(request)
-            status = response.status_code
-            response.headers["X-Request-ID"] = rid
-            return response
-        finally:
-            dt = time.perf_counter() - t0
-            runtime.metrics.in_flight.dec()
-            route = request.scope.get("route")
-            template = getattr(route, "path", "unmatched")
-            if request.url.path.startswith("/v1/") and template.startswith("/") and not template.startswith("/v1"):
-                template = "/v1" + template  # routers are nested under the /v1 prefix
-            runtime.metrics.requests.labels(request.method, template, str(status)).inc()
-            runtime.metrics.latency.labels(request.method, template).observe(dt)
-            _access.info(
-                "request",
-                extra={
-                    "method": request.method,
-                    "path": request.url.path,
-                    "route": template,
-                    "status": status,
-                    "duration_ms": round(dt * 1000, 2),
-                    "api_key_id": getattr(request.state, "api_key_id", None),
-                },
-            )
-            request_id_var.reset(token)
+    app.add_middleware(
+        RequestContextMiddleware, metrics=runtime.metrics, max_json_bytes=settings.max_json_bytes
+    )
 
     app.include_router(root_router)
     app.include_router(api_router, prefix="/v1")

@@ -36,6 +36,8 @@ class Runtime:
             n=settings.job_workers,
             poll_seconds=settings.job_poll_seconds,
             max_attempts=settings.job_max_attempts,
+            executor=settings.job_executor,
+            settings_json=settings.model_dump_json(),
         )
         self.bootstrap_key: str | None = None
         self.metrics.watch_queue(self._depth)

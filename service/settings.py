@@ -49,6 +49,9 @@ class Settings(BaseSettings):
     max_json_bytes: int = Field(16 * _MiB, ge=1, description="Cap of JSON request bodies.")
 
     job_workers: int = Field(1, ge=0, le=64, description="In-process job threads (0 = none).")
+    job_executor: Literal["process", "thread"] = Field(
+        "process", description="Run job fits in worker processes (default) or in the job threads."
+    )
     job_lease_seconds: float = Field(
         60.0, gt=0, description="A running job's lease; renewed by heartbeats."
     )

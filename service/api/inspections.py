@@ -293,7 +293,7 @@ def create_inspection(
                 lease_seconds=rt.settings.job_lease_seconds,
             )
             job_id = job.id
-    except BaseException as exc:
+    except Exception as exc:
         if blob_created:
             with rt.db.session() as s:
                 if repo.get_scan(session=s, sha256=temp.sha256) is None:

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import io
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -77,58 +77,62 @@ def _arr(x: Any) -> np.ndarray:
 # --------------------------------------------------------------------------- toppling graph
 
 
+def _band_arrays(bands: Any, k: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """Per-theta lists of [lo, hi] intervals -> one (lo, hi) pair of (k,) arrays per band index."""
+    if isinstance(bands, Mapping):
+        return [(_arr(bands.get("lo", [])), _arr(bands.get("hi", [])))]
+    width = max((len(b) for b in bands if b is not None), default=0)
+    out = []
+    for j in range(width):
+        lo = np.full(k, math.nan)
+        hi = np.full(k, math.nan)
+        for t, b in enumerate(bands[:k]):
+            if b is not None and len(b) > j and b[j] is not None:
+                lo[t], hi[t] = float(b[j][0]), float(b[j][1])
+        out.append((lo, hi))
+    return out
+
+
 def _draw_toppling_graph(data: Mapping[str, Any]) -> Figure:
     fig = _new_figure()
     ax = fig.add_subplot()
     theta = _arr(_get(data, "theta_deg", "theta"))
-    curves = _get(data, "vertex_functions", "V", default={})
-    items: Iterable[tuple[str, Any]]
+    k = len(theta)
+    curves = _get(data, "V", "vertex_functions", default=[])
+    labels = list(_get(data, "vertex_labels", default=[]))
     if isinstance(curves, Mapping):
-        items = curves.items()
+        items = [(str(n), _arr(c)) for n, c in curves.items()]
     else:
-        items = ((f"V{j + 1}", c) for j, c in enumerate(curves))
+        arr = np.asarray(curves, dtype=np.float64)
+        if arr.ndim == 2 and arr.shape[0] == k:
+            arr = arr.T
+        items = [(labels[j] if j < len(labels) else f"v{j + 1}", arr[j]) for j in range(len(arr))]
     for j, (name, c) in enumerate(items):
-        ax.plot(
+        ls = "-" if j % 2 == 0 else "--"
+        ax.plot(theta, c, color="0.55", lw=0.9, ls=ls, label=f"V({name})", gid=f"V-{name}")
+    for j, (lo, hi) in enumerate(
+        _band_arrays(_get(data, "wedge_bands", "wedge_band", default=[]), k)
+    ):
+        ax.fill_between(
             theta,
-            _arr(c),
-            color="0.55",
-            lw=0.9,
-            ls="-" if j % 2 == 0 else "--",
-            label=str(name),
-            gid=f"V-{name}",
+            lo,
+            hi,
+            where=~(np.isnan(lo) | np.isnan(hi)),
+            color="#ff7f0e",
+            alpha=0.25,
+            lw=0,
+            label="wedge-feasible z (jamming)" if j == 0 else None,
+            gid=f"wedge-band-{j}",
         )
-    band = _get(data, "wedge_band", "wedge", default=None)
-    if band is not None:
-        if isinstance(band, Mapping):
-            lo, hi = _arr(band.get("lo", [])), _arr(band.get("hi", []))
-        else:
-            b = np.array([[math.nan, math.nan] if v is None else v for v in band], dtype=float)
-            lo, hi = b[:, 0], b[:, 1]
-        if len(lo) == len(theta):
-            ax.fill_between(
-                theta,
-                lo,
-                hi,
-                color="#ff7f0e",
-                alpha=0.25,
-                lw=0,
-                label="wedge-feasible (J)",
-                gid="wedge-band",
-            )
-    h = _get(data, "toppling_function", "H")
+    h = _get(data, "H", "toppling_function")
     if h is not None:
-        ax.plot(theta, _arr(h), color="#9467bd", lw=1.6, label="H (kinematic drive)", gid="H")
-    f = _get(data, "force_threshold", "F")
+        ax.plot(theta, _arr(h), color="#9467bd", lw=1.6, label="H (toppling function)", gid="H")
+    f = _get(data, "F", "force_threshold")
     if f is not None:
         ax.plot(
-            theta, _arr(f), color="#8c564b", lw=1.6, ls="-.", label="F (force positivity)", gid="F"
+            theta, _arr(f), color="#8c564b", lw=1.6, ls="-.", label="F (force threshold)", gid="F"
         )
-    z_a = _get(data, "z_a", "z_A", "toppling_height")
-    if z_a is not None:
-        ax.axhline(
-            float(z_a), color=_C_CONTACT, lw=2.0, label=f"z_A = {float(z_a):.2f} mm", gid="z_A"
-        )
-    maxv = _get(data, "max_v", "max_V")
+    maxv = _get(data, "max_V", "max_v")
     if maxv is not None:
         ax.plot(
             theta,
@@ -139,15 +143,21 @@ def _draw_toppling_graph(data: Mapping[str, Any]) -> Figure:
             label="max V (contact exists below)",
             gid="maxV",
         )
+    z_a = _get(data, "z_A", "z_a")
+    if z_a is not None:
+        ax.axhline(
+            float(z_a), color=_C_CONTACT, lw=2.0, label=f"z_A = {float(z_a):.2f} mm", gid="z_A"
+        )
     ax.set_xlabel("θ (deg)")
     ax.set_ylabel("height z (mm)")
-    title = _get(data, "title", default="Toppling graph (MECHANICS.md §5)")
+    title = "Toppling graph (MECHANICS.md §5)"
     edges = _get(data, "contact_edges")
     if edges:
-        title += f" — contact edges {edges}" if not isinstance(edges, Mapping) else ""
-    ax.set_title(str(title))
+        first, last = edges[0], edges[-1]
+        title += f"; contact edges {'/'.join(map(str, first))} → {'/'.join(map(str, last))}"
+    ax.set_title(str(_get(data, "title", default=title)))
     ax.grid(True, lw=0.3, alpha=0.5)
-    ax.legend(loc="best", fontsize=7, ncol=2)
+    ax.legend(loc="lower right", fontsize=7, ncol=2)
     return fig
 
 
@@ -157,10 +167,11 @@ def toppling_graph_svg(data: Mapping[str, Any]) -> str:
     Parameters
     ----------
     data : mapping from ``core.admissibility.toppling_graph_data``
-        ``theta_deg`` (k,), ``vertex_functions`` ({name: (k,)} or list of (k,)),
-        ``toppling_function`` (k,) H on A's contact-edge line, ``force_threshold`` (k,) F,
-        ``wedge_band`` ((k, 2) or {"lo", "hi"}), ``z_a`` (mm), optional ``max_v``,
-        ``contact_edges``, ``title``. Missing entries are simply not drawn.
+        ``theta_deg`` (k,), ``V`` (k, n) vertex functions with ``vertex_labels``, ``H`` (k,)
+        toppling function on A's contact-edge line, ``F`` (k,) force threshold,
+        ``wedge_bands`` (per theta a list of [z_lo, z_hi]), ``z_A`` (mm), ``max_V`` (k,),
+        ``contact_edges`` (per theta [edge of A, edge of A']), optional ``title``.
+        Missing entries are simply not drawn.
     """
     return _svg(_draw_toppling_graph(data))
 
@@ -292,17 +303,17 @@ def _draw_motion(snapshots: Sequence[Mapping[str, Any]]) -> Figure:
                     lw=0.8,
                     gid=f"jaw-{idx}-{side}-{k}",
                 )
-        for name in ("a", "a2", "toppling_vertex", "pushing_vertex"):
-            pt = snap.get(name)
+        contacts = _get(snap, "contacts", default={})
+        for side, pt in contacts.items() if isinstance(contacts, Mapping) else []:
             if pt is not None:
-                ax.plot([pt[0]], [pt[1]], "s", ms=4, color=_C_CONTACT)
+                ax.plot([pt[0]], [pt[1]], "s", ms=4, color=_C_CONTACT, gid=f"contact-{idx}-{side}")
         ax.axhline(0.0, color="k", lw=0.6)
         ax.set_aspect("equal")
         ax.autoscale_view()
         th = _get(snap, "theta_deg", "theta", default=math.nan)
         ax.set_title(f"θ = {float(th):.1f}°")
         ax.tick_params(labelsize=7)
-    fig.suptitle("Motion of the part through the jaws (world frame W)")
+    fig.suptitle("Motion of the part through the jaws (P at the origin; jaws shifted by −t_X)")
     return fig
 
 
@@ -312,7 +323,8 @@ def motion_svg(snapshots: Sequence[Mapping[str, Any]]) -> str:
     Parameters
     ----------
     snapshots : from ``core.admissibility.motion_snapshots``; each ``{"theta_deg",
-        "part": (n, 2) polygon in W, "jaws": {"right": [polygons], "left": [polygons]}}``.
+        "part": (n, 2) polygon, "jaws": {"right": [polygons], "left": [polygons]},
+        "contacts": {side: [x, z]}}`` in the semi-position frame (P at the origin).
     """
     return _svg(_draw_motion(snapshots))
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import logging
 import math
 import threading
+from dataclasses import dataclass
 import time
 from collections.abc import Callable
 from functools import lru_cache
@@ -25,7 +26,16 @@ from service.storage.blobs import BlobStore
 from service.storage.db import Database
 from service.storage.models import InspectionRow, JobRow, ScanRow, ToleranceClassRow, utcnow
 
-__all__ = ["LeaseLost", "Outcome", "jsonable", "load_class", "load_class_doc", "run_inspection"]
+__all__ = [
+    "LeaseLost",
+    "Outcome",
+    "jsonable",
+    "load_class",
+    "load_class_doc",
+    "record",
+    "run_in_child",
+    "run_inspection",
+]
 
 _log = logging.getLogger("jawqc.jobs")
 
@@ -34,13 +44,14 @@ class LeaseLost(Exception):
     """Another worker holds this job now; stop without writing."""
 
 
+@dataclass(frozen=True, slots=True)
 class Outcome:
-    __slots__ = ("problem", "state", "verdict")
+    """Final state of an inspection job (picklable: it crosses process boundaries)."""
 
-    def __init__(self, state: str, verdict: str | None, problem: dict[str, Any] | None) -> None:
-        self.state = state
-        self.verdict = verdict
-        self.problem = problem
+    state: str
+    verdict: str | None
+    problem: dict[str, Any] | None
+    fit_seconds: float
 
 
 def jsonable(x: Any) -> Any:
@@ -75,6 +86,27 @@ def load_class_doc(revision: str, doc: dict[str, Any]) -> Any:
 def load_class(row: ToleranceClassRow) -> Any:
     """The core ToleranceClass of a stored row."""
     return load_class_doc(row.revision, row.document)
+
+
+def record(metrics: Metrics, outcome: Outcome) -> None:
+    """Count a finished inspection in the metrics of the process that serves /metrics."""
+    metrics.fit_seconds.observe(outcome.fit_seconds)
+    metrics.inspections.labels(verdict=outcome.verdict or "rejected").inc()
+
+
+_child_runtime: dict[str, tuple[Database, BlobStore]] = {}
+
+
+def run_in_child(settings_json: str, claim: Claim) -> Outcome:
+    """Entry point in a job worker process: own engine (built once per process), same task body."""
+    from service.settings import Settings
+
+    rt = _child_runtime.get(settings_json)
+    if rt is None:
+        st = Settings.model_validate_json(settings_json)
+        rt = (Database(st.effective_database_url, schema=st.database_schema), BlobStore(st.data_dir))
+        _child_runtime[settings_json] = rt
+    return run_inspection(db=rt[0], blobs=rt[1], claim=claim)
 
 
 def run_inspection(
@@ -162,8 +194,7 @@ def run_inspection(
         insp.completed_at = now
         insp.updated_at = now
     if metrics is not None:
-        metrics.fit_seconds.observe(fit_seconds)
-        metrics.inspections.labels(verdict=verdict or "rejected").inc()
+        record(metrics, Outcome(state, verdict, problem, fit_seconds))
     _log.info(
         "inspection finished",
         extra={
@@ -173,4 +204,4 @@ def run_inspection(
             "fit_seconds": round(fit_seconds, 4),
         },
     )
-    return Outcome(state, verdict, problem)
+    return Outcome(state, verdict, problem, fit_seconds)

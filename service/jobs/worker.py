@@ -6,16 +6,21 @@ it when a request queued a job). A heartbeat thread renews the leases of every j
 this process runs — pool jobs and synchronous request jobs alike — every third of
 the lease. Jobs of a process that died are resumed by whichever worker claims
 them after their lease expires. The fitting itself (numpy/scipy/Open3D) releases
-the GIL for most of its time; more throughput comes from more uvicorn workers.
+the GIL for most of its time, but by default (``job_executor="process"``) each claimed job
+is run in a spawned worker process so a fit never competes with the HTTP threads for the
+GIL; the thread keeps the lease (heartbeat) and the child writes progress and the outcome
+through its own engine. ``job_executor="thread"`` runs the fit in the job thread itself.
 """
 
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import threading
+from concurrent.futures import ProcessPoolExecutor
 
 from service.jobs import queue
-from service.jobs.tasks import LeaseLost, run_inspection
+from service.jobs.tasks import LeaseLost, record, run_in_child, run_inspection
 from service.metrics import Metrics
 from service.problems import ProblemError
 from service.storage.blobs import BlobStore
@@ -78,6 +83,8 @@ class WorkerPool:
         n: int,
         poll_seconds: float,
         max_attempts: int,
+        executor: str = "thread",
+        settings_json: str = "",
     ) -> None:
         self.db, self.blobs, self.leases, self.metrics = db, blobs, leases, metrics
         self.n, self.poll_seconds, self.max_attempts = n, poll_seconds, max_attempts
@@ -85,8 +92,13 @@ class WorkerPool:
         self._pending = 0
         self._stop = threading.Event()
         self._threads: list[threading.Thread] = []
+        self.executor_kind = executor
+        self.settings_json = settings_json
+        self._procs: ProcessPoolExecutor | None = None
 
     def start(self) -> None:
+        if self.n and self.executor_kind == "process":
+            self._procs = ProcessPoolExecutor(max_workers=self.n, mp_context=multiprocessing.get_context("spawn"))
         for i in range(self.n):
             t = threading.Thread(target=self._run, name=f"jawqc-worker-{i}", daemon=True)
             t.start()
@@ -98,6 +110,8 @@ class WorkerPool:
             self._wake.notify_all()
         for t in self._threads:
             t.join(timeout=timeout)
+        if self._procs is not None:
+            self._procs.shutdown(wait=True, cancel_futures=True)
 
     def notify(self) -> None:
         """A job was queued: wake one idle worker now."""
@@ -128,7 +142,12 @@ class WorkerPool:
                 continue
             self.leases.hold(claim.job_id, claim.token)
             try:
-                run_inspection(db=self.db, blobs=self.blobs, claim=claim, metrics=self.metrics)
+                if self._procs is not None:
+                    outcome = self._procs.submit(run_in_child, self.settings_json, claim).result()
+                    if self.metrics is not None:
+                        record(self.metrics, outcome)
+                else:
+                    run_inspection(db=self.db, blobs=self.blobs, claim=claim, metrics=self.metrics)
             except LeaseLost:
                 _log.warning("lease lost", extra={"job_id": claim.job_id})
             except Exception:

@@ -152,7 +152,7 @@ class InspectionRow(Base):
     state: Mapped[str] = mapped_column(String(16), index=True)
     verdict: Mapped[str | None] = mapped_column(String(16), nullable=True, index=True)
     result: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
-    overlay: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    overlay: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True, deferred=True)
     problem: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
     idempotency_key: Mapped[str | None] = mapped_column(String(255), unique=True, nullable=True)
     fingerprint: Mapped[str] = mapped_column(String(64))

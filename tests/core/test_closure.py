@@ -151,3 +151,11 @@ def test_eps_final_on_seed_tips_at_vertices() -> None:
     assert bad.margin == pytest.approx(-0.5, abs=1e-3)
     # a8 is the one endpoint away from its edge ends: 4.11 mm from v1' = P along e5
     assert float(np.max(ok.distances)) > 4.0
+
+
+def test_strict_mode_cross_checks_the_lp_on_the_seed() -> None:
+    from core.tolerances import DEFAULT_TOL
+
+    pts, nrm, rho, _ = _seed_contacts()
+    res = form_closure(pts, nrm, rho, DEFAULT_TOL.replace(strict=True))
+    assert res.ok and res.lp_t == pytest.approx(0.0958, abs=5e-4)

@@ -129,7 +129,12 @@ def _mutate(doc: dict[str, Any], path: list[Any], value: Any) -> dict[str, Any]:
         (["part", "mu_gripper"], [0.1, 0.2, 0.3], "/part/mu_gripper", "[min, max]"),
         (["part", "mu_surface"], "low", "/part/mu_surface", "[min, max]"),
         (["jaws", "right", "segments", 0], [[1, 2]], "/jaws/right/segments/0", "segment"),
-        (["jaws", "left", "plate"], {"x_front": 1, "width": 3}, "/jaws/left/plate/width", "unknown"),
+        (
+            ["jaws", "left", "plate"],
+            {"x_front": 1, "width": 3},
+            "/jaws/left/plate/width",
+            "unknown",
+        ),
         (["jaws", "left", "plate"], [1, 2], "/jaws/left/plate", "object"),
         (["toppling_vertex"], [1, 2, 3], "/toppling_vertex", "point"),
         (["min_contact_length"], "2", "/min_contact_length", "number"),
@@ -168,3 +173,14 @@ def test_geometric_nonsense_parses(seed_doc: dict[str, Any]) -> None:
     d = parse_design(doc)
     assert d.part.vertices.shape == (2, 2)
     assert d.part.mu_gripper == FrictionRange(0.5, 0.1)
+
+
+def test_assert_jaw_close_names_the_worst_endpoint(seed_design: Design) -> None:
+    from core.testing import assert_jaw_close
+
+    assert_jaw_close(seed_design, parse_design(design_to_dict(seed_design)))
+    moved = design_to_dict(seed_design)
+    moved["jaws"]["left"]["segments"][1][0][1] += 0.01
+    with pytest.raises(AssertionError, match=r"L2\.p differs by 0\.01"):
+        assert_jaw_close(seed_design, parse_design(moved), tol=1e-3)
+    assert_jaw_close(seed_design, parse_design(moved), tol=0.02)

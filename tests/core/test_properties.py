@@ -112,7 +112,7 @@ def _assert_agree(fast: dict[str, Any], ref: dict[str, Any], step: float) -> Non
     assert fast["admissible"] == ref["admissible"]
     assert list(fast["failures"]) == ref["failures"]
     for sec in ("toppling", "trajectory"):
-        if sec in ref and sec in fast:
+        if ref.get(sec) and fast.get(sec):
             a, b = fast[sec].get("fail_theta_deg"), ref[sec]["fail_theta_deg"]
             assert (a is None) == (b is None), (sec, a, b)
             if a is not None:
@@ -196,9 +196,17 @@ def test_lemma1_every_j_lambda_up_to_lambda_max_is_admissible(seed: int, kind: s
         jd = tcm.jaw_at_lambda(tc, lam)
         r = reference_check(jd, dtheta_deg=0.25, lambda_search=False)
         assert r["admissible"], (lam, r["failures"])
-    above = _jlam_doc(tc.design, lam_max + 1e-4, 0.05)
-    r = reference_check(above, dtheta_deg=0.25, lambda_search=False)
-    assert not r["admissible"]
+    # within the class (A, A', plates fixed) the brute check of J(lambda) flips just above
+    probe = reference_check(
+        d, dtheta_deg=0.25, lambda_search=False, lambda_probe=(lam_max - 1e-5, lam_max + 1e-4)
+    )["lambda_probe"]
+    assert probe[0]["codes"] == []
+    assert probe[1]["codes"] != []
+    assert probe[1]["codes"][0] in tc.binding  # "LENGTH(R1)" or "FORM_CLOSURE"
+    if tc.binding == "FORM_CLOSURE":
+        # a standalone J(lambda) above lambda_max is a real jaw: it must fail too
+        above = _jlam_doc(tc.design, lam_max + 1e-4, 0.05)
+        assert not reference_check(above, dtheta_deg=0.25, lambda_search=False)["admissible"]
 
 
 @settings(max_examples=2, deadline=None, derandomize=True)

@@ -1074,6 +1074,7 @@ def reference_check(
     lambda_search: bool = True,
     lambda_grid: int = 8,
     recheck_jmin: bool = True,
+    lambda_probe: Sequence[float] = (),
     tol: Tolerances = DEFAULT_TOL,
 ) -> dict[str, Any]:
     """Brute-force Problem (1) (and lambda_max of Problem (2)) of MECHANICS.md.
@@ -1088,6 +1089,10 @@ def reference_check(
     lambda_search : also compute lambda_max (or the FC+length diagnostic).
     lambda_grid : lambda scan points before bisection.
     recheck_jmin : re-run the reference on J_min as a standalone design.
+    lambda_probe : lambdas at which J(lambda) of this design's class (A, A' and plates fixed)
+        is checked by brute force; ``out["lambda_probe"]`` = [{"lambda", "codes"}] where codes
+        are the failing tip-dependent conditions (LENGTH, FORM_CLOSURE, EPS_FINAL,
+        TRAJ_COLLISION, CONTACT_MISMATCH) on top of the lambda-independent failures.
 
     Returns
     -------
@@ -1156,7 +1161,9 @@ def reference_check(
                 for w in _endpoint_groups(segs["left" if side == "right" else "right"], tol)
                 if np.hypot(*(w - decl)) <= tol.tol_on_edge
             ]
-            if idp is not None and np.hypot(*(np.array(idp) - decl)) > tol.tol_on_edge:
+            if idp is None:
+                codes.append("INPUT_CONTACT_AMBIGUOUS")  # no stop: the contact is declared
+            elif np.hypot(*(np.array(idp) - decl)) > tol.tol_on_edge:
                 codes.append("CONTACT_MISMATCH")
             if own:
                 used[side] = own[0]
@@ -1222,27 +1229,45 @@ def reference_check(
     out["length"] = {"ok": ok_len, "bounds": bounds}
     if not ok_len:
         codes.append("LENGTH")
-    # pushing, initiation, toppling
-    push = _pushing(ctx, cone_samples)
-    out["pushing"] = push
-    codes += push["fail_codes"]
-    ini = _initiation(ctx)
-    out["initiation"] = ini
-    if not ini["ok"]:
-        codes.append("INIT_AMBIGUOUS")
+    # pushing, initiation, toppling. Convention (spec silent, shared with core.admissibility):
+    # with a contact lost at theta = 0 pushing and initiation are not evaluated; with a contact
+    # lost anywhere the trajectory is not evaluated (t_X undefined); CONTACT_LOST is reported.
+    e0 = _contact_edges(ctx, 0.0)
+    out["pushing"] = out["initiation"] = out["trajectory"] = None
+    if e0[0] is not None and e0[1] is not None:
+        push = _pushing(ctx, cone_samples)
+        out["pushing"] = push
+        codes += push["fail_codes"]
+        ini = _initiation(ctx)
+        out["initiation"] = ini
+        if not ini["ok"]:
+            codes.append("INIT_AMBIGUOUS")
     top = _toppling(ctx, dtheta_deg)
     out["toppling"] = top
     codes += list(top["intervals"])
     # trajectory
     thetas = _theta_grid(inp.thf, dtheta_deg)
     t_off = _t_offsets(ctx, thetas)
-    tr = _trajectory(ctx, jaws, thetas, t_off)
-    out["trajectory"] = tr
-    if not tr["ok"]:
-        codes.append("TRAJ_COLLISION")
-    fts = [x for x in (top["fail_theta_deg"], tr["fail_theta_deg"]) if x is not None]
+    tr = None
+    if "CONTACT_LOST" not in top["intervals"]:
+        tr = _trajectory(ctx, jaws, thetas, t_off)
+        out["trajectory"] = tr
+        if not tr["ok"]:
+            codes.append("TRAJ_COLLISION")
+    fts = [top["fail_theta_deg"]] + ([tr["fail_theta_deg"]] if tr is not None else [])
+    fts = [x for x in fts if x is not None]
     out["fail_theta_deg"] = min(fts) if fts else None
     done(codes)
+    if lambda_probe:
+        out["lambda_probe"] = [
+            {
+                "lambda": float(lam),
+                "codes": sorted(
+                    _lam_codes(ctx, jw, float(lam), thetas, t_off, fc_length_only=False)[0]
+                ),
+            }
+            for lam in lambda_probe
+        ]
     if lambda_search:
         ls = _lambda_search(
             ctx, jw, thetas, t_off, fc_length_only=not out["admissible"], lambda_grid=lambda_grid

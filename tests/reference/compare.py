@@ -31,7 +31,7 @@ def _num(x: Any) -> float | None:
 
 
 def get_margin(fast: dict[str, Any], name: str) -> float | None:
-    m = fast.get("toppling", {}).get("margins", {}) or {}
+    m = (fast.get("toppling") or {}).get("margins") or {}
     for k in MARGIN_KEYS[name]:
         if k in m:
             return _num(m[k])
@@ -64,7 +64,7 @@ def compare(fast: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
         "ref_codes": ref["failures"],
     }
     # identified contacts
-    if "contacts" in ref and "contacts" in fast:
+    if ref.get("contacts") and fast.get("contacts"):
         same = True
         for role in ("toppling", "pushing"):
             a = _pt(fast["contacts"].get("identified", {}).get(role))
@@ -77,7 +77,7 @@ def compare(fast: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
     # fail theta: the reference's is the first failing sample, the true onset is in (b - step, b]
     d_theta: list[float] = []
     for sec in ("toppling", "trajectory"):
-        if sec in ref and sec in fast:
+        if ref.get(sec) and fast.get(sec):
             a, b = fast[sec].get("fail_theta_deg"), ref[sec]["fail_theta_deg"]
             if a is not None and b is not None:
                 d_theta.append(abs(float(a) - float(b)))
@@ -86,26 +86,32 @@ def compare(fast: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
     out["d_fail_theta"] = max(d_theta) if d_theta else None
     # margins
     dm: dict[str, float] = {}
-    if "toppling" in ref and "toppling" in fast:
+    if ref.get("toppling") and fast.get("toppling"):
         for name in MARGIN_KEYS:
             a = get_margin(fast, name)
             b = ref["toppling"]["margins"][name]
             if a is not None and b is not None and math.isfinite(b) and math.isfinite(a):
                 dm[name] = abs(a - b)
+        rp = ref.get("pushing") or {"margin_mm": None}
+        ri = ref.get("initiation") or {"rate_mm_per_rad": None}
         pairs = [
             (
-                _first(fast.get("pushing", {}), "margin_mm", "margin"),
-                ref["pushing"]["margin_mm"],
+                _first(fast.get("pushing") or {}, "margin_mm", "margin"),
+                rp["margin_mm"],
                 "pushing",
             ),
             (
-                _first(fast.get("initiation", {}), "rate_mm_per_rad", "rate", "margin"),
-                ref["initiation"]["rate_mm_per_rad"],
+                _first(fast.get("initiation") or {}, "rate_mm_per_rad", "rate", "margin"),
+                ri["rate_mm_per_rad"],
                 "initiation",
             ),
-            (_first(fast.get("form_closure", {}), "lp_t"), ref["form_closure"]["lp_t"], "fc_lp_t"),
             (
-                _first(fast.get("form_closure", {}), "margin"),
+                _first(fast.get("form_closure") or {}, "lp_t"),
+                ref["form_closure"]["lp_t"],
+                "fc_lp_t",
+            ),
+            (
+                _first(fast.get("form_closure") or {}, "margin"),
                 ref["form_closure"]["margin"],
                 "fc_eps",
             ),

@@ -115,10 +115,12 @@ def well_conditioned(ref: dict[str, Any], rho: float, rel: float = 1e-3) -> bool
         vals += [(m["wedge"], 1.0)]
         if ref["vertex_clearance"] > 0:  # with eps = 0 both eps conditions are vacuous
             vals += [(m["eps"], rho), (ref["eps_final_margin"], rho)]
-        vals += [(ref["pushing"]["margin_mm"], rho), (ref["initiation"]["rate_mm_per_rad"], rho)]
+        if ref["pushing"] is not None:
+            vals += [(ref["pushing"]["margin_mm"], rho)]
+            vals += [(ref["initiation"]["rate_mm_per_rad"], rho)]
         fc = ref["form_closure"]
         vals += [(fc["lp_t"], 1.0), (fc["margin"], 1.0)]
-        if ref["trajectory"]["knife_edge"]:
+        if ref["trajectory"] is not None and ref["trajectory"]["knife_edge"]:
             return False
     for v, scale in vals:
         if v is None or not math.isfinite(v):

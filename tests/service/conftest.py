@@ -58,6 +58,7 @@ def make_settings(tmp: Path, backend: str, **kw: Any) -> tuple[Settings, str | N
         "data_dir": tmp / "var",
         "seed": False,
         "job_workers": 1,
+        "job_executor": "thread",
         "job_poll_seconds": 0.1,
         "log_level": "WARNING",
     }
@@ -111,3 +112,63 @@ def start(settings: Settings) -> Iterator[Svc]:
 @pytest.fixture
 def svc(settings_factory: Any) -> Iterator[Svc]:
     yield from start(settings_factory())
+
+
+# --- the seed class and synthetic scans (computed once per session) ---------------------------
+
+
+@pytest.fixture(scope="session")
+def seed_tclass() -> Any:
+    """core.tolerance_class on the seed design (shared by all service tests)."""
+    from core.design import parse_design
+    from core.tolerance_class import tolerance_class
+
+    return tolerance_class(parse_design(SEED.read_text()))
+
+
+def install_class(rt: Runtime, tc: Any, part_name: str = "seed") -> str:
+    """Store part, design and the precomputed class through the repository; returns the revision."""
+    import json
+
+    from service.catalog import save_class
+    from service.schemas.designs import canonical_design
+
+    _, norm, digest = canonical_design(json.loads(SEED.read_text()))
+    with rt.db.transaction() as s:
+        part = repo.create_part(session=s, name=part_name)
+        design = repo.create_design(
+            session=s, part_id=part.id, name="seed", digest=digest, document=norm,
+            admissible=bool(tc.check.admissible), failures=list(tc.check.failures),
+        )  # fmt: skip
+        row, _ = save_class(
+            session=s, design_id=design.id, tc=tc, t_vertex=tc.t_vertex, t_profile=tc.t_profile,
+            scanner_sigma=tc.scanner_sigma,
+        )  # fmt: skip
+    return row.revision
+
+
+def synth_scan_bytes(tc: Any, *, side: str = "right", n_points: int = 20_000, lam: float | None = None,
+                     scale: float = 1.0, seed: int = 7, suffix: str = ".ply", tmp: Path) -> bytes:  # fmt: skip
+    """A synthetic scan of J(lam) of the class (default: midway in the class) as file bytes."""
+    from core.nominal import nominal_from_class
+    from core.scan_io import write_scan
+    from core.synth import SampleOptions, sample_scan, synth_jaw
+
+    nominal = nominal_from_class(tc, side)  # type: ignore[arg-type]
+    lam = (tc.lambda_max or 0.0) / 2 if lam is None else lam
+    pts, _ = sample_scan(
+        synth_jaw(nominal, lam), SampleOptions(n_points=n_points, scale=scale), rng=seed
+    )
+    path = tmp / f"scan-{seed}-{n_points}-{scale}{suffix}"
+    write_scan(pts, path)
+    return path.read_bytes()
+
+
+@pytest.fixture(scope="session")
+def seed_scan(seed_tclass: Any, tmp_path_factory: pytest.TempPathFactory) -> bytes:
+    return synth_scan_bytes(seed_tclass, tmp=tmp_path_factory.mktemp("scans"))
+
+
+@pytest.fixture
+def classed(svc: Svc, seed_tclass: Any) -> tuple[Svc, str]:
+    return svc, install_class(svc.runtime, seed_tclass)

@@ -63,9 +63,15 @@ def test_protected_operations_declare_security(svc: Svc) -> None:
 
 @pytest.mark.parametrize("who", [None, "bad", *ROLES])
 def test_auth_matrix(svc: Svc, who: str | None) -> None:
-    headers = {} if who is None else {"X-API-Key": "jawqc_000000000000_nope" if who == "bad" else svc.keys[who]}
+    headers = (
+        {}
+        if who is None
+        else {"X-API-Key": "jawqc_000000000000_nope" if who == "bad" else svc.keys[who]}
+    )
     for (method, path), role in POLICY.items():
-        url = path.format(part_id=X, design_id=X, revision="0" * 64, inspection_id=X, job_id=X, key_id=X)
+        url = path.format(
+            part_id=X, design_id=X, revision="0" * 64, inspection_id=X, job_id=X, key_id=X
+        )
         r = svc.client.request(method, url, headers=headers, json={} if method == "POST" else None)
         got = r.status_code
         if role is None:
@@ -103,5 +109,3 @@ def test_admin_creates_key_shown_once(svc: Svc) -> None:
     assert all(new not in str(k) for k in listed)
     bad = c.post("/v1/api-keys", json={"name": "x", "role": "root"}, headers=svc.h())
     assert bad.status_code == 422 and bad.json()["errors"][0]["field"] == "role"
-
-

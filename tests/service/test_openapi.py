@@ -19,7 +19,9 @@ def test_operation_ids_are_stable_and_unique() -> None:
     spec = current_spec()
     ids = [op["operationId"] for item in spec["paths"].values() for op in item.values()]
     assert len(ids) == len(set(ids))
-    assert "inspections-create_inspection" in ids and "tolerance-classes-create_tolerance_class" in ids
+    assert (
+        "inspections-create_inspection" in ids and "tolerance-classes-create_tolerance_class" in ids
+    )
 
 
 def test_errors_are_documented_as_problem_json() -> None:

@@ -88,7 +88,9 @@ def test_claim_is_exclusive_and_expired_lease_resumes(db: Database) -> None:
     second = queue.claim_next(db=db, lease_seconds=60, max_attempts=3)
     assert second is not None and second.job_id == job_id and second.attempt == 2
     # the old holder can neither report nor finish any more
-    assert not queue.report_progress(db=db, job_id=job_id, token=first.token, progress=0.5, stage="x")
+    assert not queue.report_progress(
+        db=db, job_id=job_id, token=first.token, progress=0.5, stage="x"
+    )
     with db.transaction() as s:
         assert not queue.finish_job(session=s, job_id=job_id, token=first.token, state="succeeded")
         assert queue.finish_job(session=s, job_id=job_id, token=second.token, state="succeeded")

@@ -1,0 +1,173 @@
+"""Dense fast-vs-reference comparison of Problem (1) and lambda_max (MECHANICS.md §11 contract).
+
+For N generated designs per kind (scaled/jittered seeds the reference admits, random convex
+parts with jaws built per MECHANICS.md that the reference admits, and unfiltered random designs
+that mostly fail), run the brute-force reference (tests/reference, theta step 0.01 deg) and the
+fast implementation (core.admissibility.check_admissible, core.tolerance_class.tolerance_class)
+and record: agreement of verdicts, code sets and identified contacts, max |delta fail_theta|,
+max margin differences and max |delta lambda_max|. Designs whose reference margins are within
+1e-3 of their scale are counted but excluded from the agreement figures (§11).
+
+Usage: .venv/bin/python benchmarks/accuracy_mechanics.py [--n 8] [--step 0.01] [--no-write]
+Writes the section "accuracy_mechanics" of docs/benchmarks.md.
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import json
+import math
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from core.design import parse_design  # noqa: E402
+from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part  # noqa: E402
+from tests.reference import reference_check  # noqa: E402
+from tests.reference.compare import compare  # noqa: E402
+from tests.reference.corpus import (  # noqa: E402
+    admitted_random_design,
+    admitted_seed_jitter,
+    well_conditioned,
+)
+from tests.reference.report import machine, write_section  # noqa: E402
+
+
+def designs(n: int) -> list[tuple[str, dict[str, Any]]]:
+    out: list[tuple[str, dict[str, Any]]] = []
+    for s in range(n):
+        out.append((f"jitter-{s}", admitted_seed_jitter(1000 + s)))
+    for s in range(n):
+        out.append((f"random-{s}", admitted_random_design(2000 + s)))
+    for s in range(n):
+        rng = np.random.default_rng(3000 + s)
+        out.append((f"raw-{s}", build_jaws_for_part(random_convex_part(rng), rng)))
+    for s in range(n):
+        rng = np.random.default_rng(4000 + s)
+        out.append(
+            (f"jitter3-{s}", jitter_seed_design(rng, scale=float(rng.uniform(0.5, 2)), jitter=3.0))
+        )
+    for s in range(n):
+        rng = np.random.default_rng(5000 + s)
+        d = build_jaws_for_part(random_convex_part(rng), rng)
+        d["toppling_vertex"] = max(
+            (w for g in d["jaws"]["right"]["segments"] for w in g), key=lambda w: w[1]
+        )
+        d["pushing_vertex"] = min(
+            (w for g in d["jaws"]["left"]["segments"] for w in g), key=lambda w: w[1]
+        )
+        out.append((f"declared-{s}", d))
+    return out
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=6, help="designs per kind (5 kinds)")
+    ap.add_argument("--step", type=float, default=0.01, help="reference theta step, deg")
+    ap.add_argument("--no-write", action="store_true")
+    ap.add_argument("--json", type=Path, default=None, help="also dump per-design rows here")
+    args = ap.parse_args()
+    from core.admissibility import check_admissible
+    from core.tolerance_class import tolerance_class
+
+    rows = []
+    t_ref = t_fast = 0.0
+    for name, d in designs(args.n):
+        v = np.asarray(d["part"]["vertices"], float)
+        rho = float(np.max(np.hypot(v[:, 0], v[:, 1])))
+        t0 = time.perf_counter()
+        ref = reference_check(d, dtheta_deg=args.step, lambda_grid=4, recheck_jmin=False)
+        t1 = time.perf_counter()
+        design = parse_design(d)
+        fast = check_admissible(design).to_dict()
+        tc = tolerance_class(design)
+        t2 = time.perf_counter()
+        t_ref += t1 - t0
+        t_fast += t2 - t1
+        c = compare(fast, ref)
+        lam_f = tc.lambda_max
+        lam_r = ref["lambda_max"]
+        c["d_lambda"] = (
+            abs(lam_f - lam_r)
+            if lam_f is not None and lam_r is not None
+            else (0.0 if lam_f is None and lam_r is None else math.inf)
+        )
+        c["binding"] = (tc.binding, ref.get("lambda", {}).get("binding"))
+        c["name"] = name
+        c["conditioned"] = well_conditioned(ref, rho)
+        c["ref_admissible"] = ref["admissible"]
+        rows.append(c)
+        print(
+            f"{name:12s} cond={c['conditioned']!s:5s} ref={ref['failures']} fast={c['fast_codes']} "
+            f"dth={c['d_fail_theta']} dlam={c['d_lambda']:.2e} dm={max(c['d_margins'].values(), default=0):.2e}",
+            flush=True,
+        )
+    if args.json:
+        args.json.write_text(json.dumps(rows, indent=1, default=str))
+    cond = [r for r in rows if r["conditioned"]]
+    adm = [r for r in cond if r["ref_admissible"]]
+
+    def cnt(key: str, rs: list[dict[str, Any]]) -> str:
+        return f"{sum(1 for r in rs if r.get(key))}/{len(rs)}"
+
+    def mx(vals: list[float | None]) -> str:
+        vs = [v for v in vals if v is not None]
+        return "n/a" if not vs else f"{max(vs):.3g}"
+
+    margin_names = sorted({k for r in adm for k in r["d_margins"]})
+    lines = [
+        "## Mechanics accuracy: fast vs brute-force reference (MECHANICS.md §11)",
+        "",
+        f"Measured {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {machine()}.",
+        "",
+        f"Method: `benchmarks/accuracy_mechanics.py --n {args.n} --step {args.step}`. "
+        f"{len(rows)} generated designs (core.testing): {args.n} scaled/jittered seeds and {args.n} "
+        "random convex parts with jaws built per MECHANICS.md, both kept only if the reference "
+        f"admits them; {args.n} unfiltered random designs, {args.n} seeds jittered by 3 mm and "
+        f"{args.n} unfiltered random designs with A, A' declared (highest jaw-R, lowest jaw-L "
+        "endpoint, so that toppling and trajectory run even when identification fails); most of "
+        "the last three kinds fail. Reference: tests/reference/brute.py at "
+        f"{args.step} deg, 3-point friction grids, LP wedge test, shapely sweeps, lambda by scan + "
+        "bisection to 1e-6 mm. Fast: `check_admissible` + `tolerance_class`. Designs with a "
+        "reference margin within 1e-3 of its scale are excluded from the agreement rows (§11). "
+        "|Δ fail_theta| compares the fast onset with the reference's first failing sample.",
+        "",
+        "| quantity | value |",
+        "|---|---|",
+        f"| designs (well-conditioned / total) | {len(cond)}/{len(rows)} |",
+        f"| reference-admissible among well-conditioned | {len(adm)} |",
+        f"| equal verdicts | {cnt('verdict_equal', cond)} |",
+        f"| equal code sets | {cnt('codes_equal', cond)} |",
+        f"| equal identified contacts | {cnt('contacts_equal', [r for r in cond if 'contacts_equal' in r])} |",
+        f"| max abs Δ fail_theta (deg) | {mx([r['d_fail_theta'] for r in cond])} |",
+        f"| max abs Δ lambda_max (mm) | {mx([r['d_lambda'] for r in cond])} |",
+    ]
+    for k in margin_names:
+        lines.append(
+            f"| max abs Δ margin {k} (admissible designs) | {mx([r['d_margins'].get(k) for r in adm])} |"
+        )
+    lines += [
+        f"| reference time, total (s) | {t_ref:.1f} |",
+        f"| fast time, total (s) | {t_fast:.2f} |",
+    ]
+    bad = [r for r in cond if not (r["verdict_equal"] and r["codes_equal"])]
+    if bad:
+        lines += ["", "Disagreements (well-conditioned designs):", ""]
+        for r in bad:
+            lines.append(f"- `{r['name']}`: reference {r['ref_codes']}, fast {r['fast_codes']}")
+    body = "\n".join(lines)
+    print(body)
+    if not args.no_write:
+        write_section(ROOT / "docs" / "benchmarks.md", "accuracy_mechanics", body)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,143 @@
+"""Problem (1) speed on the seed: check_admissible(design) in process (target median <= 2 ms).
+
+Times the whole check on both seed variants and each stage (validation, contact identification,
+kinematics, toppling conditions, pushing, trajectory clearance, form closure), then writes a
+section into docs/benchmarks.md (machine, date, method).
+
+    .venv/bin/python benchmarks/bench_problem1.py [--repeat N] [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import datetime as dt
+import math
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+SECTION = "## Problem (1): admissibility check on the seed (bench_problem1.py)"
+
+
+def _time(fn: Callable[[], object], repeat: int) -> list[float]:
+    fn()  # warm-up (imports, caches)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+def _row(name: str, ms: list[float]) -> str:
+    s = sorted(ms)
+    p90 = s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
+    return f"| {name} | {statistics.median(ms):.3f} | {p90:.3f} | {min(ms):.3f} | {len(ms)} |"
+
+
+def _write_section(text: str) -> None:
+    path = ROOT / "docs" / "benchmarks.md"
+    doc = path.read_text() if path.exists() else "# Benchmarks\n"
+    if SECTION in doc:
+        start = doc.index(SECTION)
+        nxt = doc.find("\n## ", start + len(SECTION))
+        doc = doc[:start] + text + ("" if nxt < 0 else doc[nxt:])
+    else:
+        doc = doc.rstrip("\n") + "\n\n" + text
+    path.write_text(doc if doc.endswith("\n") else doc + "\n")
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=200)
+    ap.add_argument("--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md")
+    args = ap.parse_args(argv)
+
+    from core.admissibility import _final, _segment_arrays, check_admissible
+    from core.contacts import resolve_contacts
+    from core.design import module_polygons, parse_design
+    from core.kinematics import contact_kinematics
+    from core.pushing import initiation_check, pushing_check
+    from core.tolerances import DEFAULT_TOL
+    from core.toppling import ToppleInputs, toppling_check
+    from core.trajectory import trajectory_clearance
+    from core.validation import validate_design
+
+    seed = parse_design((ROOT / "samples" / "seed" / "design.json").read_text())
+    paper = parse_design((ROOT / "samples" / "seed" / "design-paper-labels.json").read_text())
+    vd = validate_design(seed)
+    cr = resolve_contacts(vd)
+    a, a2 = cr.used["right"], cr.used["left"]
+    assert vd.geometry is not None and a is not None and a2 is not None
+    geom = vd.geometry
+    kin = contact_kinematics(geom, a, a2)
+    p = seed.part
+    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance)
+    r0 = kin.regimes[0]
+
+    def traj() -> None:
+        for side in ("right", "left"):
+            plate = vd.plates[side]
+            assert plate is not None
+            pieces = module_polygons(_segment_arrays(vd, side), plate, side)
+            trajectory_clearance(geom.vertices, pieces, kin.translation(side), p.theta_f_deg, side=side)
+
+    res = check_admissible(seed)
+    rows = [
+        ("check_admissible(seed) — Problem (1), target <= 2 ms", _time(lambda: check_admissible(seed), args.repeat)),
+        ("check_admissible(paper labels) — 7 failing codes", _time(lambda: check_admissible(paper), args.repeat // 4)),
+        ("  validation §1 (steps 1-6, snapping, plates)", _time(lambda: validate_design(seed), args.repeat)),
+        ("  contacts §2.5 + §1.7 (identification, uniqueness)", _time(lambda: resolve_contacts(vd), args.repeat)),
+        ("  kinematics §2-§3 (regimes, switches)", _time(lambda: contact_kinematics(geom, a, a2), args.repeat)),
+        ("  toppling §5 (grid 64/regime, Brent, 16 corners, closed-form m_jam)", _time(lambda: toppling_check(kin, inp), args.repeat)),
+        (
+            "  pushing §7 + initiation §5.5",
+            _time(
+                lambda: (
+                    pushing_check(geom, r0.k, float(a2[1]), p.mu_gripper, p.mu_surface),
+                    initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1])),
+                ),
+                args.repeat,
+            ),
+        ),
+        ("  trajectory §8 (both jaws, core.trajectory)", _time(traj, args.repeat)),
+        ("  form closure + EPS_FINAL §9 (core.closure)", _time(lambda: _final(vd, DEFAULT_TOL), args.repeat)),
+    ]
+    now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    lines = [
+        SECTION,
+        "",
+        f"Measured {now} on {platform.node()} ({platform.machine()}, Python {platform.python_version()}, "
+        f"{os.cpu_count()} cores, 1-min load average {load:.2f} at the start), in process after a warm-up "
+        f"call; wall time per call in ms (time.perf_counter), median / p90 / min over n calls. Other "
+        "processes share the cores, so the min is the best estimate of the unloaded cost.",
+        "",
+        f"Seed verdict: admissible = {res.admissible}, failures = {list(res.failures)}, "
+        f"{len(kin.regimes)} regime(s), theta grid {DEFAULT_TOL.grid_per_regime} intervals per regime.",
+        "",
+        "| operation | median | p90 | min | n |",
+        "|---|---|---|---|---|",
+        *[_row(n, ms) for n, ms in rows],
+        "",
+        "Method notes: everything is vectorised over theta (one numpy evaluation of all conditions on "
+        "the 65-point grid of each regime plus one batched local refinement of the minimum margins); "
+        "m_jam is computed in closed form (no LP, docs/mechanics.md §J), the 16 friction-corner 3x3 "
+        "systems by Cramer's rule; Brent root finding runs only where a condition changes sign "
+        "(never on the admissible seed). Toppling cost is O(n) per theta point (§12).",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        _write_section(text)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

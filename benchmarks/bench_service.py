@@ -1,0 +1,224 @@
+"""HTTP throughput and latency of ``jawqc serve`` on loopback (issue 5 benchmarks).
+
+Starts ``jawqc serve`` with 1 and then 2 uvicorn workers on a fresh data directory (embedded
+SQLite, seed preloaded), and drives it with a small asyncio + httpx load generator in this
+process:
+
+* GET /v1/inspections/{id} of one stored inspection, ``--get-concurrency`` clients for
+  ``--get-seconds`` seconds;
+* POST /v1/inspections of a synthetic 200k-point binary PLY of the seed jaw (synchronous:
+  201 with the verdict), ``--upload-concurrency`` clients for ``--upload-requests`` requests.
+
+Reports requests/s and p50/p99 latency and writes a section into docs/benchmarks.md. The
+load generator shares the machine's cores with the server, so figures are lower bounds.
+
+    .venv/bin/python benchmarks/bench_service.py [--no-write]
+"""
+
+from __future__ import annotations
+
+import argparse
+import asyncio
+import datetime as dt
+import os
+import platform
+import re
+import signal
+import socket
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import httpx
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+DOC = ROOT / "docs" / "benchmarks.md"
+SECTION = "## Service: HTTP throughput and latency (bench_service.py)"
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return int(s.getsockname()[1])
+
+
+def _start(data: Path, port: int, workers: int, log: Path) -> subprocess.Popen[bytes]:
+    exe = Path(sys.executable).with_name("jawqc")
+    cmd = [str(exe), "serve", "--workers", str(workers)]
+    env = os.environ | {"JAWQC_DATA_DIR": str(data), "JAWQC_PORT": str(port), "JAWQC_LOG_LEVEL": "WARNING"}
+    env.pop("JAWQC_DATABASE_URL", None)
+    with open(log, "wb") as out:
+        return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT)
+
+
+def _ready(proc: subprocess.Popen[bytes], base: str, log: Path, workers: int) -> None:
+    deadline = time.monotonic() + 120
+    while time.monotonic() < deadline:
+        if proc.poll() is not None:
+            raise SystemExit(f"server exited: {log.read_text()[-2000:]}")
+        try:
+            if httpx.get(f"{base}/readyz", timeout=1).status_code == 200:
+                time.sleep(1.0 * workers)  # let every worker finish its start-up
+                return
+        except httpx.HTTPError:
+            pass
+        time.sleep(0.2)
+    raise SystemExit("server not ready")
+
+
+def _stop(proc: subprocess.Popen[bytes]) -> None:
+    proc.send_signal(signal.SIGTERM)
+    try:
+        proc.wait(timeout=30)
+    except subprocess.TimeoutExpired:
+        proc.kill()
+        proc.wait()
+
+
+def _scan_bytes(tmp: Path, n_points: int) -> bytes:
+    from core.design import parse_design
+    from core.nominal import nominal_from_class
+    from core.scan_io import write_scan
+    from core.synth import SampleOptions, sample_scan, synth_jaw
+    from core.tolerance_class import tolerance_class
+
+    tc = tolerance_class(parse_design((ROOT / "samples" / "seed" / "design.json").read_text()))
+    jaw = synth_jaw(nominal_from_class(tc, "right"), (tc.lambda_max or 0.0) / 2)
+    pts, _ = sample_scan(jaw, SampleOptions(n_points=n_points), rng=3)
+    path = tmp / "bench.ply"
+    write_scan(pts, path)
+    return path.read_bytes()
+
+
+async def _drive(make: Any, concurrency: int, *, seconds: float | None = None, total: int | None = None) -> dict[str, Any]:
+    lat: list[float] = []
+    errors = 0
+    issued = 0
+    stop_at = time.perf_counter() + (seconds or 1e9)
+    limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
+    async with httpx.AsyncClient(limits=limits, timeout=300) as client:
+
+        async def one_client() -> None:
+            nonlocal errors, issued
+            while time.perf_counter() < stop_at and (total is None or issued < total):
+                issued += 1
+                t0 = time.perf_counter()
+                r = await make(client)
+                lat.append(time.perf_counter() - t0)
+                if r.status_code >= 400:
+                    errors += 1
+
+        t_start = time.perf_counter()
+        await asyncio.gather(*(one_client() for _ in range(concurrency)))
+        wall = time.perf_counter() - t_start
+    a = np.array(lat) * 1000
+    return {
+        "n": len(lat),
+        "errors": errors,
+        "rps": len(lat) / wall,
+        "p50": float(np.percentile(a, 50)),
+        "p99": float(np.percentile(a, 99)),
+        "wall": wall,
+    }
+
+
+def run_one(workers: int, scan: bytes, args: argparse.Namespace, tmp: Path) -> dict[str, dict[str, Any]]:
+    port = _free_port()
+    base = f"http://127.0.0.1:{port}"
+    data = tmp / f"var-{workers}"
+    log = tmp / f"serve-{workers}.log"
+    proc = _start(data, port, workers, log)
+    try:
+        _ready(proc, base, log, workers)
+        m = re.search(r"bootstrap admin API key .*: (jawqc_\S+)", log.read_text())
+        assert m, log.read_text()
+        h = {"X-API-Key": m.group(1)}
+        rev = httpx.get(f"{base}/v1/tolerance-classes", headers=h).json()["data"][0]["revision"]
+        form = {"class_revision": rev, "side": "right"}
+        first = httpx.post(f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h, timeout=300)
+        assert first.status_code == 201, first.text
+        url = f"{base}/v1/inspections/{first.json()['id']}"
+
+        async def get(c: httpx.AsyncClient) -> httpx.Response:
+            return await c.get(url, headers=h)
+
+        async def post(c: httpx.AsyncClient) -> httpx.Response:
+            return await c.post(f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h)
+
+        asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
+        g = asyncio.run(_drive(get, args.get_concurrency, seconds=args.get_seconds))
+        u = asyncio.run(_drive(post, args.upload_concurrency, total=args.upload_requests))
+        u["verdict"] = first.json()["verdict"]
+        u["fit_s"] = first.json()["fit_seconds"]
+        return {"get": g, "upload": u}
+    finally:
+        _stop(proc)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    ap.add_argument("--points", type=int, default=200_000)
+    ap.add_argument("--get-concurrency", type=int, default=16)
+    ap.add_argument("--get-seconds", type=float, default=10.0)
+    ap.add_argument("--upload-concurrency", type=int, default=2)
+    ap.add_argument("--upload-requests", type=int, default=12)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    with tempfile.TemporaryDirectory() as t:
+        tmp = Path(t)
+        scan = _scan_bytes(tmp, args.points)
+        results = {w: run_one(w, scan, args, tmp) for w in args.workers}
+    now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    lines = [
+        SECTION,
+        "",
+        f"Measured {now} on {platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
+        f"{platform.python_version()}). `jawqc serve --workers N`, embedded SQLite (WAL) in a fresh data "
+        "directory, job executor default; load generator: asyncio + httpx in one process on the same "
+        "machine over loopback (it competes with the server for the 2 cores, so these are lower bounds).",
+        "",
+        f"* GET: `GET /v1/inspections/{{id}}` of one stored inspection, {args.get_concurrency} concurrent "
+        f"keep-alive clients for {args.get_seconds:g} s after a 1 s warm-up.",
+        f"* Upload: synchronous `POST /v1/inspections` (multipart) of a {len(scan) / 1e6:.1f} MB binary PLY "
+        f"with {args.points:,} points of the seed jaw (201 with the verdict), {args.upload_concurrency} "
+        f"concurrent clients, {args.upload_requests} requests; each runs the full core.pipeline fit.",
+        "",
+        "| workers | request | requests | errors | req/s | p50 ms | p99 ms |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for w, r in results.items():
+        for name, label in (("get", "GET inspection"), ("upload", f"upload {args.points // 1000}k points")):
+            x = r[name]
+            lines.append(
+                f"| {w} | {label} | {x['n']} | {x['errors']} | {x['rps']:.1f} | {x['p50']:.1f} | {x['p99']:.1f} |"
+            )
+    first = next(iter(results.values()))["upload"]
+    lines += [
+        "",
+        f"Single-upload fit time (core.pipeline, in the request): {first['fit_s']:.2f} s; verdict "
+        f"`{first['verdict']}`. The upload rate is bound by the fit (CPU); a second worker helps only "
+        "as far as the 2 cores are free of the load generator.",
+        "",
+    ]
+    text = "\n".join(lines)
+    print(text)
+    if not args.no_write:
+        cur = DOC.read_text(encoding="utf-8") if DOC.exists() else "# Benchmarks\n\n"
+        if SECTION in cur:
+            head, rest = cur.split(SECTION, 1)
+            nxt = rest.find("\n## ")
+            tail = rest[nxt + 1 :] if nxt >= 0 else ""
+            cur = head + text + ("\n" + tail if tail else "")
+        else:
+            cur = cur.rstrip("\n") + "\n\n" + text
+        DOC.write_text(cur, encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,121 @@
+"""``jawqc inspect SCAN --class CLASS.json --side left|right``: judge one jaw scan offline.
+
+Exit 0 whenever a verdict was reached (pass, fail or inconclusive, including characteristics
+that could not be measured); 2 with one line ``jawqc: error: ...`` when the scan or the class
+file cannot be read (unreadable, truncated, NaN, wrong units, other jaw side, ...); 1 when the
+scan cannot be aligned at all or on any other failure.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_arguments", "run", "text_report"]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """Arguments of ``jawqc inspect``."""
+    parser.add_argument("scan", metavar="SCAN", help="scan file: .ply .pcd .xyz .pts .stl .obj")
+    parser.add_argument(
+        "--class",
+        dest="tclass",
+        required=True,
+        metavar="CLASS.json",
+        help="tolerance-class file written by 'jawqc tolerance -o'",
+    )
+    parser.add_argument(
+        "--side", required=True, choices=("left", "right"), help="which jaw was scanned"
+    )
+    parser.add_argument("--format", choices=("json", "text"), default="json", help="stdout format")
+    parser.add_argument(
+        "--svg", metavar="PATH", help="write the overlay picture (.svg, or .png by extension)"
+    )
+    parser.add_argument("--png", metavar="PATH", help="also write the overlay as PNG")
+    parser.add_argument(
+        "--alignment",
+        choices=("datum", "best-fit"),
+        default="datum",
+        help="datum alignment D1|D2|D3 (default) or best fit on the invariant faces",
+    )
+    parser.add_argument(
+        "--scan-format", default=None, help="override the format given by the extension"
+    )
+    parser.add_argument(
+        "--seed", type=int, default=None, help="RANSAC seed (default fixed: reproducible)"
+    )
+
+
+def _error(message: str, code: int) -> int:
+    print(f"jawqc: error: {' '.join(str(message).split())}", file=sys.stderr)
+    return code
+
+
+def text_report(doc: dict[str, Any]) -> str:
+    """A short human report of the inspection JSON."""
+    lines = [
+        f"verdict: {doc['verdict'].upper()}   (jaw {doc['side']}, alignment {doc['alignment']}, "
+        f"{doc['points_used']} of {doc['n_points']} points used)"
+    ]
+    lines.append("segments (W, mm):")
+    for s in doc["segments"]:
+
+        def fmt(p: Any) -> str:
+            return "-" if p is None else f"({p[0]:.4f}, {p[1]:.4f})"
+
+        dev = "-" if s["profile_dev"] is None else f"{s['profile_dev']:.4f} ± {s['U']:.4f}"
+        lines.append(f"  {s['label']}: p {fmt(s['p'])}  q {fmt(s['q'])}  profile {dev}")
+    lines.append("characteristics:")
+    for c in doc["characteristics"]:
+        val = "-" if c["value"] is None else f"{c['value']:.4f}"
+        lim = f"[{'-' if c['lower'] is None else c['lower']}, {'-' if c['upper'] is None else round(c['upper'], 4)}]"
+        why = f"  ({c['reason']})" if c["reason"] else ""
+        lines.append(
+            f"  {c['decision']:>12}  {c['name']:<18} {val} U {c['U']:.4f} limits {lim}{why}"
+        )
+    lines.append(f"admissible: {doc['admissible']}")
+    for n in doc.get("notes", []):
+        lines.append(f"note: {n}")
+    return "\n".join(lines) + "\n"
+
+
+def run(args: argparse.Namespace) -> int:
+    """Read the class and the scan, inspect, print, write pictures."""
+    from core.errors import AlignmentError, DesignError, JawqcError, ScanError
+    from core.pipeline import InspectOptions, inspect_scan
+    from core.tolerance_class import ToleranceClass
+
+    try:
+        raw = Path(args.tclass).read_bytes()
+    except OSError as exc:
+        return _error(f"cannot read {args.tclass}: {exc.strerror or exc}", 2)
+    try:
+        tclass = ToleranceClass.from_dict(raw)
+    except DesignError as exc:
+        return _error(f"{args.tclass}: {exc}", 2)
+    opt = InspectOptions(alignment=args.alignment, fmt=args.scan_format)
+    try:
+        result = inspect_scan(args.scan, tclass, args.side, options=opt, rng=args.seed)
+    except ScanError as exc:
+        return _error(exc, 2)
+    except AlignmentError as exc:
+        return _error(f"{args.scan}: {exc}", 1)
+    except JawqcError as exc:
+        return _error(exc, 1)
+    doc = result.to_dict()
+    if args.svg or args.png:
+        from service.figures.overlay import write_overlay
+
+        data = result.overlay_data()
+        if args.svg:
+            write_overlay(data, args.svg)
+        if args.png:
+            write_overlay(data, Path(args.png).with_suffix(".png"))
+    if args.format == "json":
+        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
+    else:
+        sys.stdout.write(text_report(doc))
+    return 0

@@ -1,0 +1,168 @@
+"""Problem (1) end to end (MECHANICS.md §0, §11, §13) and invariance properties."""
+
+from __future__ import annotations
+
+import copy
+import json
+from typing import Any
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from core.admissibility import check_admissible, motion_snapshots
+from core.design import Design, parse_design
+
+ISSUE_KEYS = {
+    "admissible",
+    "failures",
+    "validation",
+    "contacts",
+    "plates",
+    "pushing",
+    "initiation",
+    "toppling",
+    "trajectory",
+    "form_closure",
+    "eps_final_margin",
+    "length",
+}
+
+
+def test_seed_is_admissible_with_the_numbers_of_mechanics_13(seed_design: Design) -> None:
+    res = check_admissible(seed_design)
+    assert res.admissible and res.failures == ()
+    a, a2 = res.contacts_used
+    assert a is not None and a2 is not None
+    assert a.tolist() == pytest.approx([5.905, 95.568], abs=1e-3)
+    assert a2.tolist() == pytest.approx([-6.641, 3.707], abs=1e-3)
+    assert res.trajectory is not None and res.trajectory.ok
+    assert res.form_closure is not None and res.form_closure.ok
+    assert res.form_closure.lp_t == pytest.approx(0.0958, abs=1e-4)
+    assert res.form_closure.margin == pytest.approx(0.1876, abs=1e-4)
+    assert res.eps_final is not None and res.eps_final.margin == pytest.approx(0.0, abs=1e-3)
+    assert res.length is not None and res.length.ok
+    # length bounds of §13: [a1, a2] two tips 58.637 / 2 = 29.318
+    assert res.length.segments["R1"]["lambda_len_mm"] == pytest.approx(29.318, abs=1e-3)
+
+
+def test_paper_labels_codes(seed_paper_design: Design) -> None:
+    res = check_admissible(seed_paper_design)
+    assert res.failures == (
+        "CONTACT_MISMATCH",
+        "INIT_AMBIGUOUS",
+        "JAM",
+        "LIFTOFF",
+        "SEPARATION",
+        "TOPPLE_KIN",
+        "TRAJ_COLLISION",
+    )
+    out = res.to_dict()
+    assert out["trajectory"]["fail_theta_deg"] == pytest.approx(0.0)
+    assert sorted(out["trajectory"]["jaws"]) == ["left", "right"]
+    assert out["form_closure"]["ok"] is True
+
+
+def test_diagnostics_tree_has_the_issue_keys_and_is_strict_json(seed_paper_design: Design) -> None:
+    out = check_admissible(seed_paper_design).to_dict()
+    assert set(out) >= ISSUE_KEYS
+    assert set(out["contacts"]) >= {"used", "identified", "declared", "gaps"}
+    assert set(out["contacts"]["used"]) == {"toppling", "pushing"}
+    assert set(out["toppling"]) >= {
+        "ok",
+        "fail_theta_deg",
+        "fail_code",
+        "intervals",
+        "margins",
+        "switches",
+        "contact_edges",
+    }
+    assert set(out["trajectory"]) >= {"ok", "fail_theta_deg", "jaws", "intervals", "max_depth_mm"}
+    assert set(out["form_closure"]) == {"ok", "rank", "lp_t", "margin"}
+    assert out["failures"] == sorted(out["failures"])
+    json.dumps(out, allow_nan=False)
+
+
+def test_validation_stop_keeps_the_tree_shape(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["part"]["theta_f_deg"] = 70.0
+    out = check_admissible(parse_design(d)).to_dict()
+    assert set(out) >= ISSUE_KEYS
+    assert out["failures"] == ["INPUT_THETA"] and out["toppling"] is None
+    json.dumps(out, allow_nan=False)
+
+
+def test_motion_snapshots_put_the_contacts_on_the_part(seed_design: Design) -> None:
+    snaps = motion_snapshots(seed_design, [0.0, 12.5, 25.0])
+    assert [s["theta_deg"] for s in snaps] == [0.0, 12.5, 25.0]
+    last = snaps[-1]
+    assert last["t"]["right"] == pytest.approx(0.0, abs=1e-9)
+    for s in snaps:
+        part = np.array(s["part"])
+        for side in ("right", "left"):
+            c = np.array(s["contacts"][side])
+            # the contact lies on the part boundary: distance to the nearest edge line ~ 0
+            e = np.roll(part, -1, axis=0) - part
+            rel = c - part
+            cr = np.abs(e[:, 0] * rel[:, 1] - e[:, 1] * rel[:, 0]) / np.hypot(e[:, 0], e[:, 1])
+            assert cr.min() < 1e-6
+
+
+def _scaled(doc: dict[str, Any], k: float) -> dict[str, Any]:
+    d = copy.deepcopy(doc)
+    d["part"]["vertices"] = (np.array(d["part"]["vertices"]) * k).tolist()
+    d["part"]["com"] = (np.array(d["part"]["com"]) * k).tolist()
+    for side in ("right", "left"):
+        d["jaws"][side]["segments"] = (np.array(d["jaws"][side]["segments"]) * k).tolist()
+    for key in ("toppling_vertex", "pushing_vertex"):
+        if key in d:
+            d[key] = (np.array(d[key]) * k).tolist()
+    return d
+
+
+@settings(
+    max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(k=st.floats(0.5, 3.0))
+def test_scaling_invariance(seed_doc: dict[str, Any], k: float) -> None:
+    """A uniform scale changes no verdict; mm margins scale by k, force margins stay."""
+    base = check_admissible(parse_design(seed_doc))
+    res = check_admissible(parse_design(_scaled(seed_doc, k)))
+    assert res.failures == base.failures
+    assert res.toppling is not None and base.toppling is not None
+    mb, ms = base.toppling.margins, res.toppling.margins
+    assert ms["u_L"] == pytest.approx(k * mb["u_L"], rel=1e-6)
+    assert ms["eps"] == pytest.approx(k * mb["eps"], rel=1e-6)
+    for key in ("N_A", "N_A'", "N_P", "wedge"):
+        assert ms[key] == pytest.approx(mb[key], rel=1e-6, abs=1e-9)
+    assert res.pushing is not None and base.pushing is not None
+    assert res.pushing.margin_mm == pytest.approx(k * base.pushing.margin_mm, rel=1e-6)
+
+
+@settings(
+    max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(lo=st.floats(0.0, 0.0875), hi=st.floats(0.0875, 0.39))
+def test_friction_range_inside_the_passing_box_passes(
+    seed_doc: dict[str, Any], lo: float, hi: float
+) -> None:
+    """§6/§13: every mu_g range within [0, 0.400] passes toppling (exact corner test)."""
+    d = copy.deepcopy(seed_doc)
+    d["part"]["mu_gripper"] = [lo, hi]
+    res = check_admissible(parse_design(d))
+    assert res.toppling is not None and res.toppling.ok
+
+
+@settings(
+    max_examples=5, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(seed=st.integers(0, 10_000))
+def test_random_designs_complete_with_a_sorted_json_verdict(seed: int) -> None:
+    from core.testing import build_jaws_for_part, random_convex_part
+
+    doc = build_jaws_for_part(random_convex_part(seed), seed)
+    out = check_admissible(parse_design(doc)).to_dict()
+    assert out["failures"] == sorted(set(out["failures"]))
+    assert out["admissible"] == (not out["failures"])
+    json.dumps(out, allow_nan=False)

@@ -1,0 +1,107 @@
+"""Contact identification (MECHANICS.md §2.5) and the rules of §1 step 7."""
+
+from __future__ import annotations
+
+import copy
+from typing import Any
+
+import pytest
+
+from core.admissibility import check_admissible
+from core.contacts import resolve_contacts
+from core.design import Design, parse_design
+from core.validation import validate_design
+
+
+def _gaps(cr: Any, side: str) -> dict[str, float | None]:
+    return {n: g for n, _, g in cr.identified[side].gaps}
+
+
+def test_seed_gaps_and_identified_contacts(seed_design: Design) -> None:
+    cr = resolve_contacts(validate_design(seed_design))
+    r, left = _gaps(cr, "right"), _gaps(cr, "left")
+    # MECHANICS §13 (a): a1 9.677, a2 = a3 15.358, a4 32.026; a6 9.412, a7 28.674, a8 3.964
+    assert r["R1.p"] == pytest.approx(9.677, abs=1e-3)
+    assert r["R1.q"] == pytest.approx(15.358, abs=1e-3) == r["R2.p"]
+    assert r["R2.q"] == pytest.approx(32.026, abs=1e-3)
+    assert left["L1.p"] is None  # a5 above z_top = 96.2
+    assert left["L1.q"] == pytest.approx(9.412, abs=1e-3)
+    assert left["L2.p"] == pytest.approx(28.674, abs=1e-3)
+    assert left["L2.q"] == pytest.approx(3.964, abs=1e-3)
+    a, a2 = cr.identified["right"], cr.identified["left"]
+    assert a.name == "R2.q" and a2.name == "L2.q"
+    assert a.point is not None and a.point.tolist() == pytest.approx([5.905, 95.568], abs=1e-3)
+    assert a.runner_up is not None and a.runner_up[0] == pytest.approx(25.445, abs=1e-3)
+    assert a.lead == pytest.approx(6.58, abs=0.01)
+    assert a2.runner_up is not None and a2.runner_up[0] == pytest.approx(6.180, abs=1e-3)
+    assert a2.lead == pytest.approx(2.22, abs=0.01)
+    assert cr.issues == () and not cr.stopped
+    assert cr.roles == {
+        "R1.p": "tip",
+        "R1.q": "tip",
+        "R2.p": "tip",
+        "R2.q": "toppling",
+        "L1.p": "tip",
+        "L1.q": "tip",
+        "L2.p": "tip",
+        "L2.q": "pushing",
+    }
+
+
+def test_paper_labels_mismatch_and_shared_corner_is_fixed(seed_paper_design: Design) -> None:
+    cr = resolve_contacts(validate_design(seed_paper_design))
+    assert sorted(i.code for i in cr.issues) == ["CONTACT_MISMATCH", "CONTACT_MISMATCH"]
+    assert not cr.stopped
+    assert cr.roles["R1.q"] == cr.roles["R2.p"] == "toppling"  # a2 = a3 is one vertex
+    assert cr.used["right"] is not None
+    assert cr.used["right"].tolist() == pytest.approx([33.921, 78.931], abs=1e-3)
+    out = cr.to_dict()
+    assert out["identified"]["toppling"]["endpoint"] == "R2.q"
+    assert out["source"] == {"toppling": "declared", "pushing": "declared"}
+
+
+def test_declared_correct_contacts_pass(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["toppling_vertex"], d["pushing_vertex"] = [5.905, 95.568], [-6.641, 3.707]
+    res = check_admissible(parse_design(d))
+    assert res.admissible and res.failures == ()
+
+
+def test_declared_contact_not_an_endpoint(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["toppling_vertex"] = [20.0, 87.0]
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("CONTACT_MISMATCH", "INPUT_CONTACT")
+    assert res.toppling is None  # stop
+
+
+def test_declared_contact_on_the_other_jaw(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["pushing_vertex"] = [5.905, 95.568]  # a4 belongs to jaw R
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("CONTACT_MISMATCH", "WRONG_SIDE")
+
+
+def test_face_touch_first_is_ambiguous_and_stops(seed_doc: dict[str, Any]) -> None:
+    # without [a7, a8], v5 meets the slanted face [a5, a6] (f = 6.18) before a6 (9.41)
+    d = copy.deepcopy(seed_doc)
+    d["jaws"]["left"]["segments"] = d["jaws"]["left"]["segments"][:1]
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("INPUT_CONTACT_AMBIGUOUS",)
+    assert res.toppling is None
+    reason = res.to_dict()["contacts"]["identified"]["pushing"]["reason"]
+    assert "not at a segment endpoint" in reason
+    # declaring it lets the evaluation continue (diagnostics), verdict still negative
+    d["pushing_vertex"] = [-39.767, 42.044]
+    res = check_admissible(parse_design(d))
+    assert "INPUT_CONTACT_AMBIGUOUS" in res.failures and res.toppling is not None
+
+
+def test_no_endpoint_within_part_height(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    a5 = [-6.669, 103.035]
+    p = [a5[0] + 0.05 * (-48.032 - a5[0]), a5[1] + 0.05 * (26.813 - a5[1])]  # z = 99.2 > 96.2
+    d["jaws"]["left"]["segments"] = [[a5, p]]
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("INPUT_CONTACT_AMBIGUOUS",)
+    assert "height range" in res.to_dict()["contacts"]["identified"]["pushing"]["reason"]

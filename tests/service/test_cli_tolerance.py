@@ -1,0 +1,121 @@
+"""``jawqc tolerance`` end to end (in process through service.cli.main, plus one subprocess)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from core.tolerance_class import ToleranceClass
+from service.cli import main
+from service.commands import tolerance as cmd
+
+ROOT = Path(__file__).resolve().parents[2]
+SEED = ROOT / "samples" / "seed" / "design.json"
+PAPER = ROOT / "samples" / "seed" / "design-paper-labels.json"
+
+
+def test_json_output_of_the_seed(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["tolerance", str(SEED)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["lambda_max"] == pytest.approx(29.3183, abs=2e-4)
+    assert out["binding"] == "LENGTH(R1)"
+    assert out["lambda_fc_length_diagnostic"] is None
+    assert set(out["j_min"]) >= {"part", "jaws"}
+    assert out["check"]["admissible"] is True
+    assert out["format"] == "jawqc.tolerance-class/1" and len(out["revision"]) == 64
+
+
+def test_paper_labels_complete_with_exit_0_and_a_diagnostic(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["tolerance", str(PAPER)]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["lambda_max"] is None and out["binding"] is None and out["j_min"] is None
+    assert out["lambda_fc_length_diagnostic"] == pytest.approx(23.702, abs=1e-3)
+    assert "TRAJ_COLLISION" in out["check"]["failures"]
+
+
+def test_text_format(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["tolerance", str(SEED), "--format", "text"]) == 0
+    text = capsys.readouterr().out
+    assert (
+        "lambda_max: 29.318" in text
+        and "LENGTH(R1)" in text
+        and "J_min re-check: admissible True" in text
+    )
+
+
+def test_class_file_written_atomically_and_readable(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    dest = tmp_path / "class.json"
+    assert main(["tolerance", str(SEED), "-o", str(dest)]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["class.json"]  # no temp file left
+    tc = ToleranceClass.from_dict(dest.read_text())
+    assert tc.revision == printed["revision"]
+    assert tc.lambda_max == printed["lambda_max"]
+
+
+def test_write_atomic_leaves_the_old_file_when_writing_fails(tmp_path: Path) -> None:
+    dest = tmp_path / "class.json"
+    dest.write_text("old")
+    with pytest.raises(TypeError):
+        cmd.write_atomic(dest, 123)  # type: ignore[arg-type]
+    assert dest.read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["class.json"]
+
+
+def test_svg_directory(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    svg = tmp_path / "pics"
+    assert main(["tolerance", str(SEED), "--svg", str(svg), "--format", "text"]) == 0
+    capsys.readouterr()
+    names = sorted(p.name for p in svg.iterdir())
+    assert names == ["motion.svg", "tolerance-class.svg", "toppling-graph.svg"]
+    for p in svg.iterdir():
+        root = ET.fromstring(p.read_text())
+        assert root.tag.endswith("svg")
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        ("{not json", "jawqc: error:"),
+        ('{"part": {}, "jaws": {}, "bogus": 1}', "bogus"),
+    ],
+)
+def test_malformed_design_exits_2_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, needle: str
+) -> None:
+    bad = tmp_path / "bad.json"
+    bad.write_text(content)
+    dest = tmp_path / "class.json"
+    assert main(["tolerance", str(bad), "-o", str(dest)]) == 2
+    cap = capsys.readouterr()
+    lines = cap.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("jawqc: error:") and needle in lines[0]
+    assert cap.out == ""
+    assert not dest.exists()
+
+
+def test_missing_file_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["tolerance", str(tmp_path / "nope.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("jawqc: error: cannot read")
+
+
+def test_console_entry_in_a_subprocess(tmp_path: Path) -> None:
+    res = subprocess.run(
+        [sys.executable, "-m", "service.cli", "tolerance", str(SEED), "--format", "json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout)["binding"] == "LENGTH(R1)"
