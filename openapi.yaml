@@ -81,6 +81,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/PartPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: Missing or unknown API key
           content:
@@ -95,6 +101,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '409':
           description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -230,6 +242,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/DesignPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: Missing or unknown API key
           content:
@@ -244,6 +262,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '404':
           description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -389,6 +413,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ToleranceClassPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: Missing or unknown API key
           content:
@@ -403,6 +433,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '404':
           description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -647,6 +683,12 @@ paths:
                 additionalProperties: true
                 type: object
                 title: Response Admissibility-Check Admissibility
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: Missing or unknown API key
           content:
@@ -661,6 +703,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '404':
           description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -785,7 +833,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/InspectionPublic'
         '400':
-          description: Bad request
+          description: Malformed body (JSON or multipart)
           content:
             application/problem+json:
               schema:
@@ -809,7 +857,7 @@ paths:
               schema:
                 $ref: '#/components/schemas/Problem'
         '415':
-          description: Unsupported media type
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -1299,6 +1347,12 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/ApiKeyCreated'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '401':
           description: Missing or unknown API key
           content:
@@ -1307,6 +1361,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '403':
           description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
           content:
             application/problem+json:
               schema:
@@ -1373,7 +1433,9 @@ paths:
       tags:
       - api-keys
       summary: Revoke Api Key
-      description: Revoke a key (it stays listed with ``revoked_at``).
+      description: 'Revoke a key (it stays listed with ``revoked_at``). Other server processes stop
+
+        accepting it within their 5 s key cache.'
       operationId: api-keys-revoke_api_key
       security:
       - APIKeyHeader: []

@@ -39,9 +39,18 @@ from tests.reference.corpus import (  # noqa: E402
 )
 from tests.reference.report import machine, write_section  # noqa: E402
 
+#: seeds of the "raw" recipe whose class is bound by form closure (scan of 3000 seeds)
+FC_BOUND_SEEDS = (1136, 1957, 2164, 2324, 2834)
+
 
 def designs(n: int) -> list[tuple[str, dict[str, Any]]]:
-    out: list[tuple[str, dict[str, Any]]] = []
+    out: list[tuple[str, dict[str, Any]]] = [
+        ("seed", json.loads((ROOT / "samples/seed/design.json").read_text())),
+        ("seed-paper", json.loads((ROOT / "samples/seed/design-paper-labels.json").read_text())),
+    ]
+    for s in FC_BOUND_SEEDS:
+        rng = np.random.default_rng(s)
+        out.append((f"fc-bound-{s}", build_jaws_for_part(random_convex_part(rng), rng)))
     for s in range(n):
         out.append((f"jitter-{s}", admitted_seed_jitter(1000 + s)))
     for s in range(n):
@@ -128,7 +137,9 @@ def main() -> int:
         f"Measured {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {machine()}.",
         "",
         f"Method: `benchmarks/accuracy_mechanics.py --n {args.n} --step {args.step}`. "
-        f"{len(rows)} generated designs (core.testing): {args.n} scaled/jittered seeds and {args.n} "
+        f"{len(rows)} designs: the two seeds of MECHANICS.md §13, {len(FC_BOUND_SEEDS)} random "
+        "designs whose class is bound by form closure, and generated designs (core.testing): "
+        f"{args.n} scaled/jittered seeds and {args.n} "
         "random convex parts with jaws built per MECHANICS.md, both kept only if the reference "
         f"admits them; {args.n} unfiltered random designs, {args.n} seeds jittered by 3 mm and "
         f"{args.n} unfiltered random designs with A, A' declared (highest jaw-R, lowest jaw-L "

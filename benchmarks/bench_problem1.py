@@ -55,7 +55,9 @@ def _write_section(text: str) -> None:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=200)
-    ap.add_argument("--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md")
+    ap.add_argument(
+        "--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md"
+    )
     args = ap.parse_args(argv)
 
     from core.admissibility import _final, _segment_arrays, check_admissible
@@ -77,7 +79,9 @@ def main(argv: list[str] | None = None) -> int:
     geom = vd.geometry
     kin = contact_kinematics(geom, a, a2)
     p = seed.part
-    inp = ToppleInputs(geom, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance)
+    inp = ToppleInputs(
+        geom, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
+    )
     r0 = kin.regimes[0]
 
     def traj() -> None:
@@ -85,16 +89,36 @@ def main(argv: list[str] | None = None) -> int:
             plate = vd.plates[side]
             assert plate is not None
             pieces = module_polygons(_segment_arrays(vd, side), plate, side)
-            trajectory_clearance(geom.vertices, pieces, kin.translation(side), p.theta_f_deg, side=side)
+            trajectory_clearance(
+                geom.vertices, pieces, kin.translation(side), p.theta_f_deg, side=side
+            )
 
     res = check_admissible(seed)
     rows = [
-        ("check_admissible(seed) — Problem (1), target <= 2 ms", _time(lambda: check_admissible(seed), args.repeat)),
-        ("check_admissible(paper labels) — 7 failing codes", _time(lambda: check_admissible(paper), args.repeat // 4)),
-        ("  validation §1 (steps 1-6, snapping, plates)", _time(lambda: validate_design(seed), args.repeat)),
-        ("  contacts §2.5 + §1.7 (identification, uniqueness)", _time(lambda: resolve_contacts(vd), args.repeat)),
-        ("  kinematics §2-§3 (regimes, switches)", _time(lambda: contact_kinematics(geom, a, a2), args.repeat)),
-        ("  toppling §5 (grid 64/regime, Brent, 16 corners, closed-form m_jam)", _time(lambda: toppling_check(kin, inp), args.repeat)),
+        (
+            "check_admissible(seed) — Problem (1), target <= 2 ms",
+            _time(lambda: check_admissible(seed), args.repeat),
+        ),
+        (
+            "check_admissible(paper labels) — 7 failing codes",
+            _time(lambda: check_admissible(paper), args.repeat // 4),
+        ),
+        (
+            "  validation §1 (steps 1-6, snapping, plates)",
+            _time(lambda: validate_design(seed), args.repeat),
+        ),
+        (
+            "  contacts §2.5 + §1.7 (identification, uniqueness)",
+            _time(lambda: resolve_contacts(vd), args.repeat),
+        ),
+        (
+            "  kinematics §2-§3 (regimes, switches)",
+            _time(lambda: contact_kinematics(geom, a, a2), args.repeat),
+        ),
+        (
+            "  toppling §5 (grid 64/regime, Brent, 16 corners, closed-form m_jam)",
+            _time(lambda: toppling_check(kin, inp), args.repeat),
+        ),
         (
             "  pushing §7 + initiation §5.5",
             _time(
@@ -106,7 +130,10 @@ def main(argv: list[str] | None = None) -> int:
             ),
         ),
         ("  trajectory §8 (both jaws, core.trajectory)", _time(traj, args.repeat)),
-        ("  form closure + EPS_FINAL §9 (core.closure)", _time(lambda: _final(vd, DEFAULT_TOL), args.repeat)),
+        (
+            "  form closure + EPS_FINAL §9 (core.closure)",
+            _time(lambda: _final(vd, DEFAULT_TOL), args.repeat),
+        ),
     ]
     now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")

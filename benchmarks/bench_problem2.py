@@ -11,6 +11,7 @@ from __future__ import annotations
 import argparse
 import datetime as dt
 import math
+import os
 import platform
 import statistics
 import sys
@@ -47,6 +48,7 @@ def main(argv: list[str] | None = None) -> int:
         "--no-write", action="store_true", help="print only, do not edit docs/benchmarks.md"
     )
     args = ap.parse_args(argv)
+    load = os.getloadavg()[0]
 
     from core.admissibility import check_admissible
     from core.closure import form_closure
@@ -105,7 +107,9 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Measured {dt.datetime.now(dt.UTC).strftime('%Y-%m-%d %H:%M UTC')} on {platform.node() or 'this machine'} "
         f"({platform.machine()}, Python {platform.python_version()}), in process after a warm-up call, "
-        f"{args.repeat} repetitions each; wall time in ms (other processes share the 2 cores).",
+        f"{args.repeat} repetitions each; wall time in ms; load average at the start "
+        f"{load:.2f} (other processes share the 2 cores: min is the best estimate of "
+        "the unloaded cost).",
         "",
         f"Seed result: lambda_max = {tc.lambda_max:.6f} mm, binding {tc.binding}; "
         f"J_min re-check admissible = {tc.j_min_check['admissible'] if tc.j_min_check else None}.",

@@ -102,7 +102,8 @@ def main() -> int:
         t0 = time.perf_counter()
         reference_check(scaling_design(n, 100 * n), dtheta_deg=0.1, lambda_search=False)
         refs.append(time.perf_counter() - t0)
-        m = len(scaling_design(n, 100 * n)["jaws"]["right"]["segments"])
+        d0 = scaling_design(n, 100 * n)
+        m = f"{len(d0['jaws']['right']['segments'])}/{len(d0['jaws']['left']['segments'])}"
         rows.append((n, m, statistics.median(meds), refs[0]))
         print(
             f"n={n:4d} m={m:3d} fast {statistics.median(meds) * 1e3:9.2f} ms  ref(0.1deg) {refs[0]:.2f} s"
@@ -131,7 +132,7 @@ def main() -> int:
         "whole of Problem (1) runs; fast time = median over designs of the median of "
         f"{args.repeat} calls. Exponent = local slope d log t / d log n.",
         "",
-        "| n | modules per jaw | fast Problem (1) (ms) | exponent vs previous n | t/t(5) | (n/5)^3 | reference 0.1 deg (s) |",
+        "| n | modules R/L (first design) | fast Problem (1) (ms) | exponent vs previous n | t/t(5) | (n/5)^3 | reference 0.1 deg (s) |",
         "|---|---|---|---|---|---|---|",
     ]
     for j, (n, m, t, tr) in enumerate(rows):

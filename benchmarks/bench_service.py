@@ -49,7 +49,11 @@ def _free_port() -> int:
 def _start(data: Path, port: int, workers: int, log: Path) -> subprocess.Popen[bytes]:
     exe = Path(sys.executable).with_name("jawqc")
     cmd = [str(exe), "serve", "--workers", str(workers)]
-    env = os.environ | {"JAWQC_DATA_DIR": str(data), "JAWQC_PORT": str(port), "JAWQC_LOG_LEVEL": "WARNING"}
+    env = os.environ | {
+        "JAWQC_DATA_DIR": str(data),
+        "JAWQC_PORT": str(port),
+        "JAWQC_LOG_LEVEL": "WARNING",
+    }
     env.pop("JAWQC_DATABASE_URL", None)
     with open(log, "wb") as out:
         return subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT)
@@ -94,7 +98,9 @@ def _scan_bytes(tmp: Path, n_points: int) -> bytes:
     return path.read_bytes()
 
 
-async def _drive(make: Any, concurrency: int, *, seconds: float | None = None, total: int | None = None) -> dict[str, Any]:
+async def _drive(
+    make: Any, concurrency: int, *, seconds: float | None = None, total: int | None = None
+) -> dict[str, Any]:
     lat: list[float] = []
     errors = 0
     issued = 0
@@ -126,7 +132,9 @@ async def _drive(make: Any, concurrency: int, *, seconds: float | None = None, t
     }
 
 
-def run_one(workers: int, scan: bytes, args: argparse.Namespace, tmp: Path) -> dict[str, dict[str, Any]]:
+def run_one(
+    workers: int, scan: bytes, args: argparse.Namespace, tmp: Path
+) -> dict[str, dict[str, Any]]:
     port = _free_port()
     base = f"http://127.0.0.1:{port}"
     data = tmp / f"var-{workers}"
@@ -139,7 +147,13 @@ def run_one(workers: int, scan: bytes, args: argparse.Namespace, tmp: Path) -> d
         h = {"X-API-Key": m.group(1)}
         rev = httpx.get(f"{base}/v1/tolerance-classes", headers=h).json()["data"][0]["revision"]
         form = {"class_revision": rev, "side": "right"}
-        first = httpx.post(f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h, timeout=300)
+        first = httpx.post(
+            f"{base}/v1/inspections",
+            files={"scan": ("b.ply", scan)},
+            data=form,
+            headers=h,
+            timeout=300,
+        )
         assert first.status_code == 201, first.text
         url = f"{base}/v1/inspections/{first.json()['id']}"
 
@@ -147,7 +161,9 @@ def run_one(workers: int, scan: bytes, args: argparse.Namespace, tmp: Path) -> d
             return await c.get(url, headers=h)
 
         async def post(c: httpx.AsyncClient) -> httpx.Response:
-            return await c.post(f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h)
+            return await c.post(
+                f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h
+            )
 
         asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
         g = asyncio.run(_drive(get, args.get_concurrency, seconds=args.get_seconds))
@@ -169,10 +185,12 @@ def main() -> int:
     ap.add_argument("--upload-requests", type=int, default=12)
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
+    load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as t:
         tmp = Path(t)
         scan = _scan_bytes(tmp, args.points)
         results = {w: run_one(w, scan, args, tmp) for w in args.workers}
+    load1 = os.getloadavg()[0]
     now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [
         SECTION,
@@ -180,7 +198,9 @@ def main() -> int:
         f"Measured {now} on {platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}). `jawqc serve --workers N`, embedded SQLite (WAL) in a fresh data "
         "directory, job executor default; load generator: asyncio + httpx in one process on the same "
-        "machine over loopback (it competes with the server for the 2 cores, so these are lower bounds).",
+        "machine over loopback (it competes with the server for the 2 cores, so these are lower bounds). "
+        f"1-minute load average {load0:.1f} before and {load1:.1f} after the run (other work shared the "
+        "machine; a quiet machine gives higher figures).",
         "",
         f"* GET: `GET /v1/inspections/{{id}}` of one stored inspection, {args.get_concurrency} concurrent "
         f"keep-alive clients for {args.get_seconds:g} s after a 1 s warm-up.",
@@ -192,7 +212,10 @@ def main() -> int:
         "|---|---|---|---|---|---|---|",
     ]
     for w, r in results.items():
-        for name, label in (("get", "GET inspection"), ("upload", f"upload {args.points // 1000}k points")):
+        for name, label in (
+            ("get", "GET inspection"),
+            ("upload", f"upload {args.points // 1000}k points"),
+        ):
             x = r[name]
             lines.append(
                 f"| {w} | {label} | {x['n']} | {x['errors']} | {x['rps']:.1f} | {x['p50']:.1f} | {x['p99']:.1f} |"

@@ -25,6 +25,7 @@ from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from shapely.errors import GEOSException
 
 from core.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
@@ -32,10 +33,23 @@ from core.contacts import ContactResult, resolve_contacts
 from core.design import Design, Plate, module_polygons
 from core.errors import GeometryError
 from core.geometry import rotate
-from core.kinematics import ContactKinematics, contact_kinematics
+from core.kinematics import (
+    ContactKinematics,
+    Regime,
+    contact_kinematics,
+    edge_abscissa,
+    normal_line_height,
+    vertex_functions,
+)
 from core.pushing import InitiationResult, PushingResult, initiation_check, pushing_check
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.toppling import ToppleInputs, ToppleResult, toppling_check
+from core.toppling import (
+    ToppleInputs,
+    ToppleResult,
+    _regime_arrays,
+    evaluate_conditions,
+    toppling_check,
+)
 from core.trajectory import TrajectoryResult, combine_trajectories, trajectory_clearance
 from core.typed import Array, Side, Vec2
 from core.validation import SIDES, ValidatedDesign, validate_design
@@ -44,6 +58,7 @@ __all__ = [
     "AdmissibilityResult",
     "LengthResult",
     "check_admissible",
+    "graph_bands",
     "motion_snapshots",
     "toppling_graph_data",
 ]
@@ -326,8 +341,6 @@ def toppling_graph_data(
     GeometryError
         The design fails validation or its contacts are undefined.
     """
-    from core.toppling import graph_bands
-
     vd, cr, kin = _prepared(design, tol)
     geom = vd.geometry
     assert geom is not None
@@ -375,3 +388,121 @@ def motion_snapshots(
         snap["contacts"] = {s: (np.asarray(used[s]) + shift[s]).tolist() for s in SIDES}
         snaps.append(snap)
     return snaps
+
+
+# --------------------------------------------------------------------------- toppling graph data
+
+
+def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
+    out: list[tuple[int, int]] = []
+    j = 0
+    n = len(mask)
+    while j < n:
+        if mask[j]:
+            e = j
+            while e + 1 < n and mask[e + 1]:
+                e += 1
+            out.append((j, e))
+            j = e + 1
+        else:
+            j += 1
+    return out
+
+
+def graph_bands(
+    kin: ContactKinematics,
+    inp: ToppleInputs,
+    theta: Array,
+    tol: Tolerances = DEFAULT_TOL,
+    z_step: float = 0.5,
+) -> dict[str, Any]:
+    """Toppling-graph curves on A's contact-edge line (paper Fig. 5, MECHANICS §5, §13 table).
+
+    For each theta: H_i (§5.1), the force-feasible z set (§5.2, all friction corners) and the
+    wedge-feasible z set (m_jam <= jam_margin, §5.3) of a contact at height z on edge i's line,
+    z scanned in [0, 1.1 rho] with ``z_step`` and band ends refined by bisection to 1e-6 mm.
+    A's own slip sign and h sign follow z; A' is the used pushing contact.
+    """
+    geom = inp.geom
+    th = np.asarray(theta, dtype=np.float64)
+    bps = kin.breakpoints
+    reg_idx = np.clip(np.searchsorted(bps, th, side="right") - 1, 0, len(kin.regimes) - 1)
+    regs = [kin.regimes[r] for r in reg_idx]
+    vv = vertex_functions(geom, th)
+    zs = np.arange(0.0, 1.1 * geom.rho + z_step, z_step)
+    nz = len(zs)
+    h_curve = np.full(len(th), np.nan)
+    f_curve = np.full(len(th), np.nan)
+    force_bands: list[list[list[float]]] = []
+    wedge_bands: list[list[list[float]]] = []
+    edges: list[list[str | None]] = []
+    for t_j, (t, r) in enumerate(zip(th, regs, strict=True)):
+        edges.append([f"e{r.i + 1}" if r.i >= 0 else None, f"e{r.k + 1}" if r.k >= 0 else None])
+        if r.lost:
+            force_bands.append([])
+            wedge_bands.append([])
+            continue
+        phi_i, phi_k = geom.psi[r.i] + t, geom.psi[r.k] + t
+        ha2 = float(normal_line_height(geom.d[r.k], np.array(phi_k), inp.z_a2))
+        h_curve[t_j] = math.sin(phi_i) ** 2 * ha2 - geom.d[r.i] * math.cos(phi_i)
+
+        def pred(
+            z: Array, r: Regime = r, t: float = float(t), phi_i: float = float(phi_i)
+        ) -> tuple[Array, Array]:
+            n = len(z)
+            xa = edge_abscissa(geom.d[r.i], np.full(n, phi_i), z)
+            ha = normal_line_height(geom.d[r.i], np.full(n, phi_i), z)
+            args = _regime_arrays(r, np.full(n, t))
+            ev = evaluate_conditions(
+                inp,
+                args[0],
+                args[1],
+                args[2],
+                np.where(xa >= 0, 1.0, -1.0),
+                args[4],
+                np.where(ha >= 0, 1.0, -1.0),
+                args[6],
+                z_a=z,
+                tol=tol,
+            )
+            force = (ev["g_SEPARATION"] > 0) & (ev["g_LIFTOFF"] > 0)
+            return force.astype(np.float64), (ev["g_JAM"] <= 0).astype(np.float64)
+
+        fz, wz = pred(zs)
+        bands = []
+        for mask, which in ((fz, 0), (wz, 1)):
+            out: list[list[float]] = []
+            for a, b in _runs(mask > 0.5):
+                lo = zs[a] if a == 0 else _bisect_z(pred, which, zs[a - 1], zs[a])
+                hi = zs[b] if b == nz - 1 else _bisect_z(pred, which, zs[b + 1], zs[b])
+                out.append([float(lo), float(hi)])
+            bands.append(out)
+        force_bands.append(bands[0])
+        wedge_bands.append(bands[1])
+        if bands[0] and bands[0][-1][1] >= zs[-1]:
+            f_curve[t_j] = bands[0][-1][0]
+    return {
+        "theta_deg": np.degrees(th).tolist(),
+        "V": vv.tolist(),
+        "max_V": vv.max(axis=1).tolist(),
+        "z_A": inp.z_a,
+        "z_A'": inp.z_a2,
+        "H": h_curve.tolist(),
+        "F": f_curve.tolist(),
+        "force_bands": force_bands,
+        "wedge_bands": wedge_bands,
+        "contact_edges": edges,
+        "z_scan_mm": [0.0, float(zs[-1]), z_step],
+    }
+
+
+def _bisect_z(pred: Any, which: int, outside: float, inside: float, xtol: float = 1e-6) -> float:
+    """Boundary between a z where pred[which] is False (outside) and True (inside)."""
+    a, b = outside, inside
+    while abs(b - a) > xtol:
+        m = 0.5 * (a + b)
+        if bool(pred(np.array([m]))[which][0]):
+            b = m
+        else:
+            a = m
+    return b

@@ -52,7 +52,7 @@ def voxel_cloud(points: Points3D, tol: Tolerances = DEFAULT_TOL) -> VoxelCloud:
                 f"only {len(clean.points)} voxel points after cleaning: the scan is too sparse"
             )
         clean.estimate_normals(
-            o3d.geometry.KDTreeSearchParamHybrid(radius=tol.normal_radius, max_nn=30)
+            o3d.geometry.KDTreeSearchParamHybrid(radius=tol.normal_radius, max_nn=20)
         )
     vp = np.asarray(clean.points, dtype=np.float64).copy()
     vn = np.asarray(clean.normals, dtype=np.float64).copy()

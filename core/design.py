@@ -31,6 +31,12 @@ import numpy as np
 from core.errors import DesignError, GeometryError
 from core.typed import Array, Points2D, Side, Vec2
 
+
+def _next(a: Array) -> Array:
+    """a shifted by one along axis 0 (a[1], ..., a[n-1], a[0]); cheaper than np.roll."""
+    return np.concatenate((a[1:], a[:1]))
+
+
 __all__ = [
     "DEFAULT_PLATE_DEPTH",
     "DEFAULT_PLATE_MARGIN",
@@ -469,7 +475,7 @@ def resolve_plate(design: Design, side: Side) -> Plate:
 
 def _ccw(poly: Points2D) -> Points2D:
     x, z = poly[:, 0], poly[:, 1]
-    area2 = float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+    area2 = float(np.dot(x, _next(z)) - np.dot(z, _next(x)))
     return poly[::-1].copy() if area2 < 0 else poly
 
 

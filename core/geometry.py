@@ -5,6 +5,7 @@ All functions take mm and radians (internal module); frames as in DESIGN.md §2.
 
 from __future__ import annotations
 
+import itertools
 import math
 from dataclasses import dataclass
 
@@ -12,10 +13,17 @@ import numpy as np
 
 from core.typed import Array, Points2D, Vec2
 
+
+def _next(a: Array) -> Array:
+    """a shifted by one along axis 0 (a[1], ..., a[n-1], a[0]); cheaper than np.roll."""
+    return np.concatenate((a[1:], a[:1]))
+
+
 __all__ = [
     "PartGeometry",
     "cross2",
     "extreme_abscissa",
+    "jam_margin",
     "jaw_extreme_abscissa",
     "part_geometry",
     "polygon_area",
@@ -49,7 +57,7 @@ def rotate(points: Points2D, theta: float) -> Points2D:
 def polygon_area(poly: Points2D) -> float:
     """Signed area (CCW positive) of a (n, 2) polygon, mm^2."""
     x, z = poly[:, 0], poly[:, 1]
-    return 0.5 * float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+    return 0.5 * float(np.dot(x, _next(z)) - np.dot(z, _next(x)))
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,7 +103,7 @@ class PartGeometry:
 def part_geometry(vertices: Points2D, com: Vec2, theta_f: float) -> PartGeometry:
     """Build PartGeometry from body-frame vertices (assumed valid, MECHANICS §1.1)."""
     v = np.asarray(vertices, dtype=np.float64)
-    e = np.roll(v, -1, axis=0) - v
+    e = _next(v) - v
     length = np.hypot(e[:, 0], e[:, 1])
     psi = np.arctan2(e[:, 1], e[:, 0])
     u = e / length[:, None]
@@ -151,7 +159,7 @@ def extreme_abscissa(poly: Points2D, z: Array, side: str) -> Array:
     """
     z = np.atleast_1d(np.asarray(z, dtype=np.float64))
     a = np.asarray(poly, dtype=np.float64)
-    return _extreme_edges(a, np.roll(a, -1, axis=0), z, side)
+    return _extreme_edges(a, _next(a), z, side)
 
 
 def jaw_extreme_abscissa(pieces: list[Points2D], z: Array, side: str) -> Array:
@@ -168,6 +176,81 @@ def jaw_extreme_abscissa(pieces: list[Points2D], z: Array, side: str) -> Array:
     """
     z = np.atleast_1d(np.asarray(z, dtype=np.float64))
     a = np.concatenate([np.asarray(p, dtype=np.float64) for p in pieces])
-    b = np.concatenate([np.roll(np.asarray(p, dtype=np.float64), -1, axis=0) for p in pieces])
+    b = np.concatenate([_next(np.asarray(p, dtype=np.float64)) for p in pieces])
     other = "left" if side == "right" else "right"
     return _extreme_edges(a, b, z, other)
+
+
+# --------------------------------------------------------------------------- closed-form m_jam (§5.3)
+# m_jam = min_{x in Q} ||x||_1, Q = conv{w_1..w_6} (a polytope in R^3). The minimum of the convex
+# piecewise-linear ||.||_1 over Q is attained at a vertex of Q cut by the coordinate planes:
+# a w_k, a point where a segment [w_a, w_b] crosses a plane x_j = 0, a point where a triangle
+# (w_a, w_b, w_c) meets an axis, or the origin when 0 is in Q (docs/mechanics.md §J). Every
+# candidate lies in Q, so the minimum over candidates is exact.
+_PAIRS = np.array(list(itertools.combinations(range(6), 2)))  # (15, 2)
+_TRIPLES = np.array(list(itertools.combinations(range(6), 3)))  # (20, 3)
+_TETRA = np.array(list(itertools.combinations(range(6), 4)))  # (15, 4)
+_TIDX = {tuple(t): a for a, t in enumerate(_TRIPLES.tolist())}
+# barycentric numerators of the origin in tetra (a, b, c, d): T[bcd], -T[acd], T[abd], -T[abc]
+_TET_TRI = np.array(
+    [
+        [_TIDX[(b, c, d)], _TIDX[(a, c, d)], _TIDX[(a, b, d)], _TIDX[(a, b, c)]]
+        for a, b, c, d in _TETRA
+    ]
+)
+_TET_SGN = np.array([1.0, -1.0, 1.0, -1.0])
+_AX_OTHER = np.array([[1, 2], [0, 2], [0, 1]])
+
+
+def jam_margin(w: Array) -> Array:
+    """Closed-form m_jam = min over the simplex of ||sum_k lambda_k w_k||_1 (MECHANICS §5.3).
+
+    Parameters
+    ----------
+    w : (p, 6, 3) wrenches (f_x, f_z, (r x f)/rho), ||f||_2 = 1.
+
+    Returns
+    -------
+    (p,) m_jam >= 0 (0 iff 0 is in conv{w}); equal to the LP value (tests compare with HiGHS).
+    """
+    w = np.asarray(w, dtype=np.float64)
+    best = np.abs(w).sum(axis=2).min(axis=1)  # vertices
+    # segments crossing x_j = 0
+    wa, wb = w[:, _PAIRS[:, 0], :], w[:, _PAIRS[:, 1], :]  # (p, 15, 3)
+    den = wa - wb
+    ok = (wa * wb) <= 0.0
+    den = np.where(ok & (den != 0.0), den, 1.0)
+    sj = np.where(ok, wa / den, 0.0)  # (p, 15, 3): parameter of the crossing of plane j
+    pts = wa[:, :, None, :] + sj[..., None] * (wb - wa)[:, :, None, :]  # (p, 15, 3 planes, 3)
+    l1 = np.abs(pts).sum(axis=3)
+    best = np.minimum(best, np.where(ok, l1, np.inf).min(axis=(1, 2)))
+    # triangles meeting axis j (the other two coordinates vanish), all three axes at once
+    ta, tb, tc = w[:, _TRIPLES[:, 0], :], w[:, _TRIPLES[:, 1], :], w[:, _TRIPLES[:, 2], :]
+    e1, e2 = tb - ta, tc - ta  # (p, 20, 3)
+    q, r = _AX_OTHER[:, 0], _AX_OTHER[:, 1]
+    e1q, e1r, e2q, e2r, taq, tar = (
+        e1[..., q],
+        e1[..., r],
+        e2[..., q],
+        e2[..., r],
+        ta[..., q],
+        ta[..., r],
+    )
+    det = e1q * e2r - e1r * e2q  # (p, 20, 3 axes)
+    nz = det != 0.0
+    dd = np.where(nz, det, 1.0)
+    beta = (tar * e2q - taq * e2r) / dd
+    gam = (e1r * taq - e1q * tar) / dd
+    inside = nz & (beta >= 0.0) & (gam >= 0.0) & (beta + gam <= 1.0)
+    xj = np.abs(ta + beta * e1 + gam * e2)  # component j of the crossing point on axis j
+    best = np.minimum(best, np.where(inside, xj, np.inf).min(axis=(1, 2)))
+    # origin inside a tetrahedron (Caratheodory): m_jam = 0
+    t1, t2, t3 = ta, tb, tc
+    tri = (
+        t1[..., 0] * (t2[..., 1] * t3[..., 2] - t2[..., 2] * t3[..., 1])
+        - t1[..., 1] * (t2[..., 0] * t3[..., 2] - t2[..., 2] * t3[..., 0])
+        + t1[..., 2] * (t2[..., 0] * t3[..., 1] - t2[..., 1] * t3[..., 0])
+    )  # (p, 20)
+    lam = tri[:, _TET_TRI] * _TET_SGN  # (p, 15, 4)
+    inside0 = (np.all(lam >= 0.0, axis=2) | np.all(lam <= 0.0, axis=2)) & np.any(lam != 0.0, axis=2)
+    return np.where(inside0.any(axis=1), 0.0, best)

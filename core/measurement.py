@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from core.cloud import ransac_plane
 from core.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
@@ -50,7 +51,9 @@ class MeasuredJaw:
     rough_ends: tuple[tuple[Array | None, Array | None], ...]
 
 
-def _found_line(vox: Points3D, cand: Array, tol: Tolerances, seed: int) -> LineFit | FailedFit:
+def _found_line(
+    vox: Points3D, cand: NDArray[np.bool_], tol: Tolerances, seed: int
+) -> LineFit | FailedFit:
     """RANSAC (seeded) on candidate voxel points -> start line in (x, z) from its inliers."""
     if cand.sum() < tol.min_face_points // 3 + 3:
         return FailedFit(f"{int(cand.sum())} voxel points near the nominal face (unseen)")
@@ -205,7 +208,7 @@ def _horizontal(
     full_xz: Points2D,
     vox_w: Points3D,
     nxz: Points2D,
-    wall: Array,
+    wall: NDArray[np.bool_],
     nominal: NominalJaw,
     k: int,
     end: int,

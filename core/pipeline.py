@@ -37,11 +37,13 @@ from core.inspection import (
 from core.measurement import MeasuredJaw, measure_jaw
 from core.nominal import NominalJaw, nominal_from_class
 from core.registration import (
+    InvariantProfile,
     Pose,
     apply,
     coarse_pose,
     datum_frame,
     extrusion_axis,
+    icp_2d,
     match_profile,
     profile_basis,
 )
@@ -155,6 +157,16 @@ def measure_scan(
     full_xz = np.ascontiguousarray(fw[keep][:, [0, 2]])
     vox_w = apply(pose, vox.points)
     vox_n = vox.normals @ pose.R.T
+    wall_w = vox_w[np.abs(vox_n[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))][:, [0, 2]]
+    d_chk, _, _ = InvariantProfile(nominal).query(
+        wall_w[:: max(1, len(wall_w) // 3000)], tol.align_inlier_dist
+    )
+    frac_datum = float(np.mean(np.isfinite(d_chk)))
+    if frac_datum < tol.align_min_inliers:
+        raise AlignmentError(
+            f"the datum frame disagrees with the profile: only {frac_datum:.0%} of the profile lies "
+            f"within {tol.align_inlier_dist} mm of the nominal after datum alignment"
+        )
     sig = nominal.scanner_sigma
     s1, s2 = max(d1.rms, sig), max(d2.rms, sig)
     u_rot = s1 / (np.sqrt(d1.n_points) * max(float(d1.spread.max()), 1e-9))
@@ -190,11 +202,14 @@ def _best_fit(
     full_xz: np.ndarray, vox_w: np.ndarray, nominal: NominalJaw, tol: Tolerances
 ) -> tuple[np.ndarray, np.ndarray]:
     """In-plane least-squares refinement on the class-invariant faces (optional mode)."""
-    from core.registration import _icp, _Segments
-
     step = max(1, len(full_xz) // 20000)
-    M, c = _icp(
-        full_xz[::step], _Segments(nominal), np.eye(2), np.zeros(2), (0.5, 0.3, tol.refit_band), 10
+    M, c = icp_2d(
+        full_xz[::step],
+        InvariantProfile(nominal),
+        np.eye(2),
+        np.zeros(2),
+        (0.5, 0.3, tol.refit_band),
+        10,
     )
     xz = full_xz @ M.T + c
     vxz = vox_w[:, [0, 2]] @ M.T + c
@@ -317,10 +332,10 @@ def _measured_design(
     base: Design = tclass.design
     jaws: dict[str, JawSpec] = {}
     for s in ("right", "left"):
-        pl = resolve_plate(base, s)  # type: ignore[arg-type]
+        pl = resolve_plate(base, s)
         spec = PlateSpec(pl.x_front, pl.thickness, pl.z_lo, pl.z_hi, pl.depth)
         src = segs if s == nominal.side else np.asarray(getattr(base, s).segments)
-        jaws[s] = JawSpec(side=s, segments=src, plate=spec)  # type: ignore[arg-type]
+        jaws[s] = JawSpec(side=s, segments=src, plate=spec)
     d = Design(
         part=base.part,
         right=jaws["right"],
@@ -428,7 +443,7 @@ def inspect_scan(
     tm["read"] = t_read
     tm["total"] = time.perf_counter() - t0
     return InspectionResult(
-        verdict=verdict.value,  # type: ignore[arg-type]
+        verdict=verdict.value,
         side=side,
         segments=tuple(segs),
         characteristics=tuple(chars),

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import NDArray
 
 from core.cloud import VoxelCloud, ransac_plane
 from core.errors import AlignmentError
@@ -27,14 +28,20 @@ from core.nominal import NominalJaw
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 
+Mask = NDArray[np.bool_]
+
 __all__ = [
+    "InvariantProfile",
     "Pose",
     "ProfileMatch",
     "apply",
+    "coarse_pose",
     "datum_frame",
     "extrusion_axis",
+    "icp_2d",
     "invariant_samples",
     "match_profile",
+    "profile_basis",
 ]
 
 
@@ -70,7 +77,7 @@ def _fibonacci_hemisphere(k: int) -> Array:
     z = i / k  # (0, 1]: the upper hemisphere (sign of a is irrelevant)
     phi = np.pi * (3.0 - np.sqrt(5.0)) * i
     r = np.sqrt(1.0 - z * z)
-    return np.c_[r * np.cos(phi), r * np.sin(phi), z]
+    return np.asarray(np.c_[r * np.cos(phi), r * np.sin(phi), z], dtype=np.float64)
 
 
 def _refine_axis(n: Array, a: Array, s: float) -> Array:
@@ -126,13 +133,17 @@ def extrusion_axis(
     """
     n = np.asarray(normals, dtype=np.float64)
     s = np.sin(np.radians(tol.axis_angle_deg))
-    step = max(1, len(n) // 4000)
+    step = max(1, len(n) // 1500)
     sub = n[::step].astype(np.float32)
-    dirs = _fibonacci_hemisphere(tol.axis_candidates)
-    counts = (np.abs(sub @ dirs.T.astype(np.float32)) < s).sum(axis=0)
-    par = (np.abs(sub @ dirs.T.astype(np.float32)) > np.cos(np.radians(tol.axis_angle_deg))).sum(
-        axis=0
-    )
+    dirs = _fibonacci_hemisphere(tol.axis_candidates).astype(np.float32)
+    # |n . d| for every (normal, direction) by in-place column arithmetic (no BLAS threads)
+    dots = sub[:, 0:1] * dirs[:, 0]
+    dots += sub[:, 1:2] * dirs[:, 1]
+    dots += sub[:, 2:3] * dirs[:, 2]
+    np.abs(dots, out=dots)
+    counts = (dots < s).sum(axis=0)
+    par = (dots > np.cos(np.radians(tol.axis_angle_deg))).sum(axis=0)
+    dirs = dirs.astype(np.float64)
     picked: list[Array] = []
     for score in (counts, par):  # ridge maxima, and the densest normal clusters (end caps)
         order = np.argsort(-score, kind="stable")
@@ -188,7 +199,7 @@ def _rot(th: float) -> Array:
     return np.array([[c, -s], [s, c]])
 
 
-class _Segments:
+class InvariantProfile:
     """Exact nearest-point queries against a few line segments (the invariant profile)."""
 
     def __init__(self, nominal: NominalJaw) -> None:
@@ -220,8 +231,13 @@ class _Segments:
         return dd, proj, self.n[j]
 
 
-def _icp(
-    src: Points2D, target: _Segments, M: Array, c: Array, stages: tuple[float, ...], iters: int
+def icp_2d(
+    src: Points2D,
+    target: InvariantProfile,
+    M: Array,
+    c: Array,
+    stages: tuple[float, ...],
+    iters: int,
 ) -> tuple[Array, Array]:
     """Point-to-line 2D ICP against the segments; returns the refined (M, c)."""
     for thr in stages:
@@ -257,7 +273,7 @@ def match_profile(
     aligned, keeps the best two after a coarse ICP and refines them (``coarse_only``: returns
     the best coarse start, its fraction within 1 mm). Deterministic.
     """
-    target = _Segments(nominal)
+    target = InvariantProfile(nominal)
     poly = nominal.polygon()
     tc = 0.5 * (poly.min(axis=0) + poly.max(axis=0))
     p = np.asarray(prof, dtype=np.float64)
@@ -272,7 +288,7 @@ def match_profile(
             s = coarse @ M.T
             lo, hi = np.percentile(s, [1, 99], axis=0)
             c = tc - 0.5 * (lo + hi)
-            M, c = _icp(coarse, target, M, c, (12.0, 6.0, 3.0), 4)
+            M, c = icp_2d(coarse, target, M, c, (12.0, 6.0, 3.0), 4)
             d, _, _ = target.query(coarse @ M.T + c, 1.0)
             cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
     cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
@@ -282,7 +298,7 @@ def match_profile(
     for frac0, _, _, M, c in cands[:2]:
         if frac0 <= 0.0:
             continue
-        M, c = _icp(fine, target, M, c, (2.0, 0.8, 0.4), tol.icp_iterations)
+        M, c = icp_2d(fine, target, M, c, (2.0, 0.8, 0.4), tol.icp_iterations)
         d, _, _ = target.query(fine @ M.T + c, tol.align_inlier_dist)
         inl = np.isfinite(d)
         frac = float(inl.mean())
@@ -330,8 +346,8 @@ def _datum_plane(
     vox_w: Points3D,
     nrm_w: Points3D,
     full_w: Points3D,
-    region: Array,
-    region_full: Array,
+    region: Mask,
+    region_full: Mask,
     axis: int,
     tol: Tolerances,
     seed: int,
@@ -387,8 +403,15 @@ def datum_frame(
     s_wall = np.sin(np.radians(tol.axis_angle_deg))
     wall = np.abs(nw[:, 1]) < s_wall
     y_lo, y_hi = np.percentile(vw[wall, 1], [0.5, 99.5])
-    zin = lambda p: (p[:, 2] > pl.z_lo + tol.corner_trim) & (p[:, 2] < pl.z_hi - tol.corner_trim)  # noqa: E731
-    yin = lambda p: (p[:, 1] > y_lo + tol.end_trim) & (p[:, 1] < y_hi - tol.end_trim)  # noqa: E731
+
+    def zin(p: Array) -> Mask:
+        return np.asarray(
+            (p[:, 2] > pl.z_lo + tol.corner_trim) & (p[:, 2] < pl.z_hi - tol.corner_trim)
+        )
+
+    def yin(p: Array) -> Mask:
+        return np.asarray((p[:, 1] > y_lo + tol.end_trim) & (p[:, 1] < y_hi - tol.end_trim))
+
     xb, xf = nominal.x_back, pl.x_front
     srch = 4.0 * tol.face_search
     d1 = _datum_plane(
@@ -403,7 +426,10 @@ def datum_frame(
         seed,
     )
     x_lo, x_hi = min(xb, xf) + tol.corner_trim, max(xb, xf) - tol.corner_trim
-    xin = lambda p: (p[:, 0] > x_lo) & (p[:, 0] < x_hi)  # noqa: E731
+
+    def xin(p: Array) -> Mask:
+        return np.asarray((p[:, 0] > x_lo) & (p[:, 0] < x_hi))
+
     d2 = _datum_plane(
         "D2",
         vw,
@@ -437,10 +463,17 @@ def datum_frame(
     # D3: the end faces where seen (or the support plane they rest on), else the wall extent
     # widened by the normal radius (wall normals bend near the edges).
     ends = []
-    for sel, fallback, sgn in ((cap & (vw2[:, 1] < mid), w0, -1.0), (cap & (vw2[:, 1] > mid), w1, 1.0)):
+    for sel, fallback, sgn in (
+        (cap & (vw2[:, 1] < mid), w0, -1.0),
+        (cap & (vw2[:, 1] > mid), w1, 1.0),
+    ):
         ys = vw2[sel, 1]
         near = ys[np.abs(ys - fallback) < 2 * tol.normal_radius]
-        ends.append(float(np.median(near)) if len(near) >= tol.min_face_points else fallback + sgn * tol.normal_radius)
+        ends.append(
+            float(np.median(near))
+            if len(near) >= tol.min_face_points
+            else fallback + sgn * tol.normal_radius
+        )
     y0, y1 = ends
     pose = Pose(pose.R, pose.t - np.array([0.0, y0, 0.0]))
     return pose, d1, d2, (0.0, float(y1 - y0))

@@ -126,8 +126,10 @@ def _fmt_of(path: Path, fmt: str | None) -> str:
     return FORMATS[ext]
 
 
-def _ply_header(data: bytes, name: str) -> tuple[str, int, list[tuple[str, int, list[str]]]]:
-    """(format, header length, elements [(name, count, property types)])."""
+def _ply_header(
+    data: bytes, name: str
+) -> tuple[str, int, list[tuple[str, int, list[str]]], dict[str, list[str]]]:
+    """(format, header length, elements [(name, count, property types)], property names)."""
     if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n")):
         raise ScanFormatError(f"{name}: not a PLY file (no 'ply' magic)")
     m = re.search(rb"end_header\r?\n", data[: 1 << 20])
@@ -135,6 +137,7 @@ def _ply_header(data: bytes, name: str) -> tuple[str, int, list[tuple[str, int, 
         raise ScanFormatError(f"{name}: PLY header is truncated (no end_header)")
     fmt = ""
     elements: list[tuple[str, int, list[str]]] = []
+    names: dict[str, list[str]] = {}
     for raw in data[: m.start()].decode("ascii", "replace").splitlines()[1:]:
         tok = raw.split()
         if not tok or tok[0] in ("comment", "obj_info"):
@@ -145,16 +148,17 @@ def _ply_header(data: bytes, name: str) -> tuple[str, int, list[tuple[str, int, 
             elements.append((tok[1], int(tok[2]), []))
         elif tok[0] == "property" and elements:
             elements[-1][2].append(" ".join(tok[1:-1]))
+            names.setdefault(elements[-1][0], []).append(tok[-1])
         else:
             raise ScanFormatError(f"{name}: malformed PLY header line {raw!r}")
     if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
         raise ScanFormatError(f"{name}: unknown PLY format {fmt!r}")
-    return fmt, m.end(), elements
+    return fmt, m.end(), elements, names
 
 
 def _check_ply(data: bytes, name: str) -> bool:
     """Validate a PLY file's size against its header; True when it has faces (a mesh)."""
-    fmt, hlen, elements = _ply_header(data, name)
+    fmt, hlen, elements, _ = _ply_header(data, name)
     counts = {e[0]: e[1] for e in elements}
     nv, nf = counts.get("vertex", 0), counts.get("face", 0)
     if nv == 0:
@@ -194,6 +198,32 @@ def _check_ply(data: bytes, name: str) -> bool:
     return nf > 0
 
 
+_NP_TYPES = {
+    "char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
+    "int16": "i2", "uint16": "u2", "int": "i4", "uint": "u4", "int32": "i4", "uint32": "u4",
+    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+}  # fmt: skip
+
+
+def _fast_binary_ply(data: bytes, name: str) -> Array | None:
+    """(n, 3) x, y, z of a vertex-only binary PLY straight from the bytes (numpy), else None.
+
+    Open3D's reader costs ~0.1 s per million points; the header was validated already, so
+    a plain structured view of the vertex block gives the same numbers faster.
+    """
+    fmt, hlen, elements, names = _ply_header(data, name)
+    props = names.get("vertex", [])
+    if fmt == "ascii" or len(elements) != 1 or elements[0][0] != "vertex":
+        return None
+    types = elements[0][2]
+    if any(t not in _NP_TYPES for t in types) or not {"x", "y", "z"} <= set(props):
+        return None
+    end = "<" if fmt == "binary_little_endian" else ">"
+    dt = np.dtype([(nm, end + _NP_TYPES[t]) for nm, t in zip(props, types, strict=True)])
+    rec = np.frombuffer(data, dtype=dt, count=elements[0][1], offset=hlen)
+    return np.column_stack([rec["x"], rec["y"], rec["z"]]).astype(np.float64)
+
+
 def _check_pcd(data: bytes, name: str) -> None:
     m = re.search(rb"^DATA\s+(\S+)[^\n]*\n", data[: 1 << 16], re.M)
     if m is None:
@@ -230,7 +260,9 @@ def _check_text(data: bytes, name: str, n_read: int, pts_header: bool) -> None:
         lines = lines[1:]
         got = min(n_read, len(lines))
         if declared >= 0 and got < declared:
-            raise ScanFormatError(f"{name}: truncated PTS: {got} points, header declares {declared}")
+            raise ScanFormatError(
+                f"{name}: truncated PTS: {got} points, header declares {declared}"
+            )
     if lines and len(lines[-1].split()) < 3:
         raise ScanFormatError(f"{name}: truncated: the last line {lines[-1][:40]!r} is not 'x y z'")
     if n_read < len(lines):
@@ -286,9 +318,15 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
         _check_pcd(data, name)
     elif kind == "stl":
         _check_stl(data, name)
+    if kind == "ply" and not mesh:
+        fast = _fast_binary_ply(data, name)
+        if fast is not None:
+            _check_values(fast, name, tol)
+            fast.setflags(write=False)
+            return ScanCloud(fast, None, kind, os.fspath(path), False)
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
         if mesh:
-            m = o3d.io.read_triangle_mesh(os.fspath(p))
+            m = o3d.io.read_triangle_mesh(p)
             if len(m.triangles) == 0:
                 raise ScanFormatError(
                     f"{name}: the mesh holds no triangles (unreadable or truncated)"
@@ -307,7 +345,7 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
             pc = m.sample_points_uniformly(number_of_points=n)
         else:
             pc = o3d.io.read_point_cloud(
-                os.fspath(p), format=kind, remove_nan_points=False, remove_infinite_points=False
+                p, format=kind, remove_nan_points=False, remove_infinite_points=False
             )
     pts = np.asarray(pc.points, dtype=np.float64)
     if kind in ("xyz", "pts"):
@@ -375,7 +413,7 @@ def write_scan(
     if normals is not None and kind in ("ply", "pcd"):
         pc.normals = o3d.utility.Vector3dVector(np.asarray(normals, dtype=np.float64))
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        ok = o3d.io.write_point_cloud(os.fspath(p), pc, write_ascii=ascii)
+        ok = o3d.io.write_point_cloud(p, pc, write_ascii=ascii)
     if not ok:
         raise ScanFormatError(f"{p.name}: could not write the scan")
     return p
@@ -393,9 +431,7 @@ def write_mesh(vertices: Points3D, triangles: Any, path: str | Path) -> Path:
     m.compute_triangle_normals()
     m.compute_vertex_normals()
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        ok = o3d.io.write_triangle_mesh(
-            os.fspath(p), m, write_vertex_normals=p.suffix.lower() != ".obj"
-        )
+        ok = o3d.io.write_triangle_mesh(p, m, write_vertex_normals=p.suffix.lower() != ".obj")
     if not ok:
         raise ScanFormatError(f"{p.name}: could not write the mesh")
     return p

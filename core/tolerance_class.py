@@ -169,15 +169,24 @@ class _Bound:
 
 
 def _fc_length_bound(
-    segments: tuple[ClassSegment, ...], geom: PartGeometry, min_length: float, tol: Tolerances
+    segments: tuple[ClassSegment, ...],
+    geom: PartGeometry,
+    min_length: float,
+    tol: Tolerances,
+    fc_at_zero: bool | None = None,
 ) -> _Bound:
-    """min(lambda_FC, lambda_len) by the §10 algorithm (FC at 0 assumed tested by the caller)."""
+    """min(lambda_FC, lambda_len) by the §10 algorithm.
+
+    ``fc_at_zero``: the FC verdict of J_max when already known (Problem (1) computed it).
+    """
     bounds = {s.label: s.length_bound(min_length) for s in segments if s.n_tips > 0}
     if not bounds:
         raise GeometryError("the design has no tips: lambda is unbounded")
     label = min(bounds, key=lambda k: bounds[k])
     lam_len = bounds[label]
-    if not _fc_at(segments, geom, 0.0, tol).ok:
+    if fc_at_zero is None:
+        fc_at_zero = _fc_at(segments, geom, 0.0, tol).ok
+    if not fc_at_zero:
         return _Bound(0.0, "FORM_CLOSURE", lam_len, bounds)
     probe = max(lam_len - tol.tau_lambda, 0.0)
     if _fc_at(segments, geom, probe, tol).ok:
@@ -535,7 +544,8 @@ def tolerance_class(
     if vd.geometry is not None and vd.segments and all(c is not None for c in contacts):
         segments = _class_segments(vd, contacts, tol)
         if all(s.length > 0.0 for s in segments) and any(s.n_tips for s in segments):
-            bound = _fc_length_bound(segments, vd.geometry, design.min_contact_length, tol)
+            fc0 = None if check.form_closure is None else bool(check.form_closure.ok)
+            bound = _fc_length_bound(segments, vd.geometry, design.min_contact_length, tol, fc0)
     declared = contacts if all(c is not None for c in contacts) else None
     j_max = _design_at(design, segments, plates, 0.0, declared) if segments else design
     lambda_max = binding = diag = diag_binding = None

@@ -122,7 +122,7 @@ class Tolerances:
     extent_ratio_lo: float = 0.4
     extent_ratio_hi: float = 2.5
     coarse_points: int = 200_000
-    axis_candidates: int = 1500
+    axis_candidates: int = 800
     icp_points: int = 1500
     icp_iterations: int = 8
     align_min_inliers: float = 0.4

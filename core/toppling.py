@@ -27,16 +27,15 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from core.design import FrictionRange
-from core.geometry import PartGeometry
+from core.errors import GeometryError
+from core.geometry import PartGeometry, jam_margin
 from core.kinematics import (
     ContactKinematics,
     Regime,
     edge_abscissa,
-    normal_line_height,
     vertex_functions,
 )
 from core.tolerances import DEFAULT_TOL, Tolerances
@@ -47,7 +46,6 @@ __all__ = [
     "ToppleInputs",
     "ToppleResult",
     "evaluate_conditions",
-    "graph_bands",
     "jam_margin",
     "toppling_check",
 ]
@@ -71,74 +69,6 @@ _NEEDS = {
     "m_jam": frozenset({"forces", "jam"}),
     "contact": frozenset({"contact"}),
 }
-
-# --------------------------------------------------------------------------- closed-form m_jam
-# m_jam = min_{x in Q} ||x||_1, Q = conv{w_1..w_6} (a polytope in R^3). The minimum of the convex
-# piecewise-linear ||.||_1 over Q is attained at a vertex of Q cut by the coordinate planes:
-# a w_k, a point where a segment [w_a, w_b] crosses a plane x_j = 0, a point where a triangle
-# (w_a, w_b, w_c) meets an axis, or the origin when 0 is in Q (docs/mechanics.md §J). Every
-# candidate lies in Q, so the minimum over candidates is exact.
-_PAIRS = np.array(list(itertools.combinations(range(6), 2)))  # (15, 2)
-_TRIPLES = np.array(list(itertools.combinations(range(6), 3)))  # (20, 3)
-_TETRA = np.array(list(itertools.combinations(range(6), 4)))  # (15, 4)
-_TIDX = {tuple(t): a for a, t in enumerate(_TRIPLES.tolist())}
-# barycentric numerators of the origin in tetra (a, b, c, d): T[bcd], -T[acd], T[abd], -T[abc]
-_TET_TRI = np.array(
-    [
-        [_TIDX[(b, c, d)], _TIDX[(a, c, d)], _TIDX[(a, b, d)], _TIDX[(a, b, c)]]
-        for a, b, c, d in _TETRA
-    ]
-)
-_TET_SGN = np.array([1.0, -1.0, 1.0, -1.0])
-_AX_OTHER = np.array([[1, 2], [0, 2], [0, 1]])
-
-
-def jam_margin(w: Array) -> Array:
-    """Closed-form m_jam = min over the simplex of ||sum_k lambda_k w_k||_1 (MECHANICS §5.3).
-
-    Parameters
-    ----------
-    w : (p, 6, 3) wrenches (f_x, f_z, (r x f)/rho), ||f||_2 = 1.
-
-    Returns
-    -------
-    (p,) m_jam >= 0 (0 iff 0 is in conv{w}); equal to the LP value (tests compare with HiGHS).
-    """
-    w = np.asarray(w, dtype=np.float64)
-    best = np.abs(w).sum(axis=2).min(axis=1)  # vertices
-    # segments crossing x_j = 0
-    wa, wb = w[:, _PAIRS[:, 0], :], w[:, _PAIRS[:, 1], :]  # (p, 15, 3)
-    den = wa - wb
-    ok = (wa * wb) <= 0.0
-    den = np.where(ok & (den != 0.0), den, 1.0)
-    sj = np.where(ok, wa / den, 0.0)  # (p, 15, 3): parameter of the crossing of plane j
-    pts = wa[:, :, None, :] + sj[..., None] * (wb - wa)[:, :, None, :]  # (p, 15, 3 planes, 3)
-    l1 = np.abs(pts).sum(axis=3)
-    best = np.minimum(best, np.where(ok, l1, np.inf).min(axis=(1, 2)))
-    # triangles meeting axis j (the other two coordinates vanish)
-    ta, tb, tc = w[:, _TRIPLES[:, 0], :], w[:, _TRIPLES[:, 1], :], w[:, _TRIPLES[:, 2], :]
-    e1, e2 = tb - ta, tc - ta  # (p, 20, 3)
-    for j in range(3):
-        q, r = _AX_OTHER[j]
-        det = e1[..., q] * e2[..., r] - e1[..., r] * e2[..., q]
-        nz = det != 0.0
-        dd = np.where(nz, det, 1.0)
-        beta = (-ta[..., q] * e2[..., r] + ta[..., r] * e2[..., q]) / dd
-        gam = (-e1[..., q] * ta[..., r] + e1[..., r] * ta[..., q]) / dd
-        inside = nz & (beta >= 0.0) & (gam >= 0.0) & (beta + gam <= 1.0)
-        xj = np.abs(ta[..., j] + beta * e1[..., j] + gam * e2[..., j])
-        best = np.minimum(best, np.where(inside, xj, np.inf).min(axis=1))
-    # origin inside a tetrahedron (Caratheodory): m_jam = 0
-    t1, t2, t3 = ta, tb, tc
-    tri = (
-        t1[..., 0] * (t2[..., 1] * t3[..., 2] - t2[..., 2] * t3[..., 1])
-        - t1[..., 1] * (t2[..., 0] * t3[..., 2] - t2[..., 2] * t3[..., 0])
-        + t1[..., 2] * (t2[..., 0] * t3[..., 1] - t2[..., 1] * t3[..., 0])
-    )  # (p, 20)
-    lam = tri[:, _TET_TRI] * _TET_SGN  # (p, 15, 4)
-    inside0 = (np.all(lam >= 0.0, axis=2) | np.all(lam <= 0.0, axis=2)) & np.any(lam != 0.0, axis=2)
-    return np.where(inside0.any(axis=1), 0.0, best)
-
 
 # --------------------------------------------------------------------------- evaluation
 
@@ -250,12 +180,14 @@ def evaluate_conditions(
         mu, mus = inp.mu_g.hi, inp.mu_s.hi
         ng = 1.0 / math.sqrt(1.0 + mu * mu)
         w = np.empty((len(th), 6, 3))
+        sg = np.array([1.0, -1.0]) * mu
         for col, (sn, cs, h_, d_) in enumerate(((si, ci, ha, di), (sk, ck, ha2, dk))):
-            for sgn_i, sgn in enumerate((1.0, -1.0)):
-                r = 2 * col + sgn_i
-                w[:, r, 0] = (-sn + sgn * mu * cs) * ng
-                w[:, r, 1] = (cs + sgn * mu * sn) * ng
-                w[:, r, 2] = (sn * h_ + sgn * mu * d_) * (ng / geom.rho)
+            sl = slice(2 * col, 2 * col + 2)
+            w[:, sl, 0] = (-sn[:, None] + sg * cs[:, None]) * ng
+            w[:, sl, 1] = (cs[:, None] + sg * sn[:, None]) * ng
+            w[:, sl, 2] = ((sn * h_)[:, None] + sg * np.broadcast_to(d_, sn.shape)[:, None]) * (
+                ng / geom.rho
+            )
         nps = 1.0 / math.sqrt(1.0 + mus * mus)
         w[:, 4, :] = (mus * nps, nps, 0.0)
         w[:, 5, :] = (-mus * nps, nps, 0.0)
@@ -377,6 +309,9 @@ def toppling_check(
     for r in regs:
         if r.lost:
             intervals["CONTACT_LOST"].append((r.lo, r.hi))
+    # pass 1: failing runs per code; their open ends become brackets [ok point, fail point]
+    runs: list[tuple[str, list[Any]]] = []  # (code, [start, end]) with ints = bracket ids
+    brackets: list[tuple[str, Regime, float, float]] = []
     off = 0
     for r, gr in zip(live, grids, strict=True):
         sl = slice(off, off + len(gr))
@@ -386,19 +321,33 @@ def toppling_check(
             fail = gv < 0 if _STRICT.get(code) else gv <= 0
             if not fail.any():
                 continue
-            f = scalar(r, "g_" + code)
             j = 0
             while j < len(gr):
                 if not fail[j]:
                     j += 1
                     continue
-                start = gr[j] if j == 0 else _root(f, gr[j - 1], gr[j], xtol)
                 e = j
                 while e + 1 < len(gr) and fail[e + 1]:
                     e += 1
-                end = gr[e] if e == len(gr) - 1 else _root(f, gr[e], gr[e + 1], xtol)
-                intervals[code].append((start, end))
+                ends: list[Any] = []
+                if j == 0:
+                    ends.append(float(gr[0]))
+                else:
+                    brackets.append((code, r, float(gr[j - 1]), float(gr[j])))
+                    ends.append(len(brackets) - 1)
+                if e == len(gr) - 1:
+                    ends.append(float(gr[-1]))
+                else:
+                    brackets.append((code, r, float(gr[e + 1]), float(gr[e])))
+                    ends.append(len(brackets) - 1)
+                runs.append((code, ends))
                 j = e + 1
+    # pass 2: vectorised narrowing of all brackets at once, then Brent on each (§5.6)
+    roots = _refine(inp, brackets, tol, scalar)
+    for code, (a, b) in runs:
+        start = roots[a] if isinstance(a, int) else a
+        stop = roots[b] if isinstance(b, int) else b
+        intervals[code].append((start, stop))
     merged = {c: _merge(iv, xtol) for c, iv in intervals.items()}
     deg = {c: [(math.degrees(a), math.degrees(b)) for a, b in iv] for c, iv in merged.items()}
     first = [(iv[0][0], TOPPLING_CODES.index(c), c) for c, iv in deg.items() if iv]
@@ -407,6 +356,8 @@ def toppling_check(
         ft, _, fc = min(first)
         fail_theta, fail_code = ft, fc
     margins = _margins(inp, live, grids, ev, tol) if live else {}
+    if tol.strict and live:
+        _strict_checks(inp, live[0], grids[0], tol)
     switches = [
         {
             "contact": s.contact,
@@ -444,6 +395,123 @@ def toppling_check(
         contact_edges=edges,
         regimes=len(regs),
     )
+
+
+def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances) -> None:
+    """Expensive self-checks (tol.strict, STYLE.md §20): closed forms vs direct solves.
+
+    At three theta of the first live regime: Cramer's rule vs numpy.linalg.solve for one friction
+    corner, and the closed-form m_jam vs the HiGHS LP of MECHANICS §5.3.
+    """
+    from scipy.optimize import linprog
+
+    geom = inp.geom
+    th = grid[[0, len(grid) // 2, -1]]
+    ev = _eval(inp, _regime_arrays(reg, th), tol)
+    mu, mus = inp.mu_g.hi, inp.mu_s.hi
+    for j, t in enumerate(th):
+        cols, wr = [], []
+        for e, z, sgn in ((reg.i, inp.z_a, reg.s_a), (reg.k, inp.z_a2, reg.s_a2)):
+            phi = float(geom.psi[e]) + float(t)
+            u, n = (
+                np.array([math.cos(phi), math.sin(phi)]),
+                np.array([-math.sin(phi), math.cos(phi)]),
+            )
+            x = float(edge_abscissa(geom.d[e], np.array(phi), z))
+            f = n - sgn * mu * u
+            cols.append((f[0], f[1], x * f[1] - z * f[0]))
+            for sg in (1.0, -1.0):
+                g = (n + sg * mu * u) / math.hypot(1.0, mu)
+                wr.append((g[0], g[1], (x * g[1] - z * g[0]) / geom.rho))
+        for sg in (1.0, -1.0):
+            wr.append((sg * mus / math.hypot(1.0, mus), 1.0 / math.hypot(1.0, mus), 0.0))
+        sig_p = reg.sh_a
+        m = np.array(
+            [
+                [cols[0][0], cols[1][0], -sig_p * mus],
+                [cols[0][1], cols[1][1], 1.0],
+                [cols[0][2], cols[1][2], 0.0],
+            ]
+        )
+        xc = geom.com[0] * math.cos(t) - geom.com[1] * math.sin(t)
+        n_dir = np.linalg.solve(m, [0.0, 1.0, xc])
+        corner = _eval(
+            ToppleInputs(
+                geom, inp.z_a, inp.z_a2, FrictionRange(mu, mu), FrictionRange(mus, mus), inp.eps
+            ),
+            _regime_arrays(reg, np.array([t])),
+            tol,
+            frozenset({"forces"}),
+        )
+        got = np.array([corner["N_A"][0], corner["N_A'"][0], corner["N_P"][0]])
+        if reg.sh_a == reg.sh_a2 and not np.allclose(got, n_dir, rtol=1e-7, atol=1e-9):
+            raise GeometryError(
+                f"self-check: Cramer forces {got} != direct solve {n_dir} at theta {t}"
+            )
+        w = np.array(wr).T
+        c = np.r_[np.zeros(6), np.ones(3)]
+        a_ub = np.block([[w, -np.eye(3)], [-w, -np.eye(3)]])
+        a_eq = np.r_[np.ones(6), np.zeros(3)][None]
+        res = linprog(
+            c,
+            A_ub=a_ub,
+            b_ub=np.zeros(6),
+            A_eq=a_eq,
+            b_eq=[1.0],
+            bounds=[(0, None)] * 9,
+            method="highs",
+        )
+        if abs(float(res.fun) - float(ev["m_jam"][j])) > 1e-7:
+            raise GeometryError(
+                f"self-check: closed-form m_jam {ev['m_jam'][j]} != LP {res.fun} at theta {t}"
+            )
+
+
+_NARROW = 16  # sub-cells per vectorised narrowing round
+_ROUNDS = 8  # at most; stops once every bracket is below 8 xtol
+
+
+def _refine(
+    inp: ToppleInputs,
+    brackets: list[tuple[str, Regime, float, float]],
+    tol: Tolerances,
+    scalar: Any,
+) -> list[float]:
+    """Roots of the condition functions in every bracket [ok end, fail end].
+
+    Vectorised rounds (all brackets evaluated in one call) shrink each bracket 16x each to the
+    sub-cell where the fail state changes, until every bracket is below 8 xtol (about 6 rounds
+    from a 0.4 deg cell to 1e-7 deg); Brent (scipy brentq) then finishes each root in one or two
+    scalar evaluations. Flat condition functions (m_jam - 1e-9 is constant where the part can
+    jam) would otherwise make Brent fall back to bisection, one scalar call per halving.
+    """
+    xtol = math.radians(tol.root_xtol_deg)
+    if not brackets:
+        return []
+    lo = np.array([b[2] for b in brackets])  # ok end
+    hi = np.array([b[3] for b in brackets])  # fail end
+    keys = ["g_" + b[0] for b in brackets]
+    need = frozenset().union(*(_NEEDS[k] for k in keys))
+    strict = np.array([bool(_STRICT.get(b[0])) for b in brackets])
+    nb = len(brackets)
+    for _ in range(_ROUNDS):
+        if float(np.max(np.abs(hi - lo))) <= 8.0 * xtol:
+            break
+        frac = np.linspace(0.0, 1.0, _NARROW + 1)
+        pts = lo[:, None] + frac[None, :] * (hi - lo)[:, None]  # (nb, 17), ok -> fail
+        parts = [_regime_arrays(b[1], pts[j]) for j, b in enumerate(brackets)]
+        ev = _eval(inp, tuple(np.concatenate([pa[c] for pa in parts]) for c in range(7)), tol, need)
+        g = np.stack([ev[keys[j]][j * (_NARROW + 1) : (j + 1) * (_NARROW + 1)] for j in range(nb)])
+        fail = np.where(strict[:, None], g < 0, g <= 0)
+        fail[:, 0], fail[:, -1] = False, True  # the bracket's known states
+        first = np.argmax(fail, axis=1)  # first failing sub-point (>= 1)
+        lo, hi = pts[np.arange(nb), first - 1], pts[np.arange(nb), first]
+    out = []
+    for j, (code, reg, _, _) in enumerate(brackets):
+        a, b = (float(lo[j]), float(hi[j]))
+        f = scalar(reg, "g_" + code)
+        out.append(_root(f, min(a, b), max(a, b), xtol))
+    return out
 
 
 def _root(f: Any, a: float, b: float, xtol: float) -> float:
@@ -498,121 +566,3 @@ def _margins(
         for name, key, s0 in wanted:
             best[name] = min(best[name], float(sub[key][s0 : s0 + 33].min()))
     return best
-
-
-# --------------------------------------------------------------------------- toppling graph data
-
-
-def _runs(mask: NDArray[np.bool_]) -> list[tuple[int, int]]:
-    out: list[tuple[int, int]] = []
-    j = 0
-    n = len(mask)
-    while j < n:
-        if mask[j]:
-            e = j
-            while e + 1 < n and mask[e + 1]:
-                e += 1
-            out.append((j, e))
-            j = e + 1
-        else:
-            j += 1
-    return out
-
-
-def graph_bands(
-    kin: ContactKinematics,
-    inp: ToppleInputs,
-    theta: Array,
-    tol: Tolerances = DEFAULT_TOL,
-    z_step: float = 0.5,
-) -> dict[str, Any]:
-    """Toppling-graph curves on A's contact-edge line (paper Fig. 5, MECHANICS §5, §13 table).
-
-    For each theta: H_i (§5.1), the force-feasible z set (§5.2, all friction corners) and the
-    wedge-feasible z set (m_jam <= jam_margin, §5.3) of a contact at height z on edge i's line,
-    z scanned in [0, 1.1 rho] with ``z_step`` and band ends refined by bisection to 1e-6 mm.
-    A's own slip sign and h sign follow z; A' is the used pushing contact.
-    """
-    geom = inp.geom
-    th = np.asarray(theta, dtype=np.float64)
-    bps = kin.breakpoints
-    reg_idx = np.clip(np.searchsorted(bps, th, side="right") - 1, 0, len(kin.regimes) - 1)
-    regs = [kin.regimes[r] for r in reg_idx]
-    vv = vertex_functions(geom, th)
-    zs = np.arange(0.0, 1.1 * geom.rho + z_step, z_step)
-    nz = len(zs)
-    h_curve = np.full(len(th), np.nan)
-    f_curve = np.full(len(th), np.nan)
-    force_bands: list[list[list[float]]] = []
-    wedge_bands: list[list[list[float]]] = []
-    edges: list[list[str | None]] = []
-    for t_j, (t, r) in enumerate(zip(th, regs, strict=True)):
-        edges.append([f"e{r.i + 1}" if r.i >= 0 else None, f"e{r.k + 1}" if r.k >= 0 else None])
-        if r.lost:
-            force_bands.append([])
-            wedge_bands.append([])
-            continue
-        phi_i, phi_k = geom.psi[r.i] + t, geom.psi[r.k] + t
-        ha2 = float(normal_line_height(geom.d[r.k], np.array(phi_k), inp.z_a2))
-        h_curve[t_j] = math.sin(phi_i) ** 2 * ha2 - geom.d[r.i] * math.cos(phi_i)
-
-        def pred(
-            z: Array, r: Regime = r, t: float = float(t), phi_i: float = float(phi_i)
-        ) -> tuple[Array, Array]:
-            n = len(z)
-            xa = edge_abscissa(geom.d[r.i], np.full(n, phi_i), z)
-            ha = normal_line_height(geom.d[r.i], np.full(n, phi_i), z)
-            args = _regime_arrays(r, np.full(n, t))
-            ev = evaluate_conditions(
-                inp,
-                args[0],
-                args[1],
-                args[2],
-                np.where(xa >= 0, 1.0, -1.0),
-                args[4],
-                np.where(ha >= 0, 1.0, -1.0),
-                args[6],
-                z_a=z,
-                tol=tol,
-            )
-            force = (ev["g_SEPARATION"] > 0) & (ev["g_LIFTOFF"] > 0)
-            return force.astype(np.float64), (ev["g_JAM"] <= 0).astype(np.float64)
-
-        fz, wz = pred(zs)
-        bands = []
-        for mask, which in ((fz, 0), (wz, 1)):
-            out: list[list[float]] = []
-            for a, b in _runs(mask > 0.5):
-                lo = zs[a] if a == 0 else _bisect_z(pred, which, zs[a - 1], zs[a])
-                hi = zs[b] if b == nz - 1 else _bisect_z(pred, which, zs[b + 1], zs[b])
-                out.append([float(lo), float(hi)])
-            bands.append(out)
-        force_bands.append(bands[0])
-        wedge_bands.append(bands[1])
-        if bands[0] and bands[0][-1][1] >= zs[-1]:
-            f_curve[t_j] = bands[0][-1][0]
-    return {
-        "theta_deg": np.degrees(th).tolist(),
-        "V": vv.tolist(),
-        "max_V": vv.max(axis=1).tolist(),
-        "z_A": inp.z_a,
-        "z_A'": inp.z_a2,
-        "H": h_curve.tolist(),
-        "F": f_curve.tolist(),
-        "force_bands": force_bands,
-        "wedge_bands": wedge_bands,
-        "contact_edges": edges,
-        "z_scan_mm": [0.0, float(zs[-1]), z_step],
-    }
-
-
-def _bisect_z(pred: Any, which: int, outside: float, inside: float, xtol: float = 1e-6) -> float:
-    """Boundary between a z where pred[which] is False (outside) and True (inside)."""
-    a, b = outside, inside
-    while abs(b - a) > xtol:
-        m = 0.5 * (a + b)
-        if bool(pred(np.array([m]))[which][0]):
-            b = m
-        else:
-            a = m
-    return b

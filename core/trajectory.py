@@ -24,9 +24,10 @@ at the midpoint of every inter-event interval. With the erosion the contact pair
 tol_pen = 0 functions that vanish on a whole regime (|f| <= tol.min_segment_length
 on its grid) are dropped, which is the §8.2 exclusion.
 
-Limit: a vertex that enters and leaves within one grid interval (a double root
-with both crossings in the same grid cell) is not bracketed; the grid spacing is
-theta_f / grid_per_regime per regime (0.39 deg for the seed).
+Dips: two roots of one function inside one grid cell (a vertex entering and leaving
+between samples) show no sign change; at every discrete extremum toward zero a
+vectorised golden-section search on the two adjacent cells finds the extremum and,
+if it crosses zero, splits the pair into two brackets.
 
 The quasi-vertex test of the paper (§8.3) is provided as a diagnostic: necessary
 but **not sufficient** for clearance (it ignores jaw vertices entering the part,
@@ -151,9 +152,19 @@ def _check_polygon(poly: Points2D, name: str) -> Array:
     return a
 
 
+def _nxt(a: Array) -> Array:
+    """a[(i + 1) % n] along axis 0 (np.roll(a, -1, axis=0), cheaper)."""
+    return np.concatenate([a[1:], a[:1]])
+
+
+def _prv(a: Array) -> Array:
+    """a[(i - 1) % n] along axis 0."""
+    return np.concatenate([a[-1:], a[:-1]])
+
+
 def _signed_area2(poly: Array) -> float:
     x, z = poly[:, 0], poly[:, 1]
-    return float(np.dot(x, np.roll(z, -1)) - np.dot(z, np.roll(x, -1)))
+    return float(np.dot(x, _nxt(z)) - np.dot(z, _nxt(x)))
 
 
 def erode_convex(vertices: Points2D, delta: float) -> Points2D:
@@ -170,16 +181,16 @@ def erode_convex(vertices: Points2D, delta: float) -> Points2D:
     v = _check_polygon(vertices, "part")
     if delta == 0.0:
         return v.copy()
-    e = np.roll(v, -1, axis=0) - v
+    e = _nxt(v) - v
     u = e / np.linalg.norm(e, axis=1)[:, None]
     nrm = np.column_stack([-u[:, 1], u[:, 0]])  # inward for CCW
     c = np.einsum("ij,ij->i", nrm, v) + delta  # n . x = c on offset line
-    n_prev, c_prev = np.roll(nrm, 1, axis=0), np.roll(c, 1)
+    n_prev, c_prev = _prv(nrm), _prv(c)
     det = n_prev[:, 0] * nrm[:, 1] - n_prev[:, 1] * nrm[:, 0]
     x = (c_prev * nrm[:, 1] - c * n_prev[:, 1]) / det
     z = (n_prev[:, 0] * c - nrm[:, 0] * c_prev) / det
     out = np.column_stack([x, z])
-    e2 = np.roll(out, -1, axis=0) - out
+    e2 = _nxt(out) - out
     if np.any(np.einsum("ij,ij->i", e2, e) <= 0.0) or _signed_area2(out) <= 0.0:
         raise GeometryError(f"erosion by {delta} mm collapses the part polygon")
     return out
@@ -216,7 +227,7 @@ class _Scene:
 
 def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
     body = erode_convex(part_vertices, delta)
-    e = np.roll(body, -1, axis=0) - body
+    e = _nxt(body) - body
     u = e / np.linalg.norm(e, axis=1)[:, None]
     body_n = np.column_stack([-u[:, 1], u[:, 0]])
     pieces: list[Array] = []
@@ -226,7 +237,7 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
         pc = _check_polygon(piece, f"jaw piece {j}")
         if _signed_area2(pc) < 0.0:
             pc = pc[::-1].copy()
-        pe = np.roll(pc, -1, axis=0) - pc
+        pe = _nxt(pc) - pc
         ln = np.linalg.norm(pe, axis=1)
         keep = ln > 0.0
         pd = pe[keep] / ln[keep][:, None]
@@ -509,12 +520,11 @@ def trajectory_clearance(
         tg = all_t[offset : offset + k]
         offset += k
         f1, f2 = _f_all(sc, grid, tg)
-        cells, kinds, ii, jj = [], [], [], []
+        cells, ii, jj = [], [], []
         dips, dkinds, di, dj = [], [], [], []
         for kind, f in ((1, f1), (2, f2)):
             cell, i_idx, j_idx = _brackets(f, tol.min_segment_length)
             cells.append(cell)
-            kinds.append(np.full(len(cell), kind, dtype=np.intp))
             ii.append(i_idx)
             jj.append(j_idx)
             pt, i_idx, j_idx = _dips(f, tol.min_segment_length)
@@ -523,18 +533,15 @@ def trajectory_clearance(
             di.append(i_idx)
             dj.append(j_idx)
         lo_l, hi_l, flo_l, fhi_l, k_l, i_l, j_l = [], [], [], [], [], [], []
-        cell = np.concatenate(cells)
-        if len(cell):
-            kind_a, i_a, j_a = np.concatenate(kinds), np.concatenate(ii), np.concatenate(jj)
-            fpick = _picker(sc, kind_a, i_a, j_a)
-            lo, hi = grid[cell], grid[cell + 1]
-            lo_l.append(lo)
-            hi_l.append(hi)
-            flo_l.append(fpick(lo, tg[cell]))
-            fhi_l.append(fpick(hi, tg[cell + 1]))
-            k_l.append(kind_a)
-            i_l.append(i_a)
-            j_l.append(j_a)
+        for kind, f, cell, i_idx, j_idx in zip((1, 2), (f1, f2), cells, ii, jj, strict=True):
+            if len(cell):
+                lo_l.append(grid[cell])
+                hi_l.append(grid[cell + 1])
+                flo_l.append(f[cell, i_idx, j_idx])
+                fhi_l.append(f[cell + 1, i_idx, j_idx])
+                k_l.append(np.full(len(cell), kind, dtype=np.intp))
+                i_l.append(i_idx)
+                j_l.append(j_idx)
         pt = np.concatenate(dips)
         if len(pt):  # a possible dip through zero between grid points: find the extremum
             kind_d, i_d, j_d = np.concatenate(dkinds), np.concatenate(di), np.concatenate(dj)

@@ -27,7 +27,13 @@ import numpy as np
 from core.design import Design, Plate, resolve_plate
 from core.geometry import PartGeometry, cross2, part_geometry
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Side, Vec2
+from core.typed import Array, Side, Vec2
+
+
+def _next(a: Array) -> Array:
+    """a shifted by one along axis 0 (a[1], ..., a[n-1], a[0]); cheaper than np.roll."""
+    return np.concatenate((a[1:], a[:1]))
+
 
 __all__ = [
     "SegmentInfo",
@@ -155,20 +161,20 @@ def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> 
         bad(f"v1 must be the pivot P at (0, 0), got ({v[0, 0]:g}, {v[0, 1]:g})")
     if abs(v[1, 1]) > tol.origin_tol or v[1, 0] <= 0:
         bad(f"v2 must be (x2 > 0, 0) so that e1 lies on the table, got ({v[1, 0]:g}, {v[1, 1]:g})")
-    e = np.roll(v, -1, axis=0) - v
+    e = _next(v) - v
     ln = np.hypot(e[:, 0], e[:, 1])
     if np.any(ln <= tol.min_segment_length):
         j = int(np.argmin(ln))
         bad(f"repeated vertex: v{j + 1} and v{(j + 1) % n + 1} coincide")
         return False
-    turn = cross2(e, np.roll(e, -1, axis=0))
+    turn = cross2(e, _next(e))
     if np.any(turn <= tol.convex_tol):
         j = int(np.argmin(turn))
         kind = "collinear" if abs(turn[j]) <= tol.convex_tol else "a reflex (clockwise) turn"
         bad(f"the part must be strictly convex and counter-clockwise: {kind} at v{(j + 1) % n + 1}")
     else:
         # all left turns: CCW and convex iff the edge directions wind once
-        ang = np.arctan2(turn, np.einsum("ij,ij->i", e, np.roll(e, -1, axis=0)))
+        ang = np.arctan2(turn, np.einsum("ij,ij->i", e, _next(e)))
         if abs(float(ang.sum()) - 2 * math.pi) > 1e-6:
             bad("the part polygon is self-intersecting (its edges wind more than once)")
     if n >= 3 and np.any(v[2:, 1] <= 0):
@@ -197,7 +203,7 @@ def _check_com(design: Design, part_ok: bool, out: list[ValidationIssue]) -> boo
         return True  # undefined: skipped
     ok = True
     if part_ok:
-        e = np.roll(v, -1, axis=0) - v
+        e = _next(v) - v
         strictly = bool(np.all(cross2(e, c[None, :] - v) > 0))
     else:
         strictly = _point_in_polygon(c, v)

@@ -11,9 +11,22 @@ from __future__ import annotations
 import hashlib
 import hmac
 import secrets
+import threading
+import time
+from dataclasses import dataclass
 from typing import Literal
 
-__all__ = ["ROLES", "Role", "generate_key", "hash_key", "key_prefix", "role_at_least", "verify_key"]
+__all__ = [
+    "ROLES",
+    "AuthCache",
+    "Principal",
+    "Role",
+    "generate_key",
+    "hash_key",
+    "key_prefix",
+    "role_at_least",
+    "verify_key",
+]
 
 Role = Literal["operator", "engineer", "admin"]
 ROLES: tuple[Role, ...] = ("operator", "engineer", "admin")
@@ -45,3 +58,40 @@ def key_prefix(key: str) -> str | None:
 
 def verify_key(key: str, stored_hash: str) -> bool:
     return hmac.compare_digest(hash_key(key), stored_hash)
+
+
+@dataclass(frozen=True, slots=True)
+class Principal:
+    """The caller behind a verified key."""
+
+    id: str
+    role: str
+    name: str
+
+
+class AuthCache:
+    """Verified keys of this process for ``ttl`` seconds, keyed by the key's SHA-256."""
+
+    def __init__(self, ttl: float = 5.0, size: int = 1024) -> None:
+        self.ttl, self.size = ttl, size
+        self._items: dict[str, tuple[float, Principal]] = {}
+        self._lock = threading.Lock()
+
+    def get(self, key: str) -> Principal | None:
+        h = hash_key(key)
+        with self._lock:
+            hit = self._items.get(h)
+            if hit is None or hit[0] < time.monotonic():
+                self._items.pop(h, None)
+                return None
+            return hit[1]
+
+    def put(self, key: str, principal: Principal) -> None:
+        with self._lock:
+            if len(self._items) >= self.size:
+                self._items.clear()
+            self._items[hash_key(key)] = (time.monotonic() + self.ttl, principal)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._items.clear()

@@ -2,20 +2,20 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator
+from collections.abc import Awaitable, Callable, Iterator
 from typing import Annotated
 
 from fastapi import Depends, Request, Security
+from fastapi.concurrency import run_in_threadpool
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
 from sqlalchemy.orm import Session
 
-from service.auth import Role, role_at_least
+from service.auth import Principal, Role, role_at_least
 from service.problems import ProblemError
 from service.runtime import Runtime
 from service.settings import Settings
 from service.storage import repo
 from service.storage.blobs import BlobStore
-from service.storage.models import ApiKey
 
 __all__ = [
     "BlobStoreDep",
@@ -28,7 +28,7 @@ __all__ = [
 ]
 
 
-def get_runtime(request: Request) -> Runtime:
+async def get_runtime(request: Request) -> Runtime:
     rt: Runtime = request.app.state.runtime
     return rt
 
@@ -36,11 +36,11 @@ def get_runtime(request: Request) -> Runtime:
 RuntimeDep = Annotated[Runtime, Depends(get_runtime)]
 
 
-def get_settings_dep(rt: RuntimeDep) -> Settings:
+async def get_settings_dep(rt: RuntimeDep) -> Settings:
     return rt.settings
 
 
-def get_blobs(rt: RuntimeDep) -> BlobStore:
+async def get_blobs(rt: RuntimeDep) -> BlobStore:
     return rt.blobs
 
 
@@ -59,13 +59,18 @@ _api_key_header = APIKeyHeader(name="X-API-Key", auto_error=False, description="
 _bearer = HTTPBearer(auto_error=False, description="jawqc API key as a bearer token")
 
 
-def get_current_key(
+async def get_current_key(
     rt: RuntimeDep,
     request: Request,
     x_api_key: Annotated[str | None, Security(_api_key_header)],
     bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
-) -> ApiKey:
-    """The authenticated key (401 problem when missing or unknown)."""
+) -> Principal:
+    """The authenticated key (401 problem when missing or unknown).
+
+    Verified keys are cached in the process for ``AuthCache.ttl`` seconds (a revocation
+    is effective at once in the revoking process, within the TTL in the others); a miss
+    looks the key up in a worker thread, never on the event loop.
+    """
     presented = x_api_key or (bearer.credentials if bearer is not None else None)
     if not presented:
         raise ProblemError(
@@ -75,9 +80,10 @@ def get_current_key(
             "send an API key as 'X-API-Key: <key>' or 'Authorization: Bearer <key>'",
             headers={"WWW-Authenticate": 'Bearer realm="jawqc"'},
         )
-    with rt.db.session() as s:  # own short session: the request session stays unopened
-        row = repo.authenticate(session=s, key=presented)
-    if row is None:
+    principal = rt.auth_cache.get(presented)
+    if principal is None:
+        principal = await run_in_threadpool(_lookup, rt, presented)
+    if principal is None:
         raise ProblemError(
             401,
             "unauthenticated",
@@ -85,17 +91,27 @@ def get_current_key(
             "unknown or revoked API key",
             headers={"WWW-Authenticate": 'Bearer realm="jawqc", error="invalid_token"'},
         )
-    request.state.api_key_id = row.id
-    return row
+    request.state.api_key_id = principal.id
+    return principal
 
 
-CurrentKey = Annotated[ApiKey, Depends(get_current_key)]
+def _lookup(rt: Runtime, presented: str) -> Principal | None:
+    with rt.db.session() as s:  # own short session: the request session stays unopened
+        row = repo.authenticate(session=s, key=presented)
+        if row is None:
+            return None
+        principal = Principal(id=row.id, role=row.role, name=row.name)
+    rt.auth_cache.put(presented, principal)
+    return principal
 
 
-def require_role(minimum: Role) -> Callable[[ApiKey], ApiKey]:
+CurrentKey = Annotated[Principal, Depends(get_current_key)]
+
+
+def require_role(minimum: Role) -> Callable[[Principal], Awaitable[Principal]]:
     """Dependency factory: the current key must have at least ``minimum`` (else 403)."""
 
-    def _check(key: CurrentKey) -> ApiKey:
+    async def _check(key: CurrentKey) -> Principal:
         if not role_at_least(key.role, minimum):
             raise ProblemError(
                 403,

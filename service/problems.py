@@ -162,8 +162,25 @@ def install_handlers(app: FastAPI) -> None:
 
     @app.exception_handler(RequestValidationError)
     async def _validation(request: Request, exc: RequestValidationError) -> JSONResponse:
+        raw = list(exc.errors())
+        ctype = request.headers.get("content-type", "").split(";")[0].strip().lower()
+        body_errors = [e for e in raw if tuple(e.get("loc", ()))[:1] == ("body",)]
+        if body_errors and ctype and ctype != "application/json" and not ctype.endswith("+json"):
+            return _response(
+                request,
+                ProblemError(415, "unsupported-media-type", "Unsupported media type",
+                             f"this operation takes application/json, not {ctype}"),
+            )  # fmt: skip
+        bad_json = [e for e in raw if e.get("type") == "json_invalid"]
+        if bad_json:
+            ctx = bad_json[0].get("ctx") or {}
+            return _response(
+                request,
+                ProblemError(400, "malformed-json", "Malformed JSON",
+                             f"the body is not valid JSON ({ctx.get('error', 'decode error')})"),
+            )  # fmt: skip
         errs = []
-        for e in exc.errors():
+        for e in raw:
             field, pointer = _field(tuple(e.get("loc", ())))
             errs.append({"field": field, "pointer": pointer, "message": e.get("msg", "")})
         names = ", ".join(sorted({e["field"] for e in errs}))

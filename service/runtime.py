@@ -9,6 +9,7 @@ from __future__ import annotations
 import logging
 import sys
 
+from service.auth import AuthCache
 from service.jobs import queue
 from service.jobs.worker import LeaseRegistry, WorkerPool
 from service.metrics import Metrics
@@ -40,6 +41,7 @@ class Runtime:
             settings_json=settings.model_dump_json(),
         )
         self.bootstrap_key: str | None = None
+        self.auth_cache = AuthCache()
         self.metrics.watch_queue(self._depth)
 
     def _depth(self) -> dict[str, int]:
@@ -57,7 +59,7 @@ class Runtime:
             if self.settings.bootstrap_admin:
                 self.bootstrap_key = bootstrap_admin(self.db)
             if self.settings.seed:
-                seed_example(self.db, self.settings.seed_path)
+                seed_example(self.db, self.settings.effective_seed_path)
         if announce and self.bootstrap_key:
             print(
                 f"jawqc: bootstrap admin API key (shown once, store it now): {self.bootstrap_key}",

@@ -60,7 +60,10 @@ class Settings(BaseSettings):
     broker_url: str | None = Field(None, description="Reserved for the Celery runner (scale-out).")
 
     seed: bool = Field(True, description="Preload samples/seed/design.json on start (idempotent).")
-    seed_path: Path = _REPO_ROOT / "samples" / "seed" / "design.json"
+    seed_path: Path | None = Field(
+        None,
+        description="Seed design file; default samples/seed/design.json of the checkout or cwd.",
+    )
     bootstrap_admin: bool = Field(
         True, description="Create and print an admin key when none exists."
     )
@@ -98,6 +101,15 @@ class Settings(BaseSettings):
         if self.database_url:
             return self.database_url
         return f"sqlite:///{(self.data_dir / 'jawqc.sqlite3').resolve()}"
+
+    @property
+    def effective_seed_path(self) -> Path:
+        """The seed design: as configured, else the checkout's samples/, else ./samples/."""
+        if self.seed_path is not None:
+            return self.seed_path
+        rel = Path("samples") / "seed" / "design.json"
+        repo = _REPO_ROOT / rel
+        return repo if repo.is_file() else Path.cwd() / rel
 
     @property
     def url(self) -> str:

@@ -18,7 +18,7 @@ __all__ = ["router"]
 router = APIRouter(prefix="/admissibility-checks", tags=["admissibility"])
 
 
-@router.post("", dependencies=OPERATOR, responses=problems(404))
+@router.post("", dependencies=OPERATOR, responses=problems(400, 404, 415))
 def check_admissibility(body: AdmissibilityRequest, session: SessionDep) -> dict[str, Any]:
     """Run Problem (1) on a design document or a stored design; nothing is stored.
     Answers the core.admissibility result tree (``admissible``, ``failures``, per-condition

@@ -30,7 +30,10 @@ _SVG = {200: {"content": {"image/svg+xml": {}}, "description": "SVG picture"}}
     response_model=ToleranceClassPublic,
     status_code=status.HTTP_201_CREATED,
     dependencies=ENGINEER,
-    responses={**problems(404), 200: {"description": "This class revision was already stored"}},
+    responses={
+        **problems(400, 404, 415),
+        200: {"description": "This class revision was already stored"},
+    },
 )
 def create_tolerance_class(
     body: ToleranceClassCreate, rt: RuntimeDep, response: Response

@@ -12,13 +12,13 @@ from service.problems import ProblemError
 __all__ = ["ADMIN", "ENGINEER", "OPERATOR", "bad_cursor", "not_found", "problems"]
 
 _DESCRIPTIONS = {
-    400: "Bad request",
+    400: "Malformed body (JSON or multipart)",
     401: "Missing or unknown API key",
     403: "The key's role is too low",
     404: "No such resource",
     409: "Conflict",
     413: "Upload larger than the configured cap",
-    415: "Unsupported media type",
+    415: "Unsupported media type (JSON operations take application/json)",
     422: "Validation failed or the input was refused (the `type` says why)",
 }
 

@@ -23,7 +23,10 @@ router = APIRouter(prefix="/designs", tags=["designs"])
     response_model=DesignPublic,
     status_code=status.HTTP_201_CREATED,
     dependencies=ENGINEER,
-    responses={**problems(404), 200: {"description": "The same design was already stored"}},
+    responses={
+        **problems(400, 404, 415),
+        200: {"description": "The same design was already stored"},
+    },
 )
 def create_design(body: DesignCreate, session: SessionDep, response: Response) -> DesignPublic:
     """Store a nominal design J_max of a part. The design is parsed by core (422 naming the

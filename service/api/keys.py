@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response, status
 
 from service.api.common import ADMIN, bad_cursor, not_found, problems
-from service.deps import SessionDep
+from service.deps import RuntimeDep, SessionDep
 from service.schemas.keys import ApiKeyCreate, ApiKeyCreated, ApiKeyPublic, ApiKeysPublic
 from service.storage import repo
 
@@ -17,7 +17,7 @@ router = APIRouter(prefix="/api-keys", tags=["api-keys"], dependencies=ADMIN)
 
 
 @router.post(
-    "", response_model=ApiKeyCreated, status_code=status.HTTP_201_CREATED, responses=problems()
+    "", response_model=ApiKeyCreated, status_code=status.HTTP_201_CREATED, responses=problems(400, 415)
 )
 def create_api_key(body: ApiKeyCreate, session: SessionDep, response: Response) -> ApiKeyCreated:
     row, key = repo.create_api_key(session=session, name=body.name, role=body.role)
@@ -44,10 +44,12 @@ def list_api_keys(
 
 
 @router.delete("/{key_id}", response_model=ApiKeyPublic, responses=problems(404))
-def revoke_api_key(key_id: str, session: SessionDep) -> ApiKeyPublic:
-    """Revoke a key (it stays listed with ``revoked_at``)."""
+def revoke_api_key(key_id: str, session: SessionDep, rt: RuntimeDep) -> ApiKeyPublic:
+    """Revoke a key (it stays listed with ``revoked_at``). Other server processes stop
+    accepting it within their 5 s key cache."""
     row = repo.revoke_api_key(session=session, key_id=key_id)
     if row is None:
         raise not_found("API key", key_id)
     session.commit()
+    rt.auth_cache.clear()
     return ApiKeyPublic.from_row(row)

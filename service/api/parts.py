@@ -23,7 +23,7 @@ router = APIRouter(prefix="/parts", tags=["parts"])
     response_model=PartPublic,
     status_code=status.HTTP_201_CREATED,
     dependencies=ENGINEER,
-    responses=problems(409),
+    responses=problems(400, 409, 415),
 )
 def create_part(body: PartCreate, session: SessionDep, response: Response) -> PartPublic:
     """Create a part (the name is unique: 409 when taken)."""

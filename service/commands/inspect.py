@@ -49,7 +49,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _error(message: str, code: int) -> int:
+def _error(message: object, code: int) -> int:
     print(f"jawqc: error: {' '.join(str(message).split())}", file=sys.stderr)
     return code
 

@@ -80,7 +80,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", default=".", help="output directory")
 
 
-def _error(message: str) -> int:
+def _error(message: object) -> int:
     print(f"jawqc: error: {' '.join(str(message).split())}", file=sys.stderr)
     return 2
 

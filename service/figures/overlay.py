@@ -125,8 +125,9 @@ def overlay_png(data: Mapping[str, Any], dpi: int = 120) -> bytes:
     """PNG bytes of the overlay (Agg)."""
     with matplotlib.rc_context(_RC):
         fig = _figure(data)
+        fig.set_dpi(dpi)
         buf = io.BytesIO()
-        FigureCanvasAgg(fig).print_png(buf, dpi=dpi)
+        FigureCanvasAgg(fig).print_png(buf)
     return buf.getvalue()
 
 

@@ -13,9 +13,9 @@ from __future__ import annotations
 import logging
 import math
 import threading
-from dataclasses import dataclass
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any
 
@@ -104,7 +104,10 @@ def run_in_child(settings_json: str, claim: Claim) -> Outcome:
     rt = _child_runtime.get(settings_json)
     if rt is None:
         st = Settings.model_validate_json(settings_json)
-        rt = (Database(st.effective_database_url, schema=st.database_schema), BlobStore(st.data_dir))
+        rt = (
+            Database(st.effective_database_url, schema=st.database_schema),
+            BlobStore(st.data_dir),
+        )
         _child_runtime[settings_json] = rt
     return run_inspection(db=rt[0], blobs=rt[1], claim=claim)
 

@@ -98,7 +98,9 @@ class WorkerPool:
 
     def start(self) -> None:
         if self.n and self.executor_kind == "process":
-            self._procs = ProcessPoolExecutor(max_workers=self.n, mp_context=multiprocessing.get_context("spawn"))
+            self._procs = ProcessPoolExecutor(
+                max_workers=self.n, mp_context=multiprocessing.get_context("spawn")
+            )
         for i in range(self.n):
             t = threading.Thread(target=self._run, name=f"jawqc-worker-{i}", daemon=True)
             t.start()
@@ -111,7 +113,11 @@ class WorkerPool:
         for t in self._threads:
             t.join(timeout=timeout)
         if self._procs is not None:
-            self._procs.shutdown(wait=True, cancel_futures=True)
+            # a fit still running is abandoned: its lease expires and it resumes on restart
+            procs = list(getattr(self._procs, "_processes", {}).values())
+            self._procs.shutdown(wait=False, cancel_futures=True)
+            for p in procs:
+                p.terminate()
 
     def notify(self) -> None:
         """A job was queued: wake one idle worker now."""

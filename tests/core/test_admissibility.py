@@ -166,3 +166,42 @@ def test_random_designs_complete_with_a_sorted_json_verdict(seed: int) -> None:
     assert out["failures"] == sorted(set(out["failures"]))
     assert out["admissible"] == (not out["failures"])
     json.dumps(out, allow_nan=False)
+
+
+def test_final_grasp_conditions_fail_by_hand(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["jaws"]["left"]["segments"] = d["jaws"]["left"]["segments"][1:]  # only [a7, a8] on L
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("FORM_CLOSURE",)
+    assert res.form_closure is not None and res.form_closure.margin <= 0
+    d = copy.deepcopy(seed_doc)
+    d["part"]["vertex_clearance"] = 0.1  # the seed's tips sit on vertices (EPS_FINAL, §13)
+    assert check_admissible(parse_design(d)).failures == ("EPS_FINAL",)
+    d = copy.deepcopy(seed_doc)
+    d["min_contact_length"] = 40.0  # [a3, a4] is 32.58 mm long
+    res = check_admissible(parse_design(d))
+    assert res.failures == ("LENGTH",)
+    assert res.length is not None and res.length.segments["R2"]["length_mm"] == pytest.approx(
+        32.583, abs=1e-3
+    )
+
+
+def test_contact_lost_by_hand(seed_doc: dict[str, Any]) -> None:
+    """A declared A above the part's top at theta = 0 has no contact until V_4 rises to it."""
+    v3, v4 = np.array([33.921, 78.931]), np.array([-6.669, 103.035])
+    p = (v3 + 0.99 * (v4 - v3)).tolist()  # z = 102.8 mm > z_top = 96.2 mm
+    d = copy.deepcopy(seed_doc)
+    d["jaws"]["right"]["segments"][1] = [v3.tolist(), p]
+    d["toppling_vertex"] = p
+    res = check_admissible(parse_design(d))
+    assert "CONTACT_LOST" in res.failures
+    top = res.to_dict()["toppling"]
+    assert top["fail_code"] == "CONTACT_LOST" and top["intervals"]["CONTACT_LOST"][0][0] == 0.0
+    # V_4 = 102.8 when r_4 sin(theta + alpha_4) = z: closed form of the interval end
+    a = res.contacts_used[0]
+    assert a is not None
+    z = float(a[1])  # the snapped A
+    r4, a4 = float(np.hypot(37.5, 96.2)), float(np.arctan2(96.2, 37.5))
+    end = np.degrees(np.arcsin(z / r4) - a4)
+    assert top["intervals"]["CONTACT_LOST"][0][1] == pytest.approx(end, abs=1e-6)
+    assert res.pushing is None and res.trajectory is None and res.notes

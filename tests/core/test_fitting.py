@@ -9,10 +9,16 @@ from core.fitting import FailedFit, LineFit, PlaneFit, band_refit_line, intersec
 from core.uncertainty import line_u_at, vertex_covariance
 
 
-def _line_points(rng: np.random.Generator, n: int, sigma: float, angle_deg: float = 30.0) -> np.ndarray:
+def _line_points(
+    rng: np.random.Generator, n: int, sigma: float, angle_deg: float = 30.0
+) -> np.ndarray:
     e = np.array([np.cos(np.radians(angle_deg)), np.sin(np.radians(angle_deg))])
     t = rng.uniform(0.0, 40.0, n)
-    return np.c_[t] * e + np.array([5.0, 2.0]) + np.c_[rng.normal(0.0, sigma, n)] * np.array([-e[1], e[0]])
+    return (
+        np.c_[t] * e
+        + np.array([5.0, 2.0])
+        + np.c_[rng.normal(0.0, sigma, n)] * np.array([-e[1], e[0]])
+    )
 
 
 def test_line_fit_recovers_line_and_noise() -> None:

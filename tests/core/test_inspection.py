@@ -56,13 +56,18 @@ def test_good_jaw_passes_every_characteristic(tclass, side) -> None:
 def test_jmax_itself_is_inconclusive(tclass) -> None:
     res, ch = _inspect(tclass, "right", 0.0, seed=1)
     assert res.verdict == "inconclusive"
-    assert {c.decision for n, c in ch.items() if n.startswith("lambda")} <= {Decision.INCONCLUSIVE, Decision.CONFORM}
+    assert {c.decision for n, c in ch.items() if n.startswith("lambda")} <= {
+        Decision.INCONCLUSIVE,
+        Decision.CONFORM,
+    }
 
 
 def test_tips_beyond_jmax_fail_lambda_and_admissibility(tclass) -> None:
     res, ch = _inspect(tclass, "left", -0.5, seed=2)
     assert res.verdict == "fail"
-    assert ch["lambda:L1.p"].decision is Decision.NONCONFORM and ch["lambda:L1.p"].value == pytest.approx(-0.5, abs=0.02)
+    assert ch["lambda:L1.p"].decision is Decision.NONCONFORM and ch[
+        "lambda:L1.p"
+    ].value == pytest.approx(-0.5, abs=0.02)
     assert ch["admissibility"].decision is Decision.NONCONFORM and res.admissible is False
     assert "INPUT_SEGMENT" in ch["admissibility"].reason
 
@@ -87,7 +92,10 @@ def test_tilted_face_moves_the_pushing_vertex(tclass) -> None:
     # a 0.25° tilt of L2 about its midpoint moves A' ~0.15 mm along its horizontal
     res, ch = _inspect(tclass, "left", tclass.lambda_max / 2, {"L2": (0.0, 0.25)}, seed=5)
     assert res.verdict == "fail"
-    assert ch["vertex:L2.q"].decision is Decision.NONCONFORM and ch["vertex:L2.q"].value > tclass.t_vertex
+    assert (
+        ch["vertex:L2.q"].decision is Decision.NONCONFORM
+        and ch["vertex:L2.q"].value > tclass.t_vertex
+    )
 
 
 def test_small_deviation_inside_limits_conforms(tclass) -> None:
@@ -100,7 +108,15 @@ def test_small_deviation_inside_limits_conforms(tclass) -> None:
 def test_to_dict_has_the_issue_keys(tclass) -> None:
     res, _ = _inspect(tclass, "right", 10.0, seed=7)
     doc = res.to_dict()
-    assert {"verdict", "side", "segments", "characteristics", "admissible", "alignment", "points_used"} <= set(doc)
+    assert {
+        "verdict",
+        "side",
+        "segments",
+        "characteristics",
+        "admissible",
+        "alignment",
+        "points_used",
+    } <= set(doc)
     assert [s["label"] for s in doc["segments"]] == ["R1", "R2"]
     for s in doc["segments"]:
         assert {"p", "q", "lambda_p", "lambda_q", "profile_dev", "U"} <= set(s)

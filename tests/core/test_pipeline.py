@@ -39,7 +39,9 @@ CASES = [
 @pytest.mark.parametrize(("side", "lam", "sigma", "outl", "unseen", "support", "seed"), CASES)
 def test_vertices_match_truth(tclass, side, lam, sigma, outl, unseen, support, seed) -> None:
     """Measured vertices within 0.02 mm of truth and within 4 U (k = 2) of it."""
-    opt = SampleOptions(n_points=30000, sigma=sigma, outlier_fraction=outl, unseen=unseen, support_plane=support)
+    opt = SampleOptions(
+        n_points=30000, sigma=sigma, outlier_fraction=outl, unseen=unseen, support_plane=support
+    )
     res, truth = _run(tclass, side, lam, opt, seed)
     assert res.alignment == "datum"
     for pair in res.measured.vertices:
@@ -59,7 +61,9 @@ def test_vertices_match_truth(tclass, side, lam, sigma, outl, unseen, support, s
 
 def test_same_scan_same_result(tclass) -> None:
     jaw = synth_jaw(nominal_from_class(tclass, "right"), 10.0)
-    pts, _ = sample_scan(jaw, SampleOptions(n_points=30000, sigma=0.03, outlier_fraction=0.01), rng=8)
+    pts, _ = sample_scan(
+        jaw, SampleOptions(n_points=30000, sigma=0.03, outlier_fraction=0.01), rng=8
+    )
     cloud = scan_from_points(pts)
     a = inspect_scan(cloud, tclass, "right").to_dict()
     b = inspect_scan(cloud, tclass, "right").to_dict()
@@ -68,7 +72,7 @@ def test_same_scan_same_result(tclass) -> None:
 
 def test_best_fit_mode_is_reported_and_agrees(tclass) -> None:
     opt = SampleOptions(n_points=30000, sigma=0.02)
-    res, truth = _run(tclass, "left", 14.659, opt, 9, options=InspectOptions(alignment="best-fit"))
+    res, _ = _run(tclass, "left", 14.659, opt, 9, options=InspectOptions(alignment="best-fit"))
     assert res.alignment == "best-fit" and res.to_dict()["alignment"] == "best-fit"
     assert res.verdict == "pass"
 

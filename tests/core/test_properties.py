@@ -48,7 +48,17 @@ def _raw_design(kind: str, seed: int) -> dict[str, Any]:
     rng = np.random.default_rng(seed)
     if kind == "jitter":
         return jitter_seed_design(rng, scale=float(rng.uniform(0.5, 2.0)), jitter=2.0)
-    return build_jaws_for_part(random_convex_part(rng), rng)
+    d = build_jaws_for_part(random_convex_part(rng), rng)
+    if (
+        kind == "declared"
+    ):  # contacts declared: toppling/trajectory run even if identification fails
+        d["toppling_vertex"] = max(
+            (w for g in d["jaws"]["right"]["segments"] for w in g), key=lambda w: w[1]
+        )
+        d["pushing_vertex"] = min(
+            (w for g in d["jaws"]["left"]["segments"] for w in g), key=lambda w: w[1]
+        )
+    return d
 
 
 def _admitted(kind: str, seed: int) -> dict[str, Any]:
@@ -120,8 +130,8 @@ def _assert_agree(fast: dict[str, Any], ref: dict[str, Any], step: float) -> Non
                 assert b - step - 0.02 <= a <= b + 0.02, (sec, a, b)
 
 
-@FEW
-@given(seed=SEEDS, kind=st.sampled_from(["random", "jitter"]))
+@settings(max_examples=6, deadline=None, derandomize=True)
+@given(seed=SEEDS, kind=st.sampled_from(["random", "jitter", "declared"]))
 def test_fast_check_agrees_with_reference(seed: int, kind: str) -> None:
     check_admissible = _fast_check()
     d = _raw_design(kind, seed)
@@ -151,6 +161,58 @@ def test_fast_check_agrees_with_reference_on_both_seeds(
         ref = reference_check(d, dtheta_deg=STEP, lambda_search=False)
         fast = check_admissible(parse_design(d)).to_dict()
         _assert_agree(fast, ref, STEP)
+
+
+def _mutated_seeds() -> list[tuple[str, dict[str, Any]]]:
+    import copy
+    import json
+    from pathlib import Path
+
+    base = json.loads(
+        (Path(__file__).resolve().parents[2] / "samples/seed/design.json").read_text()
+    )
+
+    def m(fn: Any) -> dict[str, Any]:
+        d = copy.deepcopy(base)
+        fn(d)
+        return d
+
+    def setp(path: list[Any], value: Any) -> Any:
+        def fn(d: dict[str, Any]) -> None:
+            x = d
+            for k in path[:-1]:
+                x = x[k]
+            x[path[-1]] = value
+
+        return fn
+
+    return [
+        ("com_outside", m(setp(["part", "com"], [60.0, 5.0]))),
+        ("theta_too_big", m(setp(["part", "theta_f_deg"], 60.0))),
+        ("mu_min_gt_max", m(setp(["part", "mu_gripper"], [0.2, 0.1]))),
+        ("segment_off_edge", m(setp(["jaws", "right", "segments", 0, 0], [46.403, 22.638]))),
+        ("declared_not_endpoint", m(setp(["toppling_vertex"], [20.0, 86.0]))),
+        ("declared_on_other_jaw", m(setp(["toppling_vertex"], [-6.641, 3.707]))),
+        ("plate_behind", m(setp(["jaws", "right", "plate"], {"x_front": 40.0}))),
+        ("min_length", m(setp(["min_contact_length"], 40.0))),
+        ("eps_final", m(setp(["part", "vertex_clearance"], 0.5))),
+        ("high_mu_g", m(setp(["part", "mu_gripper"], [0.0, 0.41]))),
+        ("high_mu_s", m(setp(["part", "mu_surface"], [0.0, 1.3]))),
+        (
+            "wrong_side",
+            m(setp(["jaws", "left", "segments"], [[[46.403, 21.638], [33.921, 78.931]]])),
+        ),
+    ]
+
+
+@pytest.mark.parametrize(("name", "doc"), _mutated_seeds(), ids=[n for n, _ in _mutated_seeds()])
+def test_fast_agrees_with_reference_on_mutated_seeds(name: str, doc: dict[str, Any]) -> None:
+    """Hand-mutated seeds that trigger validation, contact, friction and length codes."""
+    check_admissible = _fast_check()
+    ref = reference_check(doc, dtheta_deg=0.25, lambda_search=False)
+    assert ref["failures"], name  # every mutation breaks the seed
+    fast = check_admissible(parse_design(doc)).to_dict()
+    _assert_agree(fast, ref, 0.25)
 
 
 def _jlam_doc(tc_design: Any, lam: float, tol_on_edge: float) -> dict[str, Any]:
@@ -222,3 +284,29 @@ def test_fast_lambda_max_invariances(seed: int, k: float) -> None:
     assert big.lambda_max == pytest.approx(k * base.lambda_max, abs=1e-5 * k)
     assert base.binding.split("(")[0] == rev.binding.split("(")[0] == big.binding.split("(")[0]
     assert math.isfinite(base.lambda_max)
+
+
+# seeds of _raw_design("random", seed) whose class is bound by form closure (found by a scan of
+# 3000 seeds with the fast tolerance_class: 5 FC-bound, 62 LENGTH-bound, the rest inadmissible)
+FC_BOUND_SEEDS = (1136, 2164)
+
+
+@pytest.mark.parametrize("seed", FC_BOUND_SEEDS)
+def test_form_closure_bound_class_agrees_with_reference(seed: int) -> None:
+    tcm = _fast_class()
+    d = _raw_design("random", seed)
+    tc = tcm.tolerance_class(parse_design(d))
+    assert tc.binding == "FORM_CLOSURE"
+    lam_max = float(tc.lambda_max)
+    ref = reference_check(
+        d, dtheta_deg=0.25, recheck_jmin=False, lambda_probe=(lam_max - 1e-5, lam_max + 1e-4)
+    )
+    assert ref["lambda"]["binding"] == "FORM_CLOSURE"
+    assert lam_max == pytest.approx(ref["lambda_max"], abs=1e-4)
+    assert ref["lambda_probe"][0]["codes"] == []
+    assert ref["lambda_probe"][1]["codes"] == ["FORM_CLOSURE"]
+    below = tcm.jaw_at_lambda(tc, lam_max - 1e-5)
+    assert reference_check(below, dtheta_deg=0.25, lambda_search=False)["admissible"]
+    above = _jlam_doc(tc.design, lam_max + 1e-4, 0.05)
+    r = reference_check(above, dtheta_deg=0.25, lambda_search=False)
+    assert "FORM_CLOSURE" in r["failures"]

@@ -53,3 +53,19 @@ def test_pushing_margin_is_the_worst_combination(seed_design: Design) -> None:
     )
     for c in combos:
         assert c["den"] > 0 and c["N"] > 0
+
+
+def test_push_jam_and_push_lift_by_hand(seed_design: Design) -> None:
+    """A' on e5 (normal at 35.8 deg): a steep friction cone tilts the push force past 90 deg."""
+    from core.design import FrictionRange
+    from core.pushing import pushing_check
+    from core.validation import validate_design
+
+    geom = validate_design(seed_design).geometry
+    assert geom is not None
+    jam = pushing_check(geom, 4, 3.707, FrictionRange(0.0, 10.0), FrictionRange(0.0875, 0.0875))
+    assert "PUSH_JAM" in jam.codes  # cos(phi) + mu_s sin(phi) <= 0 at phi = 35.8 + 84.3 deg
+    lift = pushing_check(geom, 4, 3.707, FrictionRange(0.0, 10.0), FrictionRange(1.0, 1.0))
+    assert "PUSH_LIFT" in lift.codes  # den > 0 but cos(phi) < 0: N < 0
+    ok = pushing_check(geom, 4, 3.707, FrictionRange(0.0875, 0.0875), FrictionRange(0.0875, 0.0875))
+    assert ok.ok and ok.margin_mm == pytest.approx(23.51, abs=5e-3)

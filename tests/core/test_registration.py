@@ -14,14 +14,20 @@ from core.synth import SampleOptions, sample_scan, synth_jaw
 
 @pytest.fixture(scope="module")
 def nom(seed_design):
-    return nominal_from_design(seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318)
+    return nominal_from_design(
+        seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318
+    )
 
 
-@pytest.mark.parametrize(("lam", "support", "seed"), [(14.0, True, 1), (0.0, False, 2), (25.0, True, 3)])
+@pytest.mark.parametrize(
+    ("lam", "support", "seed"), [(14.0, True, 1), (0.0, False, 2), (25.0, True, 3)]
+)
 def test_axis_match_and_datum_recover_the_pose(nom, lam: float, support: bool, seed: int) -> None:
     """End caps (and a support plane) outnumber every wall direction: the axis must still be y."""
     jaw = synth_jaw(nom, lam)
-    pts, truth = sample_scan(jaw, SampleOptions(n_points=30000, sigma=0.02, support_plane=support), rng=seed)
+    pts, truth = sample_scan(
+        jaw, SampleOptions(n_points=30000, sigma=0.02, support_plane=support), rng=seed
+    )
     R, t = np.array(truth["pose"]["R"]), np.array(truth["pose"]["t"])
     vox = voxel_cloud(pts)
     axis, _ = extrusion_axis(vox.normals, points=vox.points, depth=nom.plate.depth)
@@ -30,7 +36,7 @@ def test_axis_match_and_datum_recover_the_pose(nom, lam: float, support: bool, s
     wall = np.abs(vox.normals @ axis) < np.sin(np.radians(5.0))
     m = match_profile(np.c_[vox.points[wall] @ u, vox.points[wall] @ v], nom)
     assert m.inlier_fraction > 0.5
-    pose, d1, d2, (y0, y1) = datum_frame(vox, pts, coarse_pose(axis, m), nom, seed=0)
+    pose, _, _, (y0, y1) = datum_frame(vox, pts, coarse_pose(axis, m), nom, seed=0)
     # the datum frame maps the scan back to W: compare with the generator's pose
     M = pose.R @ R
     assert np.allclose(M, np.eye(3), atol=1e-3)

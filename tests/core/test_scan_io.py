@@ -21,7 +21,9 @@ from core.synth import SampleOptions, sample_scan, synth_jaw, write_sample
 
 @pytest.fixture(scope="module")
 def right_nominal(seed_design):
-    return nominal_from_design(seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318)
+    return nominal_from_design(
+        seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318
+    )
 
 
 @pytest.fixture(scope="module")
@@ -60,13 +62,20 @@ def _bytes_of(tmp_path: Path, pts: np.ndarray, name: str, ascii: bool = False) -
 
 @pytest.mark.parametrize(
     ("name", "ascii"),
-    [("t.ply", False), ("t.ply", True), ("t.pcd", False), ("t.pcd", True), ("t.xyz", True), ("t.pts", True)],
+    [
+        ("t.ply", False),
+        ("t.ply", True),
+        ("t.pcd", False),
+        ("t.pcd", True),
+        ("t.xyz", True),
+        ("t.pts", True),
+    ],
 )
 def test_truncated_files_are_rejected(tmp_path: Path, scan_pts, name: str, ascii: bool) -> None:
     data = _bytes_of(tmp_path, scan_pts[1], name, ascii)
     cut = tmp_path / ("cut" + name)
     cut.write_bytes(data[: len(data) // 2 + 7])  # mid-record
-    with pytest.raises(ScanFormatError, match="truncated|not 'x y z'|unreadable"):
+    with pytest.raises(ScanFormatError, match=r"truncated|not 'x y z'|unreadable"):
         read_scan(cut)
 
 
@@ -91,7 +100,9 @@ def test_missing_empty_garbage_and_unknown(tmp_path: Path) -> None:
     (tmp_path / "x.las").write_bytes(b"abc")
     with pytest.raises(ScanFormatError, match="unknown scan format"):
         read_scan(tmp_path / "x.las")
-    (tmp_path / "h.ply").write_text("ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n")
+    (tmp_path / "h.ply").write_text(
+        "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nend_header\n"
+    )
     with pytest.raises(ScanFormatError, match="no vertices"):
         read_scan(tmp_path / "h.ply")
 

@@ -15,8 +15,12 @@ from core.synth import SampleOptions, sample_scan, synth_jaw, write_sample
 @pytest.fixture(scope="module")
 def noms(seed_design):
     return {
-        "right": nominal_from_design(seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318),
-        "left": nominal_from_design(seed_design, "left", contact=np.array([-6.641, 3.707]), lambda_max=29.318),
+        "right": nominal_from_design(
+            seed_design, "right", contact=np.array([5.905, 95.568]), lambda_max=29.318
+        ),
+        "left": nominal_from_design(
+            seed_design, "left", contact=np.array([-6.641, 3.707]), lambda_max=29.318
+        ),
     }
 
 
@@ -47,7 +51,9 @@ def test_closed_corner_truth_is_the_line_intersection(noms) -> None:
 
 def test_sampling_pose_noise_support_and_unseen(noms, tmp_path) -> None:
     jaw = synth_jaw(noms["right"], 5.0)
-    opt = SampleOptions(n_points=20000, sigma=0.05, outlier_fraction=0.02, unseen=("D2",), support_plane=True)
+    opt = SampleOptions(
+        n_points=20000, sigma=0.05, outlier_fraction=0.02, unseen=("D2",), support_plane=True
+    )
     pts, truth = sample_scan(jaw, opt, rng=7)
     R, t = np.array(truth["pose"]["R"]), np.array(truth["pose"]["t"])
     assert np.allclose(R @ R.T, np.eye(3)) and np.linalg.det(R) == pytest.approx(1.0)
@@ -55,10 +61,19 @@ def test_sampling_pose_noise_support_and_unseen(noms, tmp_path) -> None:
     assert len(pts) > 20000  # surface + outliers + support plane
     # no points on the unseen plate bottom D2 (z = z_lo, x within the plate)
     pl = noms["right"].plate
-    on_d2 = (np.abs(w[:, 2] - pl.z_lo) < 0.1) & (w[:, 0] > pl.x_front + 0.5) & (w[:, 0] < noms["right"].x_back - 0.5)
+    on_d2 = (
+        (np.abs(w[:, 2] - pl.z_lo) < 0.1)
+        & (w[:, 0] > pl.x_front + 0.5)
+        & (w[:, 0] < noms["right"].x_back - 0.5)
+    )
     assert on_d2.sum() < 20  # only stray outliers
     again, _ = sample_scan(jaw, opt, rng=7)
     assert np.array_equal(pts, again)
     paths = write_sample(jaw, pts, truth, tmp_path, "j", ("ply", "stl"))
     doc = json.loads(paths[-1].read_text())
-    assert doc["format"] == "jawqc.scan-truth/1" and set(doc["vertices"]) == {"R1.p", "R1.q", "R2.p", "R2.q"}
+    assert doc["format"] == "jawqc.scan-truth/1" and set(doc["vertices"]) == {
+        "R1.p",
+        "R1.q",
+        "R2.p",
+        "R2.q",
+    }

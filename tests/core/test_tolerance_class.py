@@ -234,3 +234,18 @@ def test_jaw_at_lambda_from_a_design_equals_from_its_class(seed_class: Tolerance
         float(np.hypot(*(c.right.segments[0, 1] - c.right.segments[0, 0]))),
         next(s.length for s in seed_class.segments if s.label == "R1") - 10.0,
     )
+
+
+def test_form_closure_binds_on_the_seed_without_r1() -> None:
+    """Seed minus [a1, a2]: J_max admissible, FC (not length) bounds lambda; lambda just above
+    lambda_max is not admissible (FORM_CLOSURE), just below it is."""
+    doc = json.loads((SAMPLES / "design.json").read_text())
+    del doc["jaws"]["right"]["segments"][0]
+    tc = tolerance_class(parse_design(doc))
+    assert tc.admissible and tc.binding == "FORM_CLOSURE"
+    assert tc.lambda_max is not None and tc.lambda_max < min(tc.length_bounds.values())
+    assert tc.j_min_check is not None and tc.j_min_check["admissible"] is True
+    below = check_admissible(jaw_at_lambda(tc, tc.lambda_max - 2e-6, declare_contacts=False))
+    above = check_admissible(jaw_at_lambda(tc, tc.lambda_max + 1e-5, declare_contacts=False))
+    assert below.admissible
+    assert above.failures == ("FORM_CLOSURE",)

@@ -173,7 +173,7 @@ def test_toppling_graph_table_of_mechanics_13(
 ) -> None:
     g = toppling_graph_data(seed_design, n_theta=2)  # exercises the API
     assert len(g["theta_deg"]) == 2
-    from core.toppling import graph_bands
+    from core.admissibility import graph_bands
 
     vd = validate_design(seed_design)
     assert vd.geometry is not None
@@ -245,3 +245,11 @@ def test_regime_grid_and_roots_are_robust_to_grid_size(seed_paper_design: Design
         assert len(ivs) == len(b.intervals[code])
         for x, y in zip(ivs, b.intervals[code], strict=True):
             assert x == pytest.approx(y, abs=1e-6)
+
+
+def test_strict_self_checks_pass_on_both_seeds(
+    seed_design: Design, seed_paper_design: Design, strict_tol: Any
+) -> None:
+    """tol.strict re-derives forces by direct solves and m_jam by the LP (no GeometryError)."""
+    for d in (seed_design, seed_paper_design):
+        assert check_admissible(d, strict_tol).failures == check_admissible(d).failures

@@ -102,15 +102,19 @@ def _run(design: Design, side: str, contact: tuple[float, float], pieces=None, t
 def dense_collisions(vertices, pieces, t, theta_f_deg, step_deg, tol_pen=DEFAULT_TOL.tol_pen):
     """Brute force of §8.1: eroded part vs the jaw union at every sampled theta (deg)."""
     body = shapely.Polygon(vertices).buffer(-tol_pen, join_style="mitre")
+    ring = np.asarray(body.exterior.coords)
     jaw = shapely.union_all([shapely.Polygon(p) for p in pieces])
     thetas = np.arange(0.0, theta_f_deg + 1e-12, step_deg)
-    ts = t(np.radians(thetas))
-    hits = []
-    for th, tt in zip(thetas, ts, strict=True):
-        g = shapely.affinity.rotate(body, th, origin=(0, 0))
-        g = shapely.affinity.translate(g, tt, 0.0)
-        hits.append(bool(g.intersects(jaw) and g.intersection(jaw).area > 1e-12))
-    return thetas, np.array(hits)
+    th = np.radians(thetas)
+    ts = t(th)
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    xs = c * ring[None, :, 0] - s * ring[None, :, 1] + ts[:, None]
+    zs = s * ring[None, :, 0] + c * ring[None, :, 1]
+    polys = shapely.polygons(np.stack([xs, zs], axis=-1))
+    hits = shapely.intersects(polys, jaw)
+    if hits.any():
+        hits[hits] = shapely.area(shapely.intersection(polys[hits], jaw)) > 1e-12
+    return thetas, hits
 
 
 def test_kinematics_translation_matches_the_contact_point_formula() -> None:
@@ -240,3 +244,46 @@ def test_erode_convex_offsets_every_edge() -> None:
     er = shapely.Polygon(erode_convex(seed, 1e-3))
     ref = shapely.Polygon(seed).buffer(-1e-3, join_style="mitre")
     assert er.symmetric_difference(ref).area < 1e-9
+
+
+def test_short_dips_between_grid_points_are_found() -> None:
+    """A jaw corner placed just inside the envelope of a moving part edge enters and leaves the
+    part within one coarse grid cell (no sign change on the grid): the extremum search finds it."""
+    d = _design("design.json")
+    v = d.part.vertices
+    n = len(v)
+    t, _ = contact_translation(v, A_ID, "right")
+    body = erode_convex(v, DEFAULT_TOL.tol_pen)
+    coarse = DEFAULT_TOL.replace(grid_per_regime=8)
+
+    def line(i: int, th: float):
+        c, s = math.cos(th), math.sin(th)
+        rot = np.array([[c, -s], [s, c]])
+        shift = np.array([t(np.array([th]))[0], 0.0])
+        a, b = rot @ body[i] + shift, rot @ body[(i + 1) % n] + shift
+        u = (b - a) / np.linalg.norm(b - a)
+        nn = np.array([-u[1], u[0]])
+        return nn, float(nn @ a), a, b
+
+    rng = np.random.default_rng(2)
+    short = 0
+    for _ in range(80):
+        i, th0 = int(rng.integers(0, n)), math.radians(rng.uniform(2, 23))
+        n0, c0, a0, b0 = line(i, th0)
+        n1, c1, _, _ = line(i, th0 + 1e-6)
+        nm, cm, _, _ = line(i, th0 - 1e-6)
+        env = np.linalg.solve(np.array([n0, (n1 - nm) / 2e-6]), np.array([c0, (c1 - cm) / 2e-6]))
+        s = float((env - a0) @ (b0 - a0) / np.linalg.norm(b0 - a0) ** 2)
+        delta = rng.choice([-1, 1]) * rng.uniform(0.002, 0.05)
+        if not 0.05 < s < 0.95:
+            continue
+        w = env + delta * n0
+        u = (b0 - a0) / np.linalg.norm(b0 - a0)
+        tri = np.array([w, w - 3 * n0 + 2 * u, w - 3 * n0 - 2 * u])
+        res = trajectory_clearance(v, [tri], t, 25.0, side="right", tol=coarse)
+        thetas, hits = dense_collisions(v, [tri], t, 25.0, 0.01)
+        assert res.ok == (not hits.any())
+        if hits.any():
+            assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.011)
+            short += sum(b - a for a, b in res.intervals_deg) < 3.0
+    assert short >= 2

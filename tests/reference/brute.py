@@ -1249,7 +1249,14 @@ def reference_check(
     thetas = _theta_grid(inp.thf, dtheta_deg)
     t_off = _t_offsets(ctx, thetas)
     tr = None
-    if "CONTACT_LOST" not in top["intervals"]:
+    xf = {side: plates[side]["x_front"] for side in SIDES}
+    crossing = any(
+        (w[0] > xf["right"] if side == "right" else w[0] < xf["left"])
+        for side in SIDES
+        for sg in segs[side]
+        for w in (sg.p, sg.q)
+    )  # a module crossing the plate front: J_X undefined (INPUT_PLATE already reported)
+    if "CONTACT_LOST" not in top["intervals"] and not crossing:
         tr = _trajectory(ctx, jaws, thetas, t_off)
         out["trajectory"] = tr
         if not tr["ok"]:

@@ -112,7 +112,8 @@ def well_conditioned(ref: dict[str, Any], rho: float, rel: float = 1e-3) -> bool
     if "toppling" in ref:
         m = ref["toppling"]["margins"]
         vals += [(m["u_L"], rho), (m["N_A"], 1.0), (m["N_Ap"], 1.0), (m["N_P"], 1.0)]
-        vals += [(m["wedge"], 1.0)]
+        if "JAM" not in ref["failures"]:  # m_jam >= 0 is exactly 0 wherever a jam is possible
+            vals += [(m["wedge"], 1.0)]
         if ref["vertex_clearance"] > 0:  # with eps = 0 both eps conditions are vacuous
             vals += [(m["eps"], rho), (ref["eps_final_margin"], rho)]
         if ref["pushing"] is not None:

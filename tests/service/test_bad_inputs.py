@@ -131,3 +131,16 @@ def test_json_body_cap_is_413(settings_factory: Any) -> None:
         r = svc.client.post("/v1/parts", json={"name": "x" * 5000}, headers=svc.h("engineer"))
         assert r.status_code == 413 and r.json()["type"] == "urn:jawqc:problem:payload-too-large"
         assert svc.client.get("/v1/parts", headers=svc.h()).json()["count"] == 0
+
+
+def test_json_endpoints_refuse_other_media_and_broken_json(svc: Svc) -> None:
+    h = svc.h("engineer")
+    r = svc.client.post(
+        "/v1/parts", content=b'{"name": "x"}', headers=h | {"Content-Type": "text/plain"}
+    )
+    assert r.status_code == 415 and r.json()["type"] == "urn:jawqc:problem:unsupported-media-type"
+    r = svc.client.post(
+        "/v1/parts", content=b'{"name": ', headers=h | {"Content-Type": "application/json"}
+    )
+    assert r.status_code == 400 and r.json()["type"] == "urn:jawqc:problem:malformed-json"
+    assert svc.client.get("/v1/parts", headers=h).json()["count"] == 0

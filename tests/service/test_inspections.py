@@ -142,3 +142,47 @@ def test_accepted_scan_that_fails_is_rejected_and_kept(
     assert svc.client.get(body["links"]["overlay"], headers=svc.h()).status_code == 409
     listed = svc.client.get("/v1/inspections", params={"state": "rejected"}, headers=svc.h()).json()
     assert [i["id"] for i in listed["data"]] == [body["id"]]
+
+
+def test_sync_inspection_of_a_dead_process_is_finished_by_the_pool(
+    settings_factory: Any, seed_tclass: Any, seed_scan: bytes
+) -> None:
+    """A request that died mid-fit leaves a running job with a lease; once the lease expires
+    a job worker (here: of a restarted server) completes the inspection from the stored scan."""
+    from service.jobs import queue
+    from service.storage import repo
+    from service.storage.models import utcnow
+    from tests.service.conftest import install_class
+
+    settings = settings_factory(job_workers=0)
+    for svc in start(settings):
+        rt = svc.runtime
+        rev = install_class(rt, seed_tclass)
+        temp = rt.blobs.write_temp(seed_scan)
+        rt.blobs.commit(temp)
+        now = utcnow()
+        with rt.db.transaction() as s:  # exactly what the sync path writes before fitting
+            repo.add_scan(session=s, sha256=temp.sha256, size=temp.size, fmt="ply", n_points=20_000)
+            s.add(
+                InspectionRow(
+                    id="dead-request", class_revision=rev, side="right", serial="SN-crash",
+                    station=None, operator=None, scan_sha256=temp.sha256, filename="a.ply",
+                    state="running", fingerprint="x", synchronous=True, created_at=now, updated_at=now,
+                )
+            )  # fmt: skip
+            s.flush()
+            queue.create_job(
+                session=s, kind="inspection", inspection_id="dead-request",
+                running_token="token-of-the-dead", lease_seconds=-1.0,
+            )  # fmt: skip
+    for svc in start(settings.model_copy(update={"job_workers": 1, "bootstrap_admin": False})):
+        deadline = time.monotonic() + 60
+        body: dict[str, Any] = {}
+        while time.monotonic() < deadline:
+            body = svc.client.get("/v1/inspections/dead-request", headers=svc.h("operator")).json()
+            if body["state"] in ("completed", "rejected"):
+                break
+            time.sleep(0.1)
+        assert body["state"] == "completed" and body["verdict"] in ("pass", "fail", "inconclusive")
+        job = svc.client.get(body["links"]["job"], headers=svc.h("operator")).json()
+        assert job["state"] == "succeeded" and job["attempts"] == 2
