@@ -827,11 +827,22 @@ paths:
         description: 'Retry-safe key: the same key never makes a second inspection'
       responses:
         '201':
-          description: Successful Response
+          description: 'Inspected in this request (or replayed): `state` completed or rejected'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/InspectionPublic'
+          headers:
+            Location:
+              description: /v1/inspections/{id}
+              schema:
+                type: string
+            Idempotency-Replayed:
+              description: '`true` when this answers a retry with the same Idempotency-Key'
+              schema:
+                type: string
+                enum:
+                - 'true'
         '400':
           description: Malformed body (JSON or multipart)
           content:
@@ -870,12 +881,42 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '200':
           description: Idempotent replay of a finished asynchronous inspection
+          headers:
+            Location:
+              description: /v1/inspections/{id}
+              schema:
+                type: string
+            Idempotency-Replayed:
+              description: '`true` when this answers a retry with the same Idempotency-Key'
+              schema:
+                type: string
+                enum:
+                - 'true'
           content:
             application/json:
               schema:
                 $ref: '#/components/schemas/InspectionPublic'
         '202':
           description: Accepted as a job; `Location` is the job status resource
+          headers:
+            Location:
+              description: /v1/jobs/{id}
+              schema:
+                type: string
+            Content-Location:
+              description: /v1/inspections/{id}
+              schema:
+                type: string
+            Retry-After:
+              description: seconds before polling
+              schema:
+                type: integer
+            Idempotency-Replayed:
+              description: '`true` when this answers a retry with the same Idempotency-Key'
+              schema:
+                type: string
+                enum:
+                - 'true'
           content:
             application/json:
               schema:

@@ -5,7 +5,7 @@ Writes the section "## Scan inspection (bench_inspect.py)" of docs/benchmarks.md
 * speed: median wall time of ``core.pipeline.inspect_scan(path, class, "right")`` on binary PLY
   scans of the seed jaw R at J(lambda_max/2) with 100k, 1M and 2M points (sigma 0.02 mm,
   random pose), in process after a warm-up inspection, no pictures;
-* peak memory: ``ru_maxrss`` of a fresh process that imports, reads and inspects one file;
+* peak memory: peak RSS (``VmHWM``) of a fresh process that imports, reads and inspects one file;
 * CLI cold start: ``jawqc inspect FILE --class CLASS --side right`` as a subprocess, and a bare
   ``python -c "import core.pipeline, open3d"`` for the import share;
 * accuracy: |measured - true| of every vertex (both jaws, 8 per scan pair) over seeds, at sigma
@@ -54,7 +54,10 @@ tc = ToleranceClass.from_dict(open(sys.argv[2]).read())
 t1 = time.perf_counter()
 r = inspect_scan(sys.argv[1], tc, "right")
 t2 = time.perf_counter()
-print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, t1 - t0, t2 - t1, r.verdict)
+# VmHWM (peak RSS of this process image, kB); ru_maxrss can carry the parent's peak over fork
+hwm = [ln.split()[1] for ln in open("/proc/self/status") if ln.startswith("VmHWM")]
+peak = int(hwm[0]) if hwm else resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+print(peak, t1 - t0, t2 - t1, r.verdict)
 """
 
 
@@ -231,8 +234,8 @@ def main(argv: list[str] | None = None) -> int:
         )
     lines += [
         "",
-        "Peak memory: `ru_maxrss` of a fresh Python process that imports, reads the class and "
-        "inspects one file (imports alone: Open3D, numpy, scipy, shapely).",
+        "Peak memory: peak RSS (`VmHWM`) of a fresh Python process that imports, reads the class "
+        "and inspects one file (the imports alone — Open3D, numpy, scipy, shapely — are ~80 MiB).",
         "",
         "| points | peak RSS MiB | imports + class s | inspect s (cold) | verdict |",
         "|---|---|---|---|---|",

@@ -135,6 +135,31 @@ def main(argv: list[str] | None = None) -> int:
             _time(lambda: _final(vd, DEFAULT_TOL), args.repeat),
         ),
     ]
+    # toppling cost per theta sample vs n (MECHANICS §12: O(n) per sample)
+    from core.design import parse_design as _parse
+    from core.testing import build_jaws_for_part, random_convex_part
+
+    scale_rows = []
+    for n in (5, 10, 20, 50, 100, 200):
+        doc = build_jaws_for_part(random_convex_part(11, n, shape="dome"), 11)
+        dd = _parse(doc)
+        vdn = validate_design(dd)
+        if vdn.stopped or vdn.geometry is None:
+            continue
+        er = [q for sg in vdn.segments["right"] for q in (sg.p, sg.q)]
+        el = [q for sg in vdn.segments["left"] for q in (sg.p, sg.q)]
+        an, an2 = max(er, key=lambda q: q[1]), min(el, key=lambda q: q[1])
+        kn = contact_kinematics(vdn.geometry, an, an2)
+        pn = dd.part
+        inn = ToppleInputs(
+            vdn.geometry, float(an[1]), float(an2[1]), pn.mu_gripper, pn.mu_surface, 0.0
+        )
+        ms = _time(lambda kn=kn, inn=inn: toppling_check(kn, inn), max(5, args.repeat // 20))
+        live = sum(1 for r in kn.regimes if not r.lost)
+        samples = live * (DEFAULT_TOL.grid_per_regime + 1)
+        res_n = toppling_check(kn, inn)
+        roots = sum(len(v) for v in res_n.intervals.values())
+        scale_rows.append((n, len(kn.regimes), samples, roots, statistics.median(ms), min(ms)))
     now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     lines = [
@@ -151,6 +176,18 @@ def main(argv: list[str] | None = None) -> int:
         "| operation | median | p90 | min | n |",
         "|---|---|---|---|---|",
         *[_row(n, ms) for n, ms in rows],
+        "",
+        "Toppling cost vs part size (dome parts of core.testing with jaws per MECHANICS.md, A/A' "
+        "declared as the highest jaw-R / lowest jaw-L endpoint; most fail somewhere, so roots are "
+        "refined): regimes grow with n (more switches), the cost per theta sample stays O(n) with a "
+        "large constant (numpy call overhead dominates below n = 50).",
+        "",
+        "| n | regimes | theta samples | failing intervals | median ms | min ms | µs per sample (min) |",
+        "|---|---|---|---|---|---|---|",
+        *[
+            f"| {n} | {r} | {smp} | {rt} | {md:.2f} | {mn:.2f} | {1e3 * mn / max(smp, 1):.1f} |"
+            for n, r, smp, rt, md, mn in scale_rows
+        ],
         "",
         "Method notes: everything is vectorised over theta (one numpy evaluation of all conditions on "
         "the 65-point grid of each regime plus one batched local refinement of the minimum margins); "

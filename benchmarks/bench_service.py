@@ -23,6 +23,7 @@ import datetime as dt
 import os
 import platform
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -132,6 +133,43 @@ async def _drive(
     }
 
 
+def _ms(v: str) -> float:
+    m = re.match(r"([\d.]+)(us|ms|s)", v)
+    assert m, v
+    return float(m.group(1)) * {"us": 1e-3, "ms": 1.0, "s": 1000.0}[m.group(2)]
+
+
+def _wrk(
+    url: str, headers: dict[str, str], *, connections: int, seconds: float, lua: Path | None = None
+) -> dict[str, Any]:
+    """Run wrk (1 thread: it shares the 2 cores) and parse req/s and latency percentiles."""
+    cmd = [
+        "wrk",
+        "-t1",
+        f"-c{connections}",
+        f"-d{max(1, round(seconds))}s",
+        "--latency",
+        "--timeout",
+        "300s",
+    ]
+    for k, v in headers.items():
+        cmd += ["-H", f"{k}: {v}"]
+    if lua is not None:
+        cmd += ["-s", str(lua)]
+    out = subprocess.run([*cmd, url], capture_output=True, text=True, check=True).stdout
+    rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out).group(1))  # type: ignore[union-attr]
+    n = int(re.search(r"(\d+) requests in", out).group(1))  # type: ignore[union-attr]
+    err = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
+    pct = dict(re.findall(r"^\s+(50|99)%\s+(\S+)", out, re.M))
+    return {
+        "n": n,
+        "errors": int(err.group(1)) if err else 0,
+        "rps": rps,
+        "p50": _ms(pct["50"]),
+        "p99": _ms(pct["99"]),
+    }
+
+
 def run_one(
     workers: int, scan: bytes, args: argparse.Namespace, tmp: Path
 ) -> dict[str, dict[str, Any]]:
@@ -165,9 +203,24 @@ def run_one(
                 f"{base}/v1/inspections", files={"scan": ("b.ply", scan)}, data=form, headers=h
             )
 
-        asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
-        g = asyncio.run(_drive(get, args.get_concurrency, seconds=args.get_seconds))
-        u = asyncio.run(_drive(post, args.upload_concurrency, total=args.upload_requests))
+        if args.wrk:
+            _wrk(url, h, connections=args.get_concurrency, seconds=1)  # warm-up
+            g = _wrk(url, h, connections=args.get_concurrency, seconds=args.get_seconds)
+            (tmp / "scan.ply").write_bytes(scan)
+            lua = tmp / "upload.lua"
+            lua.write_text(
+                f'wrk.method = "POST"\nlocal f = io.open("{tmp / "scan.ply"}", "rb")\n'
+                'wrk.body = f:read("*a")\nf:close()\n'
+                'wrk.headers["Content-Type"] = "application/octet-stream"\n'
+            )
+            up_url = f"{base}/v1/inspections?class_revision={rev}&side=right&format=ply"
+            u = _wrk(
+                up_url, h, connections=args.upload_concurrency, seconds=args.upload_seconds, lua=lua
+            )
+        else:
+            asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
+            g = asyncio.run(_drive(get, args.get_concurrency, seconds=args.get_seconds))
+            u = asyncio.run(_drive(post, args.upload_concurrency, seconds=args.upload_seconds))
         u["verdict"] = first.json()["verdict"]
         u["fit_s"] = first.json()["fit_seconds"]
         return {"get": g, "upload": u}
@@ -182,9 +235,16 @@ def main() -> int:
     ap.add_argument("--get-concurrency", type=int, default=16)
     ap.add_argument("--get-seconds", type=float, default=10.0)
     ap.add_argument("--upload-concurrency", type=int, default=2)
-    ap.add_argument("--upload-requests", type=int, default=12)
+    ap.add_argument("--upload-seconds", type=float, default=20.0)
+    ap.add_argument(
+        "--httpx",
+        dest="wrk",
+        action="store_false",
+        help="use the httpx generator even if wrk exists",
+    )
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
+    args.wrk = args.wrk and shutil.which("wrk") is not None
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as t:
         tmp = Path(t)
@@ -197,16 +257,17 @@ def main() -> int:
         "",
         f"Measured {now} on {platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()}). `jawqc serve --workers N`, embedded SQLite (WAL) in a fresh data "
-        "directory, job executor default; load generator: asyncio + httpx in one process on the same "
-        "machine over loopback (it competes with the server for the 2 cores, so these are lower bounds). "
+        f"directory, job executor default; load generator: {'wrk 4.1 (1 thread)' if args.wrk else 'asyncio + httpx'} "
+        "on the same machine over loopback (it competes with the server for the 2 cores, so these are lower bounds). "
         f"1-minute load average {load0:.1f} before and {load1:.1f} after the run (other work shared the "
         "machine; a quiet machine gives higher figures).",
         "",
         f"* GET: `GET /v1/inspections/{{id}}` of one stored inspection, {args.get_concurrency} concurrent "
-        f"keep-alive clients for {args.get_seconds:g} s after a 1 s warm-up.",
-        f"* Upload: synchronous `POST /v1/inspections` (multipart) of a {len(scan) / 1e6:.1f} MB binary PLY "
-        f"with {args.points:,} points of the seed jaw (201 with the verdict), {args.upload_concurrency} "
-        f"concurrent clients, {args.upload_requests} requests; each runs the full core.pipeline fit.",
+        f"keep-alive connections for {args.get_seconds:g} s after a 1 s warm-up.",
+        f"* Upload: synchronous `POST /v1/inspections` ({'raw body' if args.wrk else 'multipart'}) of a "
+        f"{len(scan) / 1e6:.1f} MB binary PLY with {args.points:,} points of the seed jaw (201 with the "
+        f"verdict), {args.upload_concurrency} concurrent connections for {args.upload_seconds:g} s; each "
+        "request stores the scan and runs the full core.pipeline fit.",
         "",
         "| workers | request | requests | errors | req/s | p50 ms | p99 ms |",
         "|---|---|---|---|---|---|---|",

@@ -46,8 +46,8 @@ from core.tolerances import DEFAULT_TOL, Tolerances
 from core.toppling import (
     ToppleInputs,
     ToppleResult,
-    _regime_arrays,
     evaluate_conditions,
+    regime_points,
     toppling_check,
 )
 from core.trajectory import TrajectoryResult, combine_trajectories, trajectory_clearance
@@ -123,6 +123,9 @@ class AdmissibilityResult:
             "notes": list(self.notes),
         }
         if self.contacts is not None:
+            roles = self.contacts.roles
+            for seg in tree["validation"]["segments"]:
+                seg["roles"] = {e: roles.get(f"{seg['label']}.{e}") for e in ("p", "q")}
             tree["validation"]["errors"] += [i.to_dict() for i in self.contacts.issues]
             tree["validation"]["ok"] = not tree["validation"]["errors"]
             tree["validation"]["stopped"] = bool(self.validation.stopped or self.contacts.stopped)
@@ -452,7 +455,7 @@ def graph_bands(
             n = len(z)
             xa = edge_abscissa(geom.d[r.i], np.full(n, phi_i), z)
             ha = normal_line_height(geom.d[r.i], np.full(n, phi_i), z)
-            args = _regime_arrays(r, np.full(n, t))
+            args = regime_points(r, np.full(n, t))
             ev = evaluate_conditions(
                 inp,
                 args[0],

@@ -33,6 +33,14 @@ __all__ = [
 ]
 
 
+def _proj(p: Array, c: Array, v: Array) -> Array:
+    """(n,) (p - c) · v for (n, k) points, by columns (no BLAS call: big clouds, busy cores)."""
+    out = (p[:, 0] - c[0]) * v[0]
+    for i in range(1, p.shape[1]):
+        out += (p[:, i] - c[i]) * v[i]
+    return np.asarray(out)
+
+
 def _ro(a: Array) -> Array:
     out = np.array(a, dtype=np.float64)
     out.setflags(write=False)
@@ -79,8 +87,10 @@ class LineFit:
         if len(p) < max(min_points, 3):
             return FailedFit(f"{len(p)} points, at least {max(min_points, 3)} needed")
         c = p.mean(axis=0)
-        d = p - c
-        cov = d.T @ d
+        dx = p[:, 0] - c[0]  # contiguous columns: single-threaded dot products
+        dz = p[:, 1] - c[1]
+        sxz = float((dx * dz).sum())
+        cov = np.array([[float((dx * dx).sum()), sxz], [sxz, float((dz * dz).sum())]])
         w, v = np.linalg.eigh(cov)
         if not w[1] > 0.0 or w[0] > 0.25 * w[1]:
             return FailedFit("points do not lie along a line (rank-deficient or isotropic spread)")
@@ -88,8 +98,8 @@ class LineFit:
         if e[0] < 0 or (e[0] == 0 and e[1] < 0):
             e = -e
         n = np.array([-e[1], e[0]])
-        t = d @ e
-        r = d @ n
+        t = dx * e[0] + dz * e[1]
+        r = dx * n[0] + dz * n[1]
         return cls(
             centroid=_ro(c),
             direction=_ro(e),
@@ -120,11 +130,13 @@ class LineFit:
 
     def signed_distance(self, pts: Points2D) -> Array:
         """(n,) signed orthogonal distance of points from the line (mm, + along ``normal``)."""
-        return np.asarray((np.asarray(pts).reshape(-1, 2) - self.centroid) @ self.normal)
+        return _proj(np.asarray(pts, dtype=np.float64).reshape(-1, 2), self.centroid, self.normal)
 
     def along(self, pts: Points2D) -> Array:
         """(n,) coordinate of points along the line from the centroid (mm)."""
-        return np.asarray((np.asarray(pts).reshape(-1, 2) - self.centroid) @ self.direction)
+        return _proj(
+            np.asarray(pts, dtype=np.float64).reshape(-1, 2), self.centroid, self.direction
+        )
 
     def point_at(self, t: float) -> Vec2:
         """(2,) the point of the line at along-coordinate ``t``."""
@@ -188,7 +200,7 @@ class PlaneFit:
 
     def signed_distance(self, pts: Points3D) -> Array:
         """(n,) signed distance of points from the plane (mm)."""
-        return np.asarray((np.asarray(pts).reshape(-1, 3) - self.centroid) @ self.normal)
+        return _proj(np.asarray(pts, dtype=np.float64).reshape(-1, 3), self.centroid, self.normal)
 
 
 def band_refit_line(
@@ -210,12 +222,12 @@ def band_refit_line(
     fit: LineFit | FailedFit = start
     c0, e0 = start.centroid, start.direction
     lo, hi = (-np.inf, np.inf) if t_range is None else t_range
-    t0 = (p - c0) @ e0
+    t0 = _proj(p, c0, e0)
     sel_t = (t0 >= lo) & (t0 <= hi)
     pp = p[sel_t]
     for _ in range(max(iterations, 1)):
         assert isinstance(fit, LineFit)
-        d = np.abs((pp - fit.centroid) @ fit.normal)
+        d = np.abs(_proj(pp, fit.centroid, fit.normal))
         inl = pp[d <= band]
         new = LineFit.from_points(inl, min_points=tol.min_face_points)
         if isinstance(new, FailedFit):

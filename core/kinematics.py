@@ -187,8 +187,24 @@ class ContactKinematics:
         geom = self.geom
         pt = self.a if side == "right" else self.a2
         x0, z0 = float(pt[0]), float(pt[1])
-        bps = self.breakpoints
-        edges = np.array([r.i if side == "right" else r.k for r in self.regimes], dtype=np.intp)
+        # merge consecutive regimes with the same edge: only switches change t's formula
+        los: list[float] = []
+        eds: list[int] = []
+        for r in self.regimes:
+            e = r.i if side == "right" else r.k
+            if not eds or eds[-1] != e:
+                los.append(r.lo)
+                eds.append(e)
+        if len(eds) == 1 and eds[0] >= 0:
+            psi, d = float(geom.psi[eds[0]]), float(geom.d[eds[0]])
+
+            def t_one(theta: Array) -> Array:
+                phi = np.asarray(theta, dtype=np.float64) + psi
+                return np.asarray(x0 - (d + z0 * np.cos(phi)) / np.sin(phi))
+
+            return t_one
+        bps = np.array(los)
+        edges = np.array(eds, dtype=np.intp)
 
         def t_of(theta: Array) -> Array:
             th = np.asarray(theta, dtype=np.float64)

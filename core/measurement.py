@@ -91,9 +91,10 @@ def measure_jaw(
     wall = np.abs(vox_n[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))
     vxz = vox_w[:, [0, 2]]
     nxz = vox_n[:, [0, 2]]
-    fx, fz = full_xz[:, 0], full_xz[:, 1]
+    fx, fz = np.ascontiguousarray(full_xz[:, 0]), np.ascontiguousarray(full_xz[:, 1])
     contacts: list[LineFit | FailedFit] = []
     rough: list[tuple[Array | None, Array | None]] = []
+    shared_ends = {e for pair in nominal.shared_corners(tol) for e in pair}
     for k in range(nominal.m):
         p, q = nominal.segments[k]
         e, n = nominal.direction(k), nominal.outward_normal(k)
@@ -112,7 +113,7 @@ def measure_jaw(
         bz = (min(p[1], q[1]) - s, max(p[1], q[1]) + s)
         box = (fx > bx[0]) & (fx < bx[1]) & (fz > bz[0]) & (fz < bz[1])
         pp = full_xz[box]
-        pp = pp[np.abs((pp - p) @ n) < s]
+        pp = pp[np.abs((pp[:, 0] - p[0]) * n[0] + (pp[:, 1] - p[1]) * n[1]) < s]
         fit = band_refit_line(pp, start, band=tol.refit_band, tol=tol)
         if isinstance(fit, FailedFit):
             contacts.append(FailedFit(f"contact face {lab}: {fit.reason}"))
@@ -120,7 +121,7 @@ def measure_jaw(
             continue
         inb = pp[np.abs(fit.signed_distance(pp)) <= tol.refit_band]
         t = fit.along(inb)
-        t_lo, t_hi = float(np.percentile(t, 0.1)), float(np.percentile(t, 99.9))
+        t_lo, t_hi = _dense_extent(t)
         final = band_refit_line(
             inb,
             fit,
@@ -133,6 +134,14 @@ def measure_jaw(
             rough.append((None, None))
             continue
         final = final.orient(n)
+        for end_c in (0, 1):  # a tip at a shared corner lies inside the J_max segment
+            if (k, end_c) in shared_ends:
+                t_c = float(fit.along(nominal.segments[k, end_c])[0])
+                t_o = float(fit.along(nominal.segments[k, 1 - end_c])[0])
+                if t_c > t_o:
+                    t_hi = min(t_hi, t_c)
+                else:
+                    t_lo = max(t_lo, t_c)
         ends = [fit.point_at(t_lo), fit.point_at(t_hi)]
         # end 0 (p) is the one lying toward p along e
         if (ends[0] - ends[1]) @ e > 0:
@@ -143,7 +152,11 @@ def measure_jaw(
     for a, b in nominal.shared_corners(tol):
         shared[a], shared[b] = b, a
     verts: list[tuple[MeasuredVertex, MeasuredVertex]] = []
-    hz_cache: dict[tuple[int, int], LineFit | FailedFit] = {}
+    corner_hz: dict[tuple[int, int], LineFit | FailedFit] = {}
+    for a, b in nominal.shared_corners(tol):
+        ra, rb = rough[a[0]][a[1]], rough[b[0]][b[1]]
+        if ra is not None and rb is not None:
+            corner_hz.update(_corner_horizontals(full_xz, fx, fz, nominal, a, b, ra, rb, tol))
     for k in range(nominal.m):
         pair: list[MeasuredVertex] = []
         for end in (0, 1):
@@ -162,26 +175,27 @@ def measure_jaw(
                     )
                 )
                 continue
-            h_lim = tol.horizontal_search
             other = shared.get((k, end))
-            if other is not None and rough[other[0]][other[1]] is not None:
-                gap = abs(float(r[1] - rough[other[0]][other[1]][1]))  # type: ignore[index]
-                h_lim = min(h_lim, 0.5 * gap)
-            hz = _horizontal(
-                full_xz, vox_w, nxz, wall, nominal, k, end, r, h_lim, cosmin, seed, tol
-            )
-            hz_cache[(k, end)] = hz
+            if other is not None and (k, end) in corner_hz:
+                hz = corner_hz[(k, end)]
+            else:
+                hz = _horizontal(
+                    full_xz, vox_w, nxz, wall, nominal, k, end, r, tol.horizontal_search, cosmin,
+                    seed, tol, other is not None,
+                )  # fmt: skip
             if isinstance(hz, LineFit):
                 v = intersect_lines(cf, hz)
                 if v is not None:
                     cov = vertex_covariance(cf, hz, v, sigma) + datum_u.covariance(v)
                     pair.append(MeasuredVertex(lab, v, cov, "horizontal", "", hz))
                     continue
-            if other is not None and isinstance(contacts[other[0]], LineFit):
+            r2 = rough[other[0]][other[1]] if other is not None else None
+            if other is not None and isinstance(contacts[other[0]], LineFit) and r2 is not None:
                 cf2 = contacts[other[0]]
                 assert isinstance(cf2, LineFit)
                 v = intersect_lines(cf, cf2)
-                if v is not None and np.hypot(*(v - r)) < 4 * tol.horizontal_search:
+                # a closed corner: the two faces' point sets meet (within the corner trim)
+                if v is not None and float(np.hypot(*(r - r2))) <= tol.corner_trim:
                     cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v)
                     pair.append(MeasuredVertex(lab, v, cov, "corner", "", None))
                     continue
@@ -204,6 +218,96 @@ def measure_jaw(
     return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough))
 
 
+def _dense_extent(t: Array, frac: float = 0.2) -> tuple[float, float]:
+    """Extent of a face along its line: the run of bins around the median point whose counts
+    stay above ``frac`` of the median occupied bin (bins hold ~15 points on average; one
+    sparse bin is tolerated). Outlier spikes beyond a tip are sparse and are not the face."""
+    lo, hi = float(t.min()), float(t.max())
+    bin_mm = max(0.25, 15.0 * (hi - lo) / max(len(t), 1))
+    nb = max(1, int(np.ceil((hi - lo) / bin_mm)))
+    hist, edges = np.histogram(t, bins=nb, range=(lo, lo + nb * bin_mm))
+    occ = hist[hist > 0]
+    thr = max(frac * float(np.median(occ)), 1.0) if len(occ) else 1.0
+    dense = hist >= thr
+    i0 = min(int((float(np.median(t)) - lo) / bin_mm), nb - 1)  # the face's middle
+    a = i0
+    while a > 0 and (dense[a - 1] or (a > 1 and dense[a - 2])):
+        a -= 1
+    b = i0
+    while b < nb - 1 and (dense[b + 1] or (b < nb - 2 and dense[b + 2])):
+        b += 1
+    inside = t[(t >= edges[a]) & (t <= edges[b + 1])]
+    return float(inside.min()), float(inside.max())
+
+
+def _corner_horizontals(
+    full_xz: Points2D,
+    fx: Array,
+    fz: Array,
+    nominal: NominalJaw,
+    a: tuple[int, int],
+    b: tuple[int, int],
+    ra: Array,
+    rb: Array,
+    tol: Tolerances,
+) -> dict[tuple[int, int], LineFit | FailedFit]:
+    """The two horizontals of an opened shared corner (lambda > 0), found together.
+
+    Between the two tips lies a piece of plate front; each tip has its own horizontal, the
+    tip of the segment running downward from the corner on the lower one. Both are searched in one zone (between the faces' ends and the
+    plate front) and told apart by a two-means split of the points' heights, so they are never
+    mixed however small the opening. No points there = a closed corner (returns {}).
+    """
+    xf, trim, hs = nominal.plate.x_front, tol.corner_trim, tol.horizontal_search
+    if nominal.side == "right":
+        x_a, x_b = max(ra[0], rb[0]) + trim, xf - trim
+    else:
+        x_a, x_b = xf + trim, min(ra[0], rb[0]) - trim
+    z_lo, z_hi = min(ra[1], rb[1]) - hs, max(ra[1], rb[1]) + hs
+    sel = (fx > x_a) & (fx < x_b) & (fz > z_lo) & (fz < z_hi)
+    pts = full_xz[sel]
+    if len(pts) < tol.min_face_points or x_b - x_a < 3 * tol.refit_band:
+        return {}
+    z = pts[:, 1]
+    # the tip whose segment runs downward from the corner opens downward (nominal geometry;
+    # the faces' rough ends cross each other when the opening is small)
+    za_other = nominal.segments[a[0], 1 - a[1], 1]
+    zb_other = nominal.segments[b[0], 1 - b[1], 1]
+    lo_end, hi_end = (a, b) if za_other <= zb_other else (b, a)
+    c = np.array([min(ra[1], rb[1]), max(ra[1], rb[1])], dtype=np.float64)
+    for _ in range(30):
+        upper = z > 0.5 * (c[0] + c[1])
+        if upper.all() or not upper.any():
+            break
+        c_new = np.array([z[~upper].mean(), z[upper].mean()])
+        if np.allclose(c_new, c, atol=1e-12, rtol=0.0):
+            break
+        c = c_new
+    upper = z > 0.5 * (c[0] + c[1])
+    groups = {lo_end: pts[~upper], hi_end: pts[upper]}
+    spread = max(float(g[:, 1].std()) for g in groups.values() if len(g)) if len(pts) else 0.0
+    sep = float(c[1] - c[0])
+    sigma = max(spread, nominal.scanner_sigma)
+    out: dict[tuple[int, int], LineFit | FailedFit] = {}
+    if sep < 6.0 * sigma or min(len(g) for g in groups.values()) < tol.min_face_points:
+        why = f"the corner opened by ~{max(sep, 0.0):.3f} mm: its two horizontals cannot be told apart"
+        return {lo_end: FailedFit(why), hi_end: FailedFit(why)}
+    band = min(tol.refit_band, sep / 3.0)
+    for (k, end), g in groups.items():
+        start = LineFit.from_points(g, min_points=tol.min_face_points)
+        if isinstance(start, FailedFit):
+            out[(k, end)] = start
+            continue
+        sign = 1.0 if nominal.segments[k, end, 1] > nominal.segments[k, 1 - end, 1] else -1.0
+        fit = band_refit_line(g, start.orient(np.array([0.0, sign])), band=band, tol=tol)
+        if isinstance(fit, LineFit) and abs(fit.normal[1]) < np.cos(
+            np.radians(tol.face_normal_deg)
+        ):
+            fit = FailedFit("the face found is not horizontal")
+        out[(k, end)] = fit.orient(np.array([0.0, sign])) if isinstance(fit, LineFit) else fit
+    return out
+
+
 def _horizontal(
     full_xz: Points2D,
     vox_w: Points3D,
@@ -217,6 +321,7 @@ def _horizontal(
     cosmin: float,
     seed: int,
     tol: Tolerances,
+    one_sided: bool = False,
 ) -> LineFit | FailedFit:
     """The horizontal face through endpoint (k, end), searched beside its rough position."""
     if h <= tol.refit_band:
@@ -229,12 +334,17 @@ def _horizontal(
     if x_b - x_a < 3 * tol.refit_band:
         return FailedFit(f"the horizontal face would be {max(x_b - x_a + 2 * trim, 0):.2f} mm long")
     z0 = float(rough[1])
+    z_min, z_max = z0 - h, z0 + h
+    if one_sided:  # at a shared corner the tip moves from the corner toward its other end
+        zc, zo = nominal.segments[k, end, 1], nominal.segments[k, 1 - end, 1]
+        z_min, z_max = (max(z_min, zc), z_max) if zo > zc else (z_min, min(z_max, zc))
     vxz = vox_w[:, [0, 2]]
     reg = (
         wall
         & (vxz[:, 0] > x_a)
         & (vxz[:, 0] < x_b)
-        & (np.abs(vxz[:, 1] - z0) < h)
+        & (vxz[:, 1] > z_min)
+        & (vxz[:, 1] < z_max)
         & (np.abs(nxz[:, 1]) > cosmin)
     )
     if reg.sum() < 3:
@@ -243,7 +353,7 @@ def _horizontal(
     if isinstance(start, FailedFit):
         return start
     fx, fz = full_xz[:, 0], full_xz[:, 1]
-    pp = full_xz[(fx > x_a) & (fx < x_b) & (np.abs(fz - z0) < h)]
+    pp = full_xz[(fx > x_a) & (fx < x_b) & (fz > z_min) & (fz < z_max)]
     sign = 1.0 if nominal.segments[k, end, 1] > nominal.segments[k, 1 - end, 1] else -1.0
     start = start.orient(np.array([0.0, sign]))
     fit = band_refit_line(pp, start, band=tol.refit_band, tol=tol)

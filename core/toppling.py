@@ -2,9 +2,10 @@
 
 Everything is vectorised over theta. Per regime (core.kinematics) a fixed grid of
 ``tol.grid_per_regime`` intervals is evaluated; every sign change of a condition function is
-refined with Brent (scipy.optimize.brentq) inside its regime, and both one-sided limits at regime
-boundaries (switches) are evaluated because the grid of each regime includes its ends with the
-regime's own edges and signs.
+bracketed, the brackets are narrowed together by vectorised sub-grids and each root is finished
+with Brent (scipy.optimize.brentq) inside its regime. Both one-sided limits at regime boundaries
+(switches) are evaluated because the grid of each regime includes its ends with the regime's own
+edges and signs.
 
 Condition functions g (fail where g <= 0, or g < 0 for the clearance-type conditions):
 
@@ -23,7 +24,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -42,18 +43,20 @@ from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array
 
 __all__ = [
+    "ALL_PARTS",
     "TOPPLING_CODES",
     "ToppleInputs",
     "ToppleResult",
     "evaluate_conditions",
     "jam_margin",
+    "regime_points",
     "toppling_check",
 ]
 
 #: Codes of the toppling phase in the order of MECHANICS §5.6 (ties of fail_theta go first).
 TOPPLING_CODES = ("CONTACT_LOST", "EPS_MOVING", "TOPPLE_KIN", "SEPARATION", "LIFTOFF", "JAM")
 _STRICT = {"CONTACT_LOST": True, "EPS_MOVING": True}
-ALL_PARTS = frozenset({"forces", "jam", "eps", "contact"})
+ALL_PARTS = frozenset({"forces", "jam", "eps", "contact"})  # "corners": per-corner N on request
 #: parts of evaluate_conditions each condition function / margin needs
 _NEEDS = {
     "g_CONTACT_LOST": frozenset({"contact"}),
@@ -175,6 +178,12 @@ def evaluate_conditions(
         )
         out["g_LIFTOFF"] = np.minimum(np.where(valid, d_p * det, big).min(axis=1), g_cons)
         out["det_tiny"] = tiny.astype(np.float64)
+        if "corners" in want:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                out["corner_N"] = np.stack(
+                    [d_a / safe, d_a2 / safe, d_p / safe], axis=2
+                )  # (p, 16, 3)
+            out["corner_valid"] = valid.astype(np.float64)
     if "jam" in want:
         # ---- wedge (§5.3) at (mu_g,max, mu_s,max)
         mu, mus = inp.mu_g.hi, inp.mu_s.hi
@@ -231,6 +240,7 @@ class ToppleResult:
     switches: list[dict[str, Any]]
     contact_edges: list[dict[str, Any]]
     regimes: int
+    critical_friction: dict[str, dict[str, Any]] = field(default_factory=dict)
 
     @property
     def codes(self) -> tuple[str, ...]:
@@ -247,10 +257,12 @@ class ToppleResult:
             "margins": dict(self.margins),
             "switches": list(self.switches),
             "contact_edges": list(self.contact_edges),
+            "critical_friction": dict(self.critical_friction),
         }
 
 
-def _regime_arrays(reg: Regime, theta: Array) -> tuple[Array, ...]:
+def regime_points(reg: Regime, theta: Array) -> tuple[Array, ...]:
+    """(theta, i, k, s_a, s_a2, sh_a, sh_a2) point arrays of ``evaluate_conditions`` on a regime."""
     n = len(theta)
     return (
         theta,
@@ -292,7 +304,7 @@ def toppling_check(
     grids = [np.linspace(r.lo, r.hi, g + 1) for r in live]
     ev: dict[str, Array] = {}
     if live:
-        parts = [_regime_arrays(r, gr) for r, gr in zip(live, grids, strict=True)]
+        parts = [regime_points(r, gr) for r, gr in zip(live, grids, strict=True)]
         cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
         ev = _eval(inp, tuple(cat), tol)
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
@@ -300,7 +312,7 @@ def toppling_check(
 
     def scalar(reg: Regime, key: str) -> Any:
         def f(t: float) -> float:
-            out = _eval(inp, _regime_arrays(reg, np.array([t])), tol, _NEEDS[key])
+            out = _eval(inp, regime_points(reg, np.array([t])), tol, _NEEDS[key])
             return float(out[key][0])
 
         return f
@@ -394,6 +406,7 @@ def toppling_check(
         switches=switches,
         contact_edges=edges,
         regimes=len(regs),
+        critical_friction=_critical(inp, kin, merged, tol),
     )
 
 
@@ -407,7 +420,7 @@ def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances)
 
     geom = inp.geom
     th = grid[[0, len(grid) // 2, -1]]
-    ev = _eval(inp, _regime_arrays(reg, th), tol)
+    ev = _eval(inp, regime_points(reg, th), tol)
     mu, mus = inp.mu_g.hi, inp.mu_s.hi
     for j, t in enumerate(th):
         cols, wr = [], []
@@ -439,7 +452,7 @@ def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances)
             ToppleInputs(
                 geom, inp.z_a, inp.z_a2, FrictionRange(mu, mu), FrictionRange(mus, mus), inp.eps
             ),
-            _regime_arrays(reg, np.array([t])),
+            regime_points(reg, np.array([t])),
             tol,
             frozenset({"forces"}),
         )
@@ -465,6 +478,41 @@ def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances)
             raise GeometryError(
                 f"self-check: closed-form m_jam {ev['m_jam'][j]} != LP {res.fun} at theta {t}"
             )
+
+
+def _critical(
+    inp: ToppleInputs,
+    kin: ContactKinematics,
+    merged: dict[str, list[tuple[float, float]]],
+    tol: Tolerances,
+) -> dict[str, dict[str, Any]]:
+    """For SEPARATION / LIFTOFF: the friction corner with the most negative force at the middle
+    of the first failing interval (which end of the friction box to move, §6)."""
+    out: dict[str, dict[str, Any]] = {}
+    m_a, m_a2, m_s, sig_p = _corners(inp)
+    for code, cols in (("SEPARATION", (0, 1)), ("LIFTOFF", (2,))):
+        ivs = merged.get(code) or []
+        if not ivs:
+            continue
+        a, b = ivs[0]
+        t = 0.5 * (a + b)
+        reg = next((r for r in kin.regimes if r.lo <= t <= r.hi and not r.lost), None)
+        if reg is None:
+            continue
+        ev = _eval(inp, regime_points(reg, np.array([t])), tol, frozenset({"forces", "corners"}))
+        n = ev["corner_N"][0][:, list(cols)]  # (16, c)
+        n = np.where(ev["corner_valid"][0][:, None] > 0, n, np.inf)
+        c, col = np.unravel_index(int(np.argmin(n)), n.shape)
+        out[code] = {
+            "theta_deg": math.degrees(t),
+            "force": ["N_A", "N_A'", "N_P"][cols[col]],
+            "N": float(n[c, col]),
+            "mu_A": float(m_a[c]),
+            "mu_A'": float(m_a2[c]),
+            "mu_s": float(m_s[c]),
+            "sigma_P": float(sig_p[c]),
+        }
+    return out
 
 
 _NARROW = 16  # sub-cells per vectorised narrowing round
@@ -499,7 +547,7 @@ def _refine(
             break
         frac = np.linspace(0.0, 1.0, _NARROW + 1)
         pts = lo[:, None] + frac[None, :] * (hi - lo)[:, None]  # (nb, 17), ok -> fail
-        parts = [_regime_arrays(b[1], pts[j]) for j, b in enumerate(brackets)]
+        parts = [regime_points(b[1], pts[j]) for j, b in enumerate(brackets)]
         ev = _eval(inp, tuple(np.concatenate([pa[c] for pa in parts]) for c in range(7)), tol, need)
         g = np.stack([ev[keys[j]][j * (_NARROW + 1) : (j + 1) * (_NARROW + 1)] for j in range(nb)])
         fail = np.where(strict[:, None], g < 0, g <= 0)
@@ -559,7 +607,7 @@ def _margins(
             wanted.append((name, key, start))
             start += 33
     if fine_parts:
-        parts = [_regime_arrays(r, th) for r, th in fine_parts]
+        parts = [regime_points(r, th) for r, th in fine_parts]
         cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
         need = frozenset().union(*(_NEEDS[key] for _, key, _ in wanted))
         sub = _eval(inp, tuple(cat), tol, need)

@@ -29,9 +29,8 @@ between samples) show no sign change; at every discrete extremum toward zero a
 vectorised golden-section search on the two adjacent cells finds the extremum and,
 if it crosses zero, splits the pair into two brackets.
 
-The quasi-vertex test of the paper (§8.3) is provided as a diagnostic: necessary
-but **not sufficient** for clearance (it ignores jaw vertices entering the part,
-horizontal/vertical module faces and the plate).
+The quasi-vertex test of the paper (§8.3) lives in ``core.quasi_vertex`` (a
+diagnostic: necessary but **not sufficient** for clearance).
 """
 
 from __future__ import annotations
@@ -52,13 +51,10 @@ from core.typed import Array, Points2D, Side
 
 __all__ = [
     "JawTrajectory",
-    "QuasiVertexCrossing",
-    "QuasiVertexResult",
     "TrajectoryResult",
     "Translation",
     "combine_trajectories",
     "erode_convex",
-    "quasi_vertex_test",
     "trajectory_clearance",
 ]
 
@@ -87,6 +83,10 @@ class JawTrajectory:
         part ∩ jaw of the larger distance to the two boundaries; 0 when clear.
     events : int
         Number of events found (diagnostic of the §8.2 method).
+    blocking : tuple of str
+        Jaw pieces the part meets at the first collision (the feature that blocks).
+    features : tuple of str
+        Every jaw piece the part meets somewhere on [0, theta_f].
     """
 
     side: Side
@@ -95,15 +95,19 @@ class JawTrajectory:
     intervals_deg: tuple[tuple[float, float], ...]
     max_depth_mm: float
     events: int
+    blocking: tuple[str, ...] = ()
+    features: tuple[str, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
-        """``{"side", "ok", "fail_theta_deg", "intervals", "max_depth_mm"}``."""
+        """``{"side", "ok", "fail_theta_deg", "intervals", "max_depth_mm", "blocking", "features"}``."""
         return {
             "side": self.side,
             "ok": self.ok,
             "fail_theta_deg": self.fail_theta_deg,
             "intervals": [list(iv) for iv in self.intervals_deg],
             "max_depth_mm": self.max_depth_mm,
+            "blocking": list(self.blocking),
+            "features": list(self.features),
         }
 
 
@@ -132,6 +136,7 @@ class TrajectoryResult:
             "jaws": [j.side for j in jaws if not j.ok],
             "intervals": {j.side: [list(iv) for iv in j.intervals_deg] for j in jaws},
             "max_depth_mm": {j.side: j.max_depth_mm for j in jaws},
+            "blocking": {j.side: list(j.blocking) for j in jaws},
         }
 
 
@@ -260,7 +265,7 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
 
 
 def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
-    """(k,) True where the eroded part at (theta, t) meets some jaw piece (SAT)."""
+    """(k, pieces) True where the eroded part at (theta, t) meets jaw piece p (SAT)."""
     q = _pose(sc.body, theta, t)  # (k, n, 2)
     c, s = _rot(theta)
     pn = np.stack(
@@ -270,8 +275,8 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
         ],
         axis=-1,
     )  # (k, n, 2) part edge normals
-    hit = np.zeros(len(theta), dtype=bool)
-    for piece, ax in zip(sc.pieces, sc.piece_axes, strict=True):
+    hit = np.zeros((len(theta), len(sc.pieces)), dtype=bool)
+    for p_idx, (piece, ax) in enumerate(zip(sc.pieces, sc.piece_axes, strict=True)):
         # axes of the piece (fixed)
         pp = piece @ ax.T  # (m, A)
         qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
@@ -284,7 +289,7 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
         sep2 = np.any(
             (pq.max(axis=2) <= pj.min(axis=2)) | (pj.max(axis=2) <= pq.min(axis=2)), axis=1
         )
-        hit |= ~(sep1 | sep2)
+        hit[:, p_idx] = ~(sep1 | sep2)
     return hit
 
 
@@ -463,6 +468,7 @@ def trajectory_clearance(
     side: Side,
     breakpoints_deg: Sequence[float] = (),
     depth_samples: int = 3,
+    piece_labels: Sequence[str] | None = None,
     tol: Tolerances = DEFAULT_TOL,
 ) -> JawTrajectory:
     """Trajectory clearance of one jaw (MECHANICS.md §8.1 by the §8.2 event method).
@@ -486,7 +492,10 @@ def trajectory_clearance(
         switches of this jaw's contact); values outside are ignored.
     depth_samples : int
         Poses per colliding inter-event interval at which the depth proxy is
-        evaluated (plus the interval ends).
+        evaluated.
+    piece_labels : sequence of str, optional
+        One name per jaw piece (e.g. "R1", "R2", "plate") for ``blocking``/``features``;
+        default "piece k".
     tol : Tolerances
         ``tol_pen`` (erosion), ``grid_per_regime``, ``root_xtol_deg``,
         ``min_segment_length`` (identically-zero event functions).
@@ -507,6 +516,9 @@ def trajectory_clearance(
         out = np.asarray(translation(theta), dtype=np.float64)
         if out.shape != theta.shape:
             raise GeometryError(f"translation returned shape {out.shape}, expected {theta.shape}")
+        if not np.all(np.isfinite(out)):
+            bad = float(np.degrees(theta[~np.isfinite(out)][0]))
+            raise GeometryError(f"t_X is undefined at theta = {bad:.4f} deg (contact lost?)")
         return out
 
     regimes = _regimes(theta_f, breakpoints_deg)
@@ -593,8 +605,19 @@ def trajectory_clearance(
         bounds = bounds[keep]
     mids = 0.5 * (bounds[:-1] + bounds[1:])
     probe = np.concatenate([[0.0], mids, [theta_f]])
-    hit = _overlap(sc, probe, tr(probe))
+    hit_pieces = _overlap(sc, probe, tr(probe))
+    hit: NDArray[np.bool_] = np.asarray(hit_pieces.any(axis=1), dtype=bool)
     hit_mid = hit[1:-1]
+    labels = (
+        [str(x) for x in piece_labels]
+        if piece_labels is not None
+        else [f"piece {k}" for k in range(len(sc.pieces))]
+    )
+    if len(labels) != len(sc.pieces):
+        raise GeometryError(f"{len(labels)} piece labels for {len(sc.pieces)} jaw pieces")
+    rows = np.nonzero(hit)[0]
+    first = [labels[k] for k in np.nonzero(hit_pieces[rows[0]])[0]] if len(rows) else []
+    every = [labels[k] for k in np.nonzero(hit_pieces.any(axis=0))[0]]
     intervals: list[tuple[float, float]] = []
     cells_hit: list[tuple[float, float]] = []
     for a, b, h in zip(bounds[:-1], bounds[1:], hit_mid, strict=True):
@@ -632,116 +655,6 @@ def trajectory_clearance(
         intervals_deg=ivs,
         max_depth_mm=depth,
         events=len(ev),
+        blocking=tuple(first),
+        features=tuple(every),
     )
-
-
-# --------------------------------------------------------------------------- §8.3
-
-
-@dataclass(frozen=True, slots=True)
-class QuasiVertexCrossing:
-    """One root of Q_ik,z: part vertex k crosses the final line of edge i.
-
-    vertex, edge : 0-based indices; theta_deg : degrees; x_mm : signed coordinate
-    along u_i(theta_f) from the final v_i (the paper's x_ik, signed);
-    inside : x lies strictly inside a module segment on e_i.
-    """
-
-    edge: int
-    vertex: int
-    theta_deg: float
-    x_mm: float
-    inside: bool
-
-
-@dataclass(frozen=True, slots=True)
-class QuasiVertexResult:
-    """The paper's quasi-vertex test on one edge (§8.3): necessary, not sufficient."""
-
-    edge: int
-    ok: bool
-    crossings: tuple[QuasiVertexCrossing, ...]
-
-
-def quasi_vertex_test(
-    part_vertices: Points2D,
-    theta_f_deg: float,
-    edge: int,
-    modules: Sequence[tuple[float, float]],
-    translation: Translation,
-    *,
-    breakpoints_deg: Sequence[float] = (),
-    tol: Tolerances = DEFAULT_TOL,
-) -> QuasiVertexResult:
-    """Quasi-vertex functions of the paper on edge e_i (MECHANICS.md §8.3).
-
-    Q_ik(theta) = ((q_k(theta) - v_i^f) . u_i^f, (q_k(theta) - v_i^f) . n_i^f),
-    q_k(theta) = R(theta) v_k + (t_X(theta), 0) with t_X of the jaw whose segments
-    lie on e_i. At every root of Q_ik,z on [0, theta_f] (sign change on the grid,
-    or |Q_z| <= tol_pen at an end) x_ik = Q_ik,x is reported; the test passes iff
-    no x_ik lies strictly (by more than tol_pen) inside a module segment.
-
-    This is **necessary but not sufficient** for §8.1: it ignores jaw vertices
-    entering the part, the horizontal/vertical module faces and the plate
-    (MECHANICS §8.3: the paper-label seed overlaps module [a3, a4] throughout, yet
-    its only crossing, v4 at theta_f, x = 47.21 mm, is outside [0, 32.58]).
-
-    Parameters
-    ----------
-    part_vertices : (n, 2) float, mm, body frame.
-    theta_f_deg : float, degrees.
-    edge : int
-        0-based index i of e_i = v_i -> v_{i+1}.
-    modules : sequence of (x_lo, x_hi), mm
-        Module segments on e_i as along-edge coordinates from the final v_i.
-    translation : callable, theta (rad) -> t (mm), as in ``trajectory_clearance``.
-    """
-    v = _check_polygon(part_vertices, "part")
-    n = len(v)
-    if not 0 <= edge < n:
-        raise GeometryError(f"edge index {edge} outside 0..{n - 1}")
-    theta_f = math.radians(theta_f_deg)
-    c, s = math.cos(theta_f), math.sin(theta_f)
-    vf = v @ np.array([[c, s], [-s, c]])
-    e = vf[(edge + 1) % n] - vf[edge]
-    u = e / np.linalg.norm(e)
-    nn = np.array([-u[1], u[0]])
-    g = max(int(tol.grid_per_regime), 2)
-    xtol = math.radians(tol.root_xtol_deg)
-
-    def q_of(theta: Array, k: NDArray[np.intp]) -> tuple[Array, Array]:
-        tt = np.asarray(translation(theta), dtype=np.float64)
-        ct, st = np.cos(theta), np.sin(theta)
-        qx = ct * v[k, 0] - st * v[k, 1] + tt - vf[edge, 0]
-        qz = st * v[k, 0] + ct * v[k, 1] - vf[edge, 1]
-        return qx * u[0] + qz * u[1], qx * nn[0] + qz * nn[1]
-
-    roots: list[tuple[int, float]] = []
-    for a, b in _regimes(theta_f, breakpoints_deg):
-        grid = np.linspace(a, b, g + 1)
-        th = np.repeat(grid, n)
-        kk = np.tile(np.arange(n), len(grid))
-        _, qz = q_of(th, kk)
-        qz = qz.reshape(len(grid), n)
-        cell, k_idx = np.nonzero(np.sign(qz[:-1]) != np.sign(qz[1:]))
-        if len(cell):
-
-            def fz(x: Array, k_idx: Any = k_idx) -> Array:
-                return q_of(x, k_idx)[1]
-
-            r = _illinois(
-                fz, grid[cell], grid[cell + 1], qz[cell, k_idx], qz[cell + 1, k_idx], xtol
-            )
-            roots.extend(zip(k_idx.tolist(), r.tolist(), strict=True))
-    for th0 in (0.0, theta_f):
-        _, qz0 = q_of(np.full(n, th0), np.arange(n))
-        for k0 in np.nonzero(np.abs(qz0) <= tol.tol_pen)[0].tolist():
-            if not any(kk == k0 and abs(tr - th0) <= 10 * xtol for kk, tr in roots):
-                roots.append((int(k0), th0))
-    out: list[QuasiVertexCrossing] = []
-    for k, th0 in sorted(roots, key=lambda r: (r[1], r[0])):
-        x, _ = q_of(np.array([th0]), np.array([k], dtype=np.intp))
-        xv = float(x[0])
-        inside = any(lo + tol.tol_pen < xv < hi - tol.tol_pen for lo, hi in modules)
-        out.append(QuasiVertexCrossing(edge, k, math.degrees(th0), xv, inside))
-    return QuasiVertexResult(edge=edge, ok=not any(cr.inside for cr in out), crossings=tuple(out))

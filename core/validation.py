@@ -36,6 +36,7 @@ def _next(a: Array) -> Array:
 
 
 __all__ = [
+    "SIDES",
     "SegmentInfo",
     "ValidatedDesign",
     "ValidationIssue",

@@ -22,6 +22,7 @@ from typing import Annotated, Any, Literal
 from fastapi import APIRouter, Header, Query, Response, status
 from fastapi.responses import FileResponse, JSONResponse
 from pydantic import ValidationError
+from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
 from service.api.common import OPERATOR, bad_cursor, not_found, problems
@@ -39,7 +40,7 @@ from service.schemas.inspections import (
     InspectionsPublic,
 )
 from service.storage import repo
-from service.storage.models import InspectionRow, utcnow
+from service.storage.models import InspectionRow, JobRow, ScanRow, utcnow
 
 __all__ = ["router"]
 
@@ -82,6 +83,15 @@ _UPLOAD_BODY: dict[str, Any] = {
 }
 
 
+_HDR: dict[str, dict[str, Any]] = {
+    "Location": {"description": "/v1/inspections/{id}", "schema": {"type": "string"}},
+    "Replayed": {
+        "description": "`true` when this answers a retry with the same Idempotency-Key",
+        "schema": {"type": "string", "enum": ["true"]},
+    },
+}
+
+
 def _representation(rt: Runtime, inspection_id: str) -> InspectionPublic:
     with rt.db.session() as s:
         row = repo.get_inspection(session=s, inspection_id=inspection_id)
@@ -99,6 +109,7 @@ def _answer(body: InspectionPublic, *, replayed: bool = False) -> JSONResponse:
     if not final:
         headers["Location"] = f"/v1/jobs/{body.job_id}"
         headers["Content-Location"] = body.links.self
+        headers["Retry-After"] = "1"
     if replayed:
         headers["Idempotency-Replayed"] = "true"
     if not final:
@@ -183,13 +194,30 @@ def _replay(rt: Runtime, key: str, fingerprint: str) -> JSONResponse | None:
     openapi_extra={"requestBody": _UPLOAD_BODY},
     responses={
         **problems(400, 413, 415),
+        201: {
+            "description": "Inspected in this request (or replayed): `state` completed or rejected",
+            "headers": {"Location": _HDR["Location"], "Idempotency-Replayed": _HDR["Replayed"]},
+        },
         200: {
             "description": "Idempotent replay of a finished asynchronous inspection",
             "model": InspectionPublic,
+            "headers": {"Location": _HDR["Location"], "Idempotency-Replayed": _HDR["Replayed"]},
         },
         202: {
             "description": "Accepted as a job; `Location` is the job status resource",
             "model": InspectionPublic,
+            "headers": {
+                "Location": {"description": "/v1/jobs/{id}", "schema": {"type": "string"}},
+                "Content-Location": {
+                    "description": "/v1/inspections/{id}",
+                    "schema": {"type": "string"},
+                },
+                "Retry-After": {
+                    "description": "seconds before polling",
+                    "schema": {"type": "integer"},
+                },
+                "Idempotency-Replayed": _HDR["Replayed"],
+            },
         },
     },
 )
@@ -262,47 +290,40 @@ def create_inspection(
     _, blob_created = rt.blobs.commit(temp)
     now = utcnow()
     inspection_id = repo.new_id()
-    try:
-        with rt.db.transaction() as s:
-            repo.add_scan(session=s, sha256=temp.sha256, size=temp.size, fmt=fmt, n_points=n)
-            s.add(
-                InspectionRow(
-                    id=inspection_id,
-                    class_revision=meta.class_revision,
-                    side=meta.side,
-                    serial=meta.serial,
-                    station=meta.station,
-                    operator=meta.operator,
-                    scan_sha256=temp.sha256,
-                    filename=(PurePath(upload.filename).name[:255] if upload.filename else None),
-                    state="running" if synchronous else "queued",
-                    idempotency_key=idempotency_key,
-                    fingerprint=fingerprint,
-                    synchronous=synchronous,
-                    api_key_id=key.id,
-                    created_at=now,
-                    updated_at=now,
-                )
-            )
-            s.flush()
-            job = queue.create_job(
-                session=s,
-                kind="inspection",
-                inspection_id=inspection_id,
-                running_token=token,
-                lease_seconds=rt.settings.job_lease_seconds,
-            )
-            job_id = job.id
-    except Exception as exc:
-        if blob_created:
-            with rt.db.session() as s:
-                if repo.get_scan(session=s, sha256=temp.sha256) is None:
-                    rt.blobs.discard(temp.sha256)
-        if isinstance(exc, IntegrityError) and idempotency_key is not None:
-            replay = _replay(rt, idempotency_key, fingerprint)
-            if replay is not None:
-                return replay
-        raise
+    fields: dict[str, Any] = dict(
+        id=inspection_id,
+        class_revision=meta.class_revision,
+        side=meta.side,
+        serial=meta.serial,
+        station=meta.station,
+        operator=meta.operator,
+        scan_sha256=temp.sha256,
+        filename=(PurePath(upload.filename).name[:255] if upload.filename else None),
+        state="running" if synchronous else "queued",
+        idempotency_key=idempotency_key,
+        fingerprint=fingerprint,
+        synchronous=synchronous,
+        api_key_id=key.id,
+        created_at=now,
+        updated_at=now,
+    )
+    for attempt in (1, 2):  # a concurrent upload of the same bytes may insert the scan row first
+        try:
+            job_id = _insert(rt, InspectionRow(**fields), temp.sha256, temp.size, fmt, n, token)
+            break
+        except Exception as exc:
+            if isinstance(exc, IntegrityError):
+                if idempotency_key is not None:
+                    replay = _replay(rt, idempotency_key, fingerprint)
+                    if replay is not None:
+                        return replay
+                if attempt == 1:
+                    continue
+            if blob_created:
+                with rt.db.session() as s:
+                    if repo.get_scan(session=s, sha256=temp.sha256) is None:
+                        rt.blobs.discard(temp.sha256)
+            raise
     if not synchronous:
         rt.pool.notify()
         return _answer(_representation(rt, inspection_id))
@@ -320,6 +341,24 @@ def create_inspection(
     finally:
         rt.leases.release(job_id)
     return _answer(_representation(rt, inspection_id))
+
+
+def _insert(
+    rt: Runtime, row: InspectionRow, sha: str, size: int, fmt: str, n: int, token: str | None
+) -> str:
+    """Scan row (shared by identical content), inspection row and job row: one transaction."""
+    with rt.db.transaction() as s:
+        repo.add_scan(session=s, sha256=sha, size=size, fmt=fmt, n_points=n)
+        s.add(row)
+        s.flush()
+        job = queue.create_job(
+            session=s,
+            kind="inspection",
+            inspection_id=row.id,
+            running_token=token,
+            lease_seconds=rt.settings.job_lease_seconds,
+        )
+        return job.id
 
 
 @router.get("", response_model=InspectionsPublic, dependencies=OPERATOR, responses=problems())
@@ -359,12 +398,19 @@ def list_inspections(
         )
     except repo.InvalidCursor:
         raise bad_cursor() from None
-    data = []
-    for row in page.items:
-        scan = repo.get_scan(session=session, sha256=row.scan_sha256)
-        job = repo.job_for_inspection(session=session, inspection_id=row.id)
-        assert scan is not None
-        data.append(InspectionPublic.from_rows(row, scan, job))
+    scans = {
+        r.sha256: r
+        for r in session.scalars(
+            select(ScanRow).where(ScanRow.sha256.in_({i.scan_sha256 for i in page.items}))
+        )
+    }
+    jobs = {
+        r.inspection_id: r
+        for r in session.scalars(
+            select(JobRow).where(JobRow.inspection_id.in_([i.id for i in page.items]))
+        )
+    }
+    data = [InspectionPublic.from_rows(r, scans[r.scan_sha256], jobs.get(r.id)) for r in page.items]
     return InspectionsPublic(data=data, count=page.count, next_cursor=page.next_cursor)
 
 

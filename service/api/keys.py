@@ -17,7 +17,10 @@ router = APIRouter(prefix="/api-keys", tags=["api-keys"], dependencies=ADMIN)
 
 
 @router.post(
-    "", response_model=ApiKeyCreated, status_code=status.HTTP_201_CREATED, responses=problems(400, 415)
+    "",
+    response_model=ApiKeyCreated,
+    status_code=status.HTTP_201_CREATED,
+    responses=problems(400, 415),
 )
 def create_api_key(body: ApiKeyCreate, session: SessionDep, response: Response) -> ApiKeyCreated:
     row, key = repo.create_api_key(session=session, name=body.name, role=body.role)

@@ -10,9 +10,10 @@ from __future__ import annotations
 import hashlib
 from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
-from typing import Annotated
+from typing import Annotated, Any, BinaryIO
 
 from fastapi import Depends, Request
+from fastapi.concurrency import run_in_threadpool
 from starlette.datastructures import Headers, UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 
@@ -42,6 +43,11 @@ class ScanUpload:
     media_type: str
     implied_format: str | None
     fields: dict[str, str] = field(default_factory=dict)
+
+
+def _spool(out: BinaryIO, digest: Any, data: bytes) -> None:
+    digest.update(data)
+    out.write(data)
 
 
 def _too_large(cap: int) -> ProblemError:
@@ -119,19 +125,23 @@ async def receive_scan(request: Request, rt: RuntimeDep) -> AsyncIterator[ScanUp
                         )
                     filename = scan.filename
                     while chunk := await scan.read(_CHUNK):
-                        digest.update(chunk)
                         size += len(chunk)
-                        out.write(chunk)
+                        await run_in_threadpool(_spool, out, digest, chunk)
                     for k, v in form.multi_items():
                         if isinstance(v, str):
                             fields[k] = v
                 finally:
                     await form.close()
             else:
+                buf = bytearray()
                 async for chunk in _limited(request, cap):
-                    digest.update(chunk)
                     size += len(chunk)
-                    out.write(chunk)
+                    buf += chunk
+                    if len(buf) >= _CHUNK:  # hash and write off the event loop, 1 MiB at a time
+                        await run_in_threadpool(_spool, out, digest, bytes(buf))
+                        buf.clear()
+                if buf:
+                    await run_in_threadpool(_spool, out, digest, bytes(buf))
         yield ScanUpload(
             temp=TempUpload(path, digest.hexdigest(), size),
             filename=filename,

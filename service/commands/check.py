@@ -115,6 +115,14 @@ def text_report(result: dict[str, Any]) -> str:
             )
             for code, ivs in top["intervals"].items():
                 out.append(f"  {code} on {_fmt_iv(ivs)}")
+                crit = top.get("critical_friction", {}).get(code)
+                if crit:
+                    mu_a2 = crit["mu_A'"]
+                    out.append(
+                        f"    worst friction corner at {crit['theta_deg']:.2f}°: {crit['force']} = "
+                        f"{crit['N']:.3g} W with mu_A = {crit['mu_A']:g}, mu_A' = {mu_a2:g}, "
+                        f"mu_s = {crit['mu_s']:g}"
+                    )
         for s in top["switches"]:
             out.append(
                 f"  switch: {s['contact']} contact passes {s['vertex']} at {s['theta_deg']:.3f}° "
@@ -163,7 +171,7 @@ def run(args: argparse.Namespace) -> int:
     """Run ``jawqc check``."""
     from core.admissibility import check_admissible
     from core.design import parse_design
-    from core.errors import DesignError
+    from core.errors import DesignError, JawqcError
 
     try:
         text = sys.stdin.buffer.read() if args.design == "-" else Path(args.design).read_bytes()
@@ -173,7 +181,11 @@ def run(args: argparse.Namespace) -> int:
         design = parse_design(text)
     except DesignError as e:
         return _error(f"{args.design}: {e}")
-    result = check_admissible(design).to_dict()
+    try:
+        result = check_admissible(design).to_dict()
+    except JawqcError as e:  # geometry a sub-computation cannot handle: not the user's input format
+        print(f"jawqc: error: check failed: {' '.join(str(e).split())}", file=sys.stderr)
+        return 1
     if args.format == "text":
         print(text_report(result))
     else:

@@ -138,7 +138,10 @@ def run(args: argparse.Namespace) -> int:
 
         svg_dir = Path(args.svg)
         svg_dir.mkdir(parents=True, exist_ok=True)
-        write_class_figures(tclass, svg_dir)
+        skipped: list[tuple[str, str]] = []
+        write_class_figures(tclass, svg_dir, skipped=skipped)
+        for name, why in skipped:
+            print(f"jawqc: note: {name} not drawn: {' '.join(why.split())}", file=sys.stderr)
     if args.format == "json":
         sys.stdout.write(json.dumps(result_dict(tclass), indent=2, sort_keys=True) + "\n")
     else:

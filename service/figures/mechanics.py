@@ -333,30 +333,45 @@ def motion_svg(snapshots: Sequence[Mapping[str, Any]]) -> str:
 
 
 def write_class_figures(
-    tclass: Any, directory: Path, *, snapshots_deg: Sequence[float] | None = None
+    tclass: Any,
+    directory: Path,
+    *,
+    snapshots_deg: Sequence[float] | None = None,
+    skipped: list[tuple[str, str]] | None = None,
 ) -> list[Path]:
     """Write ``FIGURE_FILES`` for a class into ``directory``; returns the paths written.
 
-    The toppling graph and the motion need Problem (1)'s data functions; they are drawn for
-    J_max with its used contacts.
+    The toppling graph and the motion need Problem (1)'s data functions on J_max with its
+    used contacts; when those are undefined (invalid design, contact lost) the figure is
+    skipped and ``(file name, reason)`` is appended to ``skipped``.
     """
     from core import admissibility
+    from core.errors import JawqcError
 
     directory = Path(directory)
-    out: list[Path] = []
     figs: list[tuple[str, str]] = [("tolerance-class.svg", class_figure_svg(tclass))]
-    graph = getattr(admissibility, "toppling_graph_data", None)
-    if graph is not None and tclass.toppling_vertex is not None:
-        figs.append(("toppling-graph.svg", toppling_graph_svg(graph(tclass.design))))
-    snaps = getattr(admissibility, "motion_snapshots", None)
-    if snaps is not None and tclass.toppling_vertex is not None:
-        theta_f = float(tclass.design.part.theta_f_deg)
-        thetas = (
-            list(snapshots_deg)
-            if snapshots_deg is not None
-            else [theta_f * k / 5 for k in range(6)]
-        )
-        figs.append(("motion.svg", motion_svg(snaps(tclass.design, thetas))))
+    theta_f = float(tclass.design.part.theta_f_deg)
+    thetas = (
+        list(snapshots_deg) if snapshots_deg is not None else [theta_f * k / 5 for k in range(6)]
+    )
+    makers = (
+        (
+            "toppling-graph.svg",
+            lambda: toppling_graph_svg(admissibility.toppling_graph_data(tclass.design)),
+        ),
+        ("motion.svg", lambda: motion_svg(admissibility.motion_snapshots(tclass.design, thetas))),
+    )
+    for name, make in makers:
+        if tclass.toppling_vertex is None or tclass.pushing_vertex is None:
+            if skipped is not None:
+                skipped.append((name, "the toppling/pushing vertices are undefined"))
+            continue
+        try:
+            figs.append((name, make()))
+        except (JawqcError, ValueError) as exc:
+            if skipped is not None:
+                skipped.append((name, str(exc)))
+    out: list[Path] = []
     for name, svg in figs:
         path = directory / name
         path.write_text(svg, encoding="utf-8")

@@ -54,17 +54,25 @@ class Outcome:
     fit_seconds: float
 
 
-def jsonable(x: Any) -> Any:
-    """Plain JSON values from core dicts (numpy arrays/scalars, tuples; non-finite -> None)."""
+def jsonable(x: Any, ndigits: int | None = None) -> Any:
+    """Plain JSON values from core dicts (numpy arrays/scalars, tuples; non-finite -> None);
+    floats rounded to ``ndigits`` decimals when given (pictures only, never results)."""
     if isinstance(x, dict):
-        return {str(k): jsonable(v) for k, v in x.items()}
+        return {str(k): jsonable(v, ndigits) for k, v in x.items()}
     if isinstance(x, list | tuple):
-        return [jsonable(v) for v in x]
+        return [jsonable(v, ndigits) for v in x]
     if hasattr(x, "tolist"):
-        return jsonable(x.tolist())
+        return jsonable(x.tolist(), ndigits)
     if isinstance(x, float):
-        return x if math.isfinite(x) else None
+        if not math.isfinite(x):
+            return None
+        return x if ndigits is None else round(x, ndigits)
     return x
+
+
+#: overlay pictures: at most this many profile points, coordinates to 0.1 um (mm, 4 decimals)
+OVERLAY_POINTS = 2000
+OVERLAY_DIGITS = 4
 
 
 @lru_cache(maxsize=64)
@@ -166,7 +174,7 @@ def run_inspection(
         result = inspect_scan(cloud, tclass, side, progress=progress)
         verdict = str(result.verdict)
         result_doc = jsonable(result.to_dict())
-        overlay = jsonable(result.overlay_data(tclass))
+        overlay = jsonable(result.overlay_data(tclass, max_points=OVERLAY_POINTS), OVERLAY_DIGITS)
     except LeaseLost:
         raise
     except Exception as exc:  # every failure of an accepted scan ends 'rejected'

@@ -205,3 +205,41 @@ def test_contact_lost_by_hand(seed_doc: dict[str, Any]) -> None:
     end = np.degrees(np.arcsin(z / r4) - a4)
     assert top["intervals"]["CONTACT_LOST"][0][1] == pytest.approx(end, abs=1e-6)
     assert res.pushing is None and res.trajectory is None and res.notes
+
+
+def test_validation_node_lists_edges_snaps_roles_and_lengths(seed_design: Design) -> None:
+    segs = {
+        s["label"]: s for s in check_admissible(seed_design).to_dict()["validation"]["segments"]
+    }
+    assert segs["R2"]["edge"] == "e3" and segs["R2"]["roles"] == {"p": "tip", "q": "toppling"}
+    assert segs["L2"]["roles"] == {"p": "tip", "q": "pushing"}
+    assert segs["R1"]["length_mm"] == pytest.approx(58.637, abs=1e-3)
+    assert max(segs["R1"]["snap_mm"]) < 6e-4
+
+
+@settings(
+    max_examples=6, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    perm_r=st.permutations([0, 1]),
+    perm_l=st.permutations([0, 1]),
+    flips=st.lists(st.booleans(), min_size=4, max_size=4),
+)
+def test_segment_order_and_orientation_do_not_matter(
+    seed_doc: dict[str, Any], perm_r: list[int], perm_l: list[int], flips: list[bool]
+) -> None:
+    """Relabelling the modules (order, p/q orientation) changes no verdict and no margin."""
+    base = check_admissible(parse_design(seed_doc)).to_dict()
+    d = copy.deepcopy(seed_doc)
+    segs_r = [d["jaws"]["right"]["segments"][j] for j in perm_r]
+    segs_l = [d["jaws"]["left"]["segments"][j] for j in perm_l]
+    for j, seg in enumerate(segs_r + segs_l):
+        if flips[j]:
+            seg.reverse()
+    d["jaws"]["right"]["segments"], d["jaws"]["left"]["segments"] = segs_r, segs_l
+    out = check_admissible(parse_design(d)).to_dict()
+    assert out["failures"] == base["failures"]
+    assert out["contacts"]["used"] == base["contacts"]["used"]
+    for key, val in base["toppling"]["margins"].items():
+        assert out["toppling"]["margins"][key] == pytest.approx(val, abs=1e-9)
+    assert out["form_closure"]["margin"] == pytest.approx(base["form_closure"]["margin"], abs=1e-9)

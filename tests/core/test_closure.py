@@ -111,7 +111,7 @@ def test_lp_and_hull_agree_and_basis_enumeration_equals_highs() -> None:
     rng = np.random.default_rng(7)
     n_fc = 0
     for _ in range(150):
-        k = int(rng.integers(4, 13))
+        k = int(rng.integers(4, 19))  # up to 18 columns: enumeration (<= 16) and HiGHS
         m = rng.normal(size=(3, k)) + rng.normal(size=(3, 1)) * rng.uniform(0.0, 1.5)
         t_fast, t_ref = lp_t(m), _lp_t_highs(m)
         assert t_fast == pytest.approx(t_ref, abs=1e-9)
@@ -159,3 +159,17 @@ def test_strict_mode_cross_checks_the_lp_on_the_seed() -> None:
     pts, nrm, rho, _ = _seed_contacts()
     res = form_closure(pts, nrm, rho, DEFAULT_TOL.replace(strict=True))
     assert res.ok and res.lp_t == pytest.approx(0.0958, abs=5e-4)
+
+
+def test_verdict_and_margins_invariant_under_rotation_about_p() -> None:
+    """Rotating every contact and normal about P is an orthogonal map of wrench space."""
+    pts, nrm, rho, _ = _seed_contacts()
+    ref = form_closure(pts, nrm, rho)
+    rng = np.random.default_rng(5)
+    for ang in rng.uniform(-math.pi, math.pi, 5):
+        c, s = math.cos(ang), math.sin(ang)
+        rot = np.array([[c, -s], [s, c]])
+        res = form_closure(pts @ rot.T, nrm @ rot.T, rho)
+        assert res.ok == ref.ok and res.rank == ref.rank
+        assert res.lp_t == pytest.approx(ref.lp_t, abs=1e-9)
+        assert res.margin == pytest.approx(ref.margin, abs=1e-9)

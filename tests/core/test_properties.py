@@ -81,6 +81,21 @@ def test_generated_parts_and_jaws_pass_validation(seed: int) -> None:
     assert max(snaps) < 1e-9  # built exactly on the edges at theta_f
 
 
+def test_unjittered_seed_generator_rebuilds_the_canonical_jaws(seed_doc: dict[str, Any]) -> None:
+    """jitter_seed_design(scale=1, jitter=0) is the seed J_max (snapped onto its edges)."""
+    d = jitter_seed_design(0, scale=1.0, jitter=0.0)
+    for side in ("right", "left"):
+        got = np.asarray(d["jaws"][side]["segments"], float)
+        want = np.asarray(seed_doc["jaws"][side]["segments"], float)
+        assert np.allclose(got, want, atol=1e-3)  # Table 1 projected: within 0.0006 mm
+    d2 = jitter_seed_design(0, scale=2.0, jitter=0.0)
+    assert np.allclose(np.asarray(d2["jaws"]["right"]["segments"]), 2 * got_right(d), atol=1e-9)
+
+
+def got_right(d: dict[str, Any]) -> Any:
+    return np.asarray(d["jaws"]["right"]["segments"], float)
+
+
 @settings(max_examples=2, deadline=None, derandomize=True)
 @given(seed=SEEDS, kind=st.sampled_from(["random", "jitter"]))
 def test_admitted_designs_are_admitted_at_the_ci_step(seed: int, kind: str) -> None:

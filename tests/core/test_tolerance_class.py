@@ -249,3 +249,20 @@ def test_form_closure_binds_on_the_seed_without_r1() -> None:
     above = check_admissible(jaw_at_lambda(tc, tc.lambda_max + 1e-5, declare_contacts=False))
     assert below.admissible
     assert above.failures == ("FORM_CLOSURE",)
+
+
+@pytest.mark.parametrize("s", [0.5, 2.0])
+def test_lambda_max_scales_with_the_design(s: float, seed_class: ToleranceClass) -> None:
+    """Scaling part, COM and jaws by s scales lambda_max by s and keeps the binding."""
+    doc = json.loads((SAMPLES / "design.json").read_text())
+    doc["part"]["vertices"] = [[x * s, z * s] for x, z in doc["part"]["vertices"]]
+    doc["part"]["com"] = [c * s for c in doc["part"]["com"]]
+    for side in ("right", "left"):
+        doc["jaws"][side]["segments"] = [
+            [[x * s, z * s] for x, z in seg] for seg in doc["jaws"][side]["segments"]
+        ]
+    tc = tolerance_class(parse_design(doc))
+    assert tc.binding == seed_class.binding
+    assert tc.lambda_max is not None and seed_class.lambda_max is not None
+    assert tc.lambda_max == pytest.approx(s * seed_class.lambda_max, rel=1e-9)
+    assert tc.j_min_check is not None and tc.j_min_check["admissible"] is True

@@ -219,6 +219,9 @@ def test_separation_pole_with_frictionless_table_corner(seed_doc: dict[str, Any]
     the intended-motion forces blow up and change sign (SEPARATION; docs/mechanics.md §F)."""
     res = _with_mu(seed_doc, [0.0, 0.41], [0.0, 1.1])
     assert _iv(res, "SEPARATION") == [pytest.approx([24.313, 25.0], abs=0.01)]
+    crit = res.to_dict()["toppling"]["critical_friction"]["SEPARATION"]
+    assert (crit["mu_A"], crit["mu_A'"], crit["mu_s"]) == (0.41, 0.41, 0.0)
+    assert crit["N"] < 0
 
 
 def test_eps_moving_forbids_switches(seed_paper_design: Design, seed_doc: dict[str, Any]) -> None:

@@ -18,13 +18,9 @@ import shapely
 from core.design import Design, module_polygons, parse_design, resolve_plate
 from core.geometry import part_geometry
 from core.kinematics import contact_kinematics
+from core.quasi_vertex import quasi_vertex_jaw, quasi_vertex_test
 from core.tolerances import DEFAULT_TOL
-from core.trajectory import (
-    combine_trajectories,
-    erode_convex,
-    quasi_vertex_test,
-    trajectory_clearance,
-)
+from core.trajectory import combine_trajectories, erode_convex, trajectory_clearance
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples" / "seed"
 A_ID, AP_ID = (5.905, 95.568), (-6.641, 3.707)  # identified a4, a8
@@ -287,3 +283,110 @@ def test_short_dips_between_grid_points_are_found() -> None:
             assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.011)
             short += sum(b - a for a, b in res.intervals_deg) < 3.0
     assert short >= 2
+
+
+def test_the_blocking_feature_is_named() -> None:
+    d = _design("design-paper-labels.json")
+    for side, module in (("right", "R2"), ("left", "L2")):
+        js = d.right if side == "right" else d.left
+        pieces = module_polygons(js.segments, resolve_plate(d, side), side)
+        t, bps = kinematics_translation(d, A_PAPER, AP_PAPER, side)
+        res = trajectory_clearance(
+            d.part.vertices,
+            pieces,
+            t,
+            25.0,
+            side=side,
+            breakpoints_deg=bps,
+            piece_labels=[f"{side[0].upper()}1", f"{side[0].upper()}2", "plate"],
+        )
+        assert module in res.blocking  # a4 (a8) protrudes when a2 (a6) touches
+        assert res.to_dict()["blocking"] == list(res.blocking)
+    seed = _design("design.json")
+    pieces = module_polygons(seed.right.segments, resolve_plate(seed, "right"), "right")
+    plate = np.array([[46.0, 10.0], [56.0, 10.0], [56.0, 100.0], [46.0, 100.0]])
+    t, _ = kinematics_translation(seed, A_ID, AP_ID, "right")
+    res = trajectory_clearance(
+        seed.part.vertices,
+        [*pieces[:-1], plate],
+        t,
+        25.0,
+        side="right",
+        piece_labels=["R1", "R2", "plate"],
+    )
+    assert res.blocking == ("plate",) and res.features == ("plate",)
+
+
+def test_quasi_vertex_jaw_groups_segments_by_edge() -> None:
+    d = _design("design-paper-labels.json")
+    t, bps = contact_translation(d.part.vertices, A_PAPER, "right")
+    segs = [(1, d.right.segments[0]), (2, d.right.segments[1])]  # [a1, a2] on e2, [a3, a4] on e3
+    res = quasi_vertex_jaw(d.part.vertices, 25.0, segs, t, breakpoints_deg=bps)
+    assert [r.edge for r in res] == [1, 2]
+    e3 = res[1].to_dict()
+    assert e3["edge"] == "e3" and e3["ok"] is True
+    assert any(
+        c["vertex"] == "v4" and c["x_mm"] == pytest.approx(47.21, abs=0.01) for c in e3["crossings"]
+    )
+
+
+def test_undefined_translation_is_a_clear_error() -> None:
+    from core.errors import GeometryError
+
+    d = _design("design.json")
+    pieces = module_polygons(d.right.segments, resolve_plate(d, "right"), "right")
+
+    def lost(theta: np.ndarray) -> np.ndarray:
+        return np.where(theta > 0.2, np.nan, 0.0)
+
+    with pytest.raises(GeometryError, match="undefined"):
+        trajectory_clearance(d.part.vertices, pieces, lost, 25.0, side="right")
+
+
+def _random_part(rng: np.random.Generator) -> np.ndarray:
+    """Random convex CCW polygon with v1 = (0, 0) and e1 on the +x axis."""
+    from scipy.spatial import ConvexHull
+
+    k = int(rng.integers(5, 9))
+    ang = np.sort(rng.uniform(0.0, 2 * math.pi, k))
+    rad = rng.uniform(30.0, 60.0, k)
+    pts = np.column_stack([rad * np.cos(ang), rad * np.sin(ang)])
+    hull = pts[ConvexHull(pts).vertices]  # CCW
+    e = hull[1] - hull[0]
+    a = -math.atan2(e[1], e[0])
+    rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+    return (hull - hull[0]) @ rot.T
+
+
+def test_event_method_equals_dense_sweep_on_random_parts() -> None:
+    """Random convex parts, contact heights (regime breakpoints included) and obstacles: §8.2 == §8.1."""
+    rng = np.random.default_rng(23)
+    outcomes = {True: 0, False: 0}
+    switched = 0
+    for _ in range(12):
+        v = _random_part(rng)
+        alpha = np.arctan2(v[2:, 1], v[2:, 0])
+        theta_land = math.degrees(math.pi - float(np.max(alpha)))
+        theta_f = float(rng.uniform(5.0, max(6.0, 0.8 * min(theta_land, 60.0))))
+        th = math.radians(theta_f)
+        rot = np.array([[math.cos(th), -math.sin(th)], [math.sin(th), math.cos(th)]])
+        vf = v @ rot.T
+        z_a = float(rng.uniform(0.2, 0.6)) * float(vf[:, 1].max())
+        # A on the right-hand boundary of the final pose at height z_a
+        chord = shapely.LineString([(-1e3, z_a), (1e3, z_a)]).intersection(shapely.Polygon(vf))
+        x_a = chord.bounds[2]
+        t, bps = contact_translation(v, (x_a, z_a), "right")
+        switched += bool(bps and any(b < theta_f for b in bps))
+        for _ in range(3):
+            x0, z0 = x_a + rng.uniform(-15.0, 25.0), rng.uniform(0.5, 1.2 * float(vf[:, 1].max()))
+            w, h = rng.uniform(1.0, 12.0), rng.uniform(1.0, 12.0)
+            box = np.array([[x0, z0], [x0 + w, z0], [x0 + w, z0 + h], [x0, z0 + h]])
+            res = trajectory_clearance(v, [box], t, theta_f, side="right", breakpoints_deg=bps)
+            thetas, hits = dense_collisions(v, [box], t, theta_f, 0.02)
+            outcomes[res.ok] += 1
+            if hits.any():
+                assert not res.ok
+                assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.021)
+            else:
+                assert res.ok or all(b - a < 0.02 for a, b in res.intervals_deg)
+    assert outcomes[True] and outcomes[False] and switched

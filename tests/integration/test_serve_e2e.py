@@ -134,6 +134,22 @@ def test_jawqc_serve_inspects_an_uploaded_scan(
         with ThreadPoolExecutor(4) as pool:
             answers = list(pool.map(lambda _: retry(), range(4)))
         assert {code for code, _ in answers} <= {201, 202} and len({i for _, i in answers}) == 1
+
+        # the same bytes from 3 stations at once (distinct keys): 3 inspections sharing one scan
+        def station(k: int) -> tuple[int, str, str]:
+            r = httpx.post(
+                f"{base}/v1/inspections",
+                files={"scan": ("same.ply", scan)},
+                data={"class_revision": revision, "side": "right", "station": f"QC-{k}"},
+                headers=h | {"Idempotency-Key": f"e2e-station-{k}"},
+                timeout=120,
+            )
+            return r.status_code, r.json()["id"], r.json()["scan"]["sha256"]
+
+        with ThreadPoolExecutor(3) as pool:
+            many = list(pool.map(station, range(3)))
+        assert [c for c, _, _ in many] == [201, 201, 201]
+        assert len({i for _, i, _ in many}) == 3 and len({sha for _, _, sha in many}) == 1
     finally:
         _stop(proc)
     # a restart keeps everything and prints no new key
@@ -142,7 +158,60 @@ def test_jawqc_serve_inspects_an_uploaded_scan(
         lines = _wait_ready(proc, base, tmp_path / "serve2.log")
         assert not any("bootstrap admin API key" in ln for ln in lines)
         listed = httpx.get(f"{base}/v1/inspections", headers=h, timeout=5).json()
-        assert listed["count"] == 2
+        assert listed["count"] == 5
         assert httpx.get(f"{base}/v1/tolerance-classes", headers=h, timeout=5).json()["count"] == 1
+    finally:
+        _stop(proc)
+
+
+def test_two_workers_share_the_job_table(tmp_path: Path, seed_tclass: Any) -> None:
+    """`--workers 2`: both processes migrate/seed safely and each queued job runs exactly once."""
+    from tests.service.conftest import synth_scan_bytes
+
+    port = _free_port()
+    base = f"http://127.0.0.1:{port}"
+    log = tmp_path / "serve.log"
+    exe = Path(sys.executable).with_name("jawqc")
+    cmd = [str(exe), "serve"] if exe.exists() else [sys.executable, "-m", "service.cli", "serve"]
+    env = os.environ | {
+        "JAWQC_DATA_DIR": str(tmp_path / "var"),
+        "JAWQC_PORT": str(port),
+        "JAWQC_WORKERS": "2",
+        "JAWQC_SYNC_MAX_POINTS": "1000",
+        "JAWQC_JOB_EXECUTOR": "thread",
+        "JAWQC_JOB_POLL_SECONDS": "0.2",
+        "JAWQC_LOG_LEVEL": "WARNING",
+    }
+    env.pop("JAWQC_DATABASE_URL", None)
+    with open(log, "wb") as out:
+        proc = subprocess.Popen(cmd, cwd=ROOT, env=env, stdout=out, stderr=subprocess.STDOUT)
+    try:
+        lines = _wait_ready(proc, base, log)
+        key = next(ln.rsplit(" ", 1)[1] for ln in lines if "bootstrap admin API key" in ln)
+        h = {"X-API-Key": key}
+        time.sleep(1)  # both workers up
+        assert httpx.get(f"{base}/v1/tolerance-classes", headers=h).json()["count"] == 1
+        scan = synth_scan_bytes(seed_tclass, tmp=tmp_path, n_points=8000)
+        jobs = []
+        for i in range(3):
+            r = httpx.post(
+                f"{base}/v1/inspections",
+                files={"scan": (f"{i}.ply", scan)},
+                data={"class_revision": seed_tclass.revision, "side": "right", "serial": f"SN-{i}"},
+                headers=h,
+                timeout=60,
+            )
+            assert r.status_code == 202, r.text
+            jobs.append(r.headers["Location"])
+        deadline = time.monotonic() + 90
+        done: list[dict[str, Any]] = []
+        while time.monotonic() < deadline:
+            done = [httpx.get(f"{base}{j}", headers=h).json() for j in jobs]
+            if all(j["state"] in ("succeeded", "failed") for j in done):
+                break
+            time.sleep(0.3)
+        assert [j["state"] for j in done] == ["succeeded"] * 3
+        assert [j["attempts"] for j in done] == [1, 1, 1]  # never claimed twice
+        assert sum("bootstrap admin API key" in ln for ln in log.read_text().splitlines()) == 1
     finally:
         _stop(proc)

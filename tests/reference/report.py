@@ -24,9 +24,12 @@ def machine() -> str:
                 break
     except OSError:  # pragma: no cover
         pass
+    load = ", ".join(f"{x:.1f}" for x in os.getloadavg())
     return (
         f"{os.cpu_count()} cores ({cpu}), CPython {platform.python_version()}, numpy "
-        f"{np.__version__}, scipy {scipy.__version__}, shapely {shapely.__version__}"
+        f"{np.__version__}, scipy {scipy.__version__}, shapely {shapely.__version__}; load "
+        f"average {load} when the table was written (the cores are shared: timings include "
+        "contention)"
     )
 
 

@@ -85,3 +85,16 @@ def test_write_class_figures(seed_class: ToleranceClass, tmp_path: Path) -> None
     assert sorted(p.name for p in paths) == sorted(mechanics.FIGURE_FILES)
     for p in paths:
         ET.fromstring(p.read_text())
+
+
+def test_invalid_design_draws_the_class_figure_and_reports_the_rest(tmp_path: Path) -> None:
+    import json
+
+    doc = json.loads((ROOT / "samples" / "seed" / "design.json").read_text())
+    doc["part"]["vertices"][2] = [20.0, 5.0]  # not convex: INPUT_PART
+    tc = tolerance_class(parse_design(doc))
+    skipped: list[tuple[str, str]] = []
+    paths = mechanics.write_class_figures(tc, tmp_path, skipped=skipped)
+    assert [p.name for p in paths] == ["tolerance-class.svg"]
+    assert sorted(n for n, _ in skipped) == ["motion.svg", "toppling-graph.svg"]
+    assert "not admissible" in _text(paths[0].read_text())

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import yaml
 
 from service.openapi import OPENAPI_PATH, current_spec, render
@@ -32,3 +33,9 @@ def test_errors_are_documented_as_problem_json() -> None:
         assert "application/problem+json" in op["responses"][code]["content"], code
     body = op["requestBody"]["content"]
     assert "multipart/form-data" in body and "application/octet-stream" in body
+
+
+def test_openapi_yaml_is_a_valid_openapi_document() -> None:
+    """An MES integrator's code generator must accept it (OpenAPI 3.1 schema validation)."""
+    validator = pytest.importorskip("openapi_spec_validator")
+    validator.validate(yaml.safe_load(OPENAPI_PATH.read_text(encoding="utf-8")))
