@@ -100,16 +100,29 @@ def main(argv: list[str] | None = None) -> int:
     speed_rows = []
     stage_rows = []
     for n in sizes:
-        ts, stages = [], []
+        ts, stages, cpu = [], [], []
         verdict = ""
         for _ in range(reps[n]):
             t = time.perf_counter()
+            c0 = time.process_time()
             r = inspect_scan(files[n], tc, "right")
             ts.append(time.perf_counter() - t)
+            cpu.append(time.process_time() - c0)
             stages.append(r.timings)
             verdict = r.verdict
         med = statistics.median(ts)
-        speed_rows.append((n, med, min(ts), max(ts), len(ts), verdict, files[n].stat().st_size))
+        speed_rows.append(
+            (
+                n,
+                med,
+                min(ts),
+                max(ts),
+                len(ts),
+                verdict,
+                files[n].stat().st_size,
+                statistics.median(cpu),
+            )
+        )
         keys = ["read", "clean", "match", "datum", "fit", "total"]
         med_st = {k: statistics.median(s[k] for s in stages) for k in keys}
         # the timings are cumulative from the start of measure_scan (except read/total)

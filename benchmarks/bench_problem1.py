@@ -177,6 +177,12 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---|---|---|",
         *[_row(n, ms) for n, ms in rows],
         "",
+        f"Target (median <= 2 ms, stretch 1 ms): not met on this shared machine. Best case (min) of "
+        f"the whole check {min(rows[0][1]):.2f} ms; of it, validation + contacts + kinematics + "
+        f"toppling + pushing (core.validation/contacts/kinematics/toppling/pushing) "
+        f"{sum(min(ms) for _, ms in rows[2:7]):.2f} ms, trajectory {min(rows[7][1]):.2f} ms and form "
+        f"closure {min(rows[8][1]):.2f} ms (core.trajectory / core.closure).",
+        "",
         "Toppling cost vs part size (dome parts of core.testing with jaws per MECHANICS.md, A/A' "
         "declared as the highest jaw-R / lowest jaw-L endpoint; most fail somewhere, so roots are "
         "refined): regimes grow with n (more switches), the cost per theta sample stays O(n) with a "

@@ -41,6 +41,54 @@ def _row(name: str, ms: list[float]) -> str:
     return f"| {name} | {statistics.median(ms):.2f} | {p90:.2f} | {min(ms):.2f} | {len(ms)} |"
 
 
+def _trajectory_scaling(repeat: int) -> list[str]:
+    import shapely
+
+    from core.geometry import part_geometry
+    from core.kinematics import contact_kinematics
+    from core.trajectory import trajectory_clearance
+
+    out = []
+    for n in (5, 10, 20, 50, 100, 200):
+        ang = np.linspace(-math.pi / 2, 1.5 * math.pi, n, endpoint=False)
+        pts = np.column_stack([40 * np.cos(ang), 40 * np.sin(ang)])
+        e = pts[1] - pts[0]
+        a = -math.atan2(e[1], e[0])
+        rot = np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+        v = (pts - pts[0]) @ rot.T
+        th = math.radians(20.0)
+        vf = v @ np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]])
+        poly = shapely.Polygon(vf)
+        z_a, z_b = 0.5 * vf[:, 1].max(), 0.3 * vf[:, 1].max()
+        x_a = shapely.LineString([(-1e3, z_a), (1e3, z_a)]).intersection(poly).bounds[2]
+        x_b = shapely.LineString([(-1e3, z_b), (1e3, z_b)]).intersection(poly).bounds[0]
+        geom = part_geometry(v, v.mean(axis=0), th)
+        kin = contact_kinematics(geom, np.array([x_a, z_a]), np.array([x_b, z_b]))
+        t_r = kin.translation("right")
+        bps = [math.degrees(x) for x in kin.switch_angles_for("right")]
+        m = max(1, n // 5)
+        boxes = [
+            np.array(
+                [
+                    [x_a + 30 + 0.1 * i, z],
+                    [x_a + 31 + 0.1 * i, z],
+                    [x_a + 31 + 0.1 * i, z + 1],
+                    [x_a + 30 + 0.1 * i, z + 1],
+                ]
+            )
+            for i, z in enumerate(np.linspace(1.0, 80.0, m))
+        ]
+        res = trajectory_clearance(v, boxes, t_r, 20.0, side="right", breakpoints_deg=bps)
+        ms = _time(
+            lambda v=v, boxes=boxes, t_r=t_r, bps=bps: trajectory_clearance(
+                v, boxes, t_r, 20.0, side="right", breakpoints_deg=bps
+            ),
+            repeat,
+        )
+        out.append(f"| {n} | {m} | {statistics.median(ms):.2f} | {res.events} |")
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--repeat", type=int, default=50)
@@ -102,6 +150,7 @@ def main(argv: list[str] | None = None) -> int:
             _time(lambda: ToleranceClass.from_dict(doc), args.repeat),
         ),
     ]
+    scale_rows = _trajectory_scaling(max(3, args.repeat // 10))
     lines = [
         SECTION,
         "",
@@ -117,6 +166,13 @@ def main(argv: list[str] | None = None) -> int:
         "| operation | median | p90 | min | n |",
         "|---|---|---|---|---|",
         *(_row(n, ms) for n, ms in rows),
+        "",
+        "Trajectory clearance of one jaw vs part size (regular n-gon, n/5 small modules beside "
+        "the path, core.kinematics translation; exact events with bounding-box pruning):",
+        "",
+        "| n | modules | median ms | events |",
+        "|---|---|---|---|",
+        *scale_rows,
         "",
     ]
     text = "\n".join(lines)

@@ -6,11 +6,11 @@ with 0.4 n modules per jaw (the seed's ratio: n = 5, 2 modules per jaw) built by
 core.testing.build_jaws_for_part. The contacts are declared (highest jaw-R endpoint, lowest
 jaw-L endpoint) so that every design runs the whole of Problem (1) (with many modules the first
 touch is often a face, which would stop the evaluation at INPUT_CONTACT_AMBIGUOUS). Each design
-is parsed once and ``check_admissible`` timed ``--repeat`` times (median); the table reports the
+is parsed once and ``check_admissible`` timed ``--repeat`` times (minimum); the table reports the
 median over designs, the local growth exponent d log t / d log n, and t/t(5) next to (n/5)^3.
 The brute-force reference (0.1 deg) is timed once per n for comparison.
 
-Seed speed-up: fast check_admissible / tolerance_class (median of ``--repeat-seed`` runs)
+Seed speed-up: fast check_admissible / tolerance_class (minimum of ``--repeat-seed`` runs)
 against the reference at 0.01 deg (Problem (1) alone, and with lambda_max).
 
 Usage: .venv/bin/python benchmarks/bench_scaling.py [--designs 3] [--no-write]
@@ -54,17 +54,18 @@ def scaling_design(n: int, seed: int) -> dict[str, Any]:
 
 
 def _time(fn: Any, repeat: int) -> float:
+    """Minimum wall time of ``repeat`` calls (the best estimate on shared, loaded cores)."""
     ts = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         fn()
         ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+    return min(ts)
 
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--designs", type=int, default=3)
+    ap.add_argument("--designs", type=int, default=5)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--repeat-seed", type=int, default=50)
     ap.add_argument("--no-write", action="store_true")
@@ -106,7 +107,7 @@ def main() -> int:
         m = f"{len(d0['jaws']['right']['segments'])}/{len(d0['jaws']['left']['segments'])}"
         rows.append((n, m, statistics.median(meds), refs[0]))
         print(
-            f"n={n:4d} m={m:3d} fast {statistics.median(meds) * 1e3:9.2f} ms  ref(0.1deg) {refs[0]:.2f} s"
+            f"n={n:4d} m={m} fast {statistics.median(meds) * 1e3:9.2f} ms  ref(0.1deg) {refs[0]:.2f} s"
         )
     ln = np.log([r[0] for r in rows])
     lt = np.log([r[2] for r in rows])
@@ -118,7 +119,7 @@ def main() -> int:
         f"Measured {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {machine()}.",
         "",
         f"Method: `benchmarks/bench_scaling.py --designs {args.designs} --repeat {args.repeat}`. "
-        "Seed: in-process medians of repeated calls on the parsed design "
+        "Seed: in-process minimum of repeated calls on the parsed design "
         f"({args.repeat_seed} runs for Problem (1), {max(5, args.repeat_seed // 5)} for Problem (2)); "
         "the reference (tests/reference/brute.py, 0.01 deg, one run) computes the same quantities "
         "by brute force.",
@@ -129,10 +130,10 @@ def main() -> int:
         f"| Problem (2) `tolerance_class` | {f2 * 1e3:.2f} ms | {r2:.2f} s | {r2 / f2:,.0f}x |",
         "",
         f"Scaling: {args.designs} dome parts per n, 0.4 n modules per jaw, contacts declared so the "
-        "whole of Problem (1) runs; fast time = median over designs of the median of "
-        f"{args.repeat} calls. Exponent = local slope d log t / d log n.",
+        "whole of Problem (1) runs; fast time = median over designs of the minimum of "
+        f"{args.repeat} calls. Exponent = local slope d log t / d log n. The cost depends on the number of regimes and of sign changes to bracket, not on n alone, so single designs vary (the reference column is one design per n and stops early where contacts are lost).",
         "",
-        "| n | modules R/L (first design) | fast Problem (1) (ms) | exponent vs previous n | t/t(5) | (n/5)^3 | reference 0.1 deg (s) |",
+        "| n | modules R/L (first design) | fast Problem (1) (ms) | exponent vs previous n | t/t(5) | (n/5)^3 | reference 0.1 deg, first design (s) |",
         "|---|---|---|---|---|---|---|",
     ]
     for j, (n, m, t, tr) in enumerate(rows):

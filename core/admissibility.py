@@ -69,7 +69,7 @@ class LengthResult:
     """LENGTH at lambda = 0 (§10): L_s >= l_min (and > 0) for every segment."""
 
     ok: bool
-    segments: dict[str, dict[str, float]]
+    segments: dict[str, dict[str, Any]]
 
     def to_dict(self) -> dict[str, Any]:
         """``{"ok", "segments": {label: {"length_mm", "tips", "lambda_len_mm"}}}``."""
@@ -177,7 +177,7 @@ def _final(vd: ValidatedDesign, tol: Tolerances) -> tuple[FormClosureResult, Eps
 
 def _length(vd: ValidatedDesign, cr: ContactResult) -> LengthResult:
     lmin = vd.design.min_contact_length
-    out: dict[str, dict[str, float]] = {}
+    out: dict[str, dict[str, Any]] = {}
     ok = True
     for side in SIDES:
         for s in vd.segments[side]:
@@ -186,7 +186,7 @@ def _length(vd: ValidatedDesign, cr: ContactResult) -> LengthResult:
             good = length >= lmin and length > 0.0
             ok &= good
             bound = (length - lmin) / tips if tips else math.inf
-            out[s.label] = {"length_mm": length, "tips": float(tips), "lambda_len_mm": bound}
+            out[s.label] = {"length_mm": length, "tips": int(tips), "lambda_len_mm": bound}
     return LengthResult(ok, out)
 
 
@@ -366,7 +366,8 @@ def motion_snapshots(
     Frame: the semi-position (P at the origin, part rotated by theta); each jaw X is drawn
     shifted by -t_X(theta), which is the same relative placement as the part at t_X in the jaw
     frame (§3). Each dict: ``theta_deg``, ``part`` (n, 2) list, ``jaws`` {side: [polygons]},
-    ``contacts`` {side: [x, z]}, ``t`` {side: mm}.
+    ``contacts`` {side: [x, z]}, ``t`` {side: mm}; JSON-ready. Where a contact is lost, that
+    side's ``t`` and contact are None and its polygon list is empty.
     """
     vd, cr, kin = _prepared(design, tol)
     geom = vd.geometry
@@ -384,11 +385,16 @@ def motion_snapshots(
             "theta_deg": math.degrees(float(theta)),
             "part": rotate(geom.vertices, float(theta)).tolist(),
         }
-        snap["t"] = {s: float(t[s][j]) for s in SIDES}
-        shift = {s: np.array([-t[s][j], 0.0]) for s in SIDES}
-        snap["jaws"] = {s: [(poly + shift[s]).tolist() for poly in pieces[s]] for s in SIDES}
-        used = {s: cr.used[s] for s in SIDES}
-        snap["contacts"] = {s: (np.asarray(used[s]) + shift[s]).tolist() for s in SIDES}
+        snap["t"], snap["jaws"], snap["contacts"] = {}, {}, {}
+        for side in SIDES:
+            ts = float(t[side][j])
+            if not math.isfinite(ts):  # contact lost at this theta: the jaw position is undefined
+                snap["t"][side], snap["jaws"][side], snap["contacts"][side] = None, [], None
+                continue
+            shift = np.array([-ts, 0.0])
+            snap["t"][side] = ts
+            snap["jaws"][side] = [(poly + shift).tolist() for poly in pieces[side]]
+            snap["contacts"][side] = (np.asarray(cr.used[side]) + shift).tolist()
         snaps.append(snap)
     return snaps
 

@@ -216,7 +216,8 @@ def band_refit_line(
 
     ``t_range`` (mm, along ``start`` from its centroid) limits the points to a piece of the
     line. The band is re-selected around each refit (``iterations`` times), so the result
-    depends only on the points, not on how exactly the start line was found.
+    depends only on the points, not on how exactly the start line was found; inside the band,
+    points beyond 3.5 robust (MAD) sigmas are left out (outliers that happen to fall in it).
     """
     p = np.asarray(pts, dtype=np.float64).reshape(-1, 2)
     fit: LineFit | FailedFit = start
@@ -225,14 +226,20 @@ def band_refit_line(
     t0 = _proj(p, c0, e0)
     sel_t = (t0 >= lo) & (t0 <= hi)
     pp = p[sel_t]
-    for _ in range(max(iterations, 1)):
+    cut = band
+    for i in range(max(iterations, 1) + 1):
         assert isinstance(fit, LineFit)
         d = np.abs(_proj(pp, fit.centroid, fit.normal))
-        inl = pp[d <= band]
-        new = LineFit.from_points(inl, min_points=tol.min_face_points)
+        inl = d <= cut
+        new = LineFit.from_points(pp[inl], min_points=tol.min_face_points)
         if isinstance(new, FailedFit):
             return new
         fit = new.orient(start.normal)
+        if i == 0 or i == iterations - 1:
+            # robust cut: 3.5 MAD-sigmas of the band residuals (outlier spikes that fall in
+            # the band are not the face), never wider than the band, never below band/5
+            r = np.abs(fit.signed_distance(pp[d <= band]))
+            cut = min(band, max(3.5 * 1.4826 * float(np.median(r)), band / 5.0))
     return fit
 
 

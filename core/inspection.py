@@ -257,7 +257,7 @@ def judge_measurement(
                 continue
             wl = fit.point_at(float(fit.along(w)[0]))
             dev = float((wl - p0) @ n0)
-            u = line_u_at(fit, wl, nominal.scanner_sigma)
+            u = float(np.hypot(line_u_at(fit, wl, nominal.scanner_sigma), tol.u_fit_floor))
             if abs(dev) >= abs(best_dev):
                 best_dev, best_u = dev, u
         U_prof = expanded(best_u, tol)

@@ -212,7 +212,8 @@ class ContactKinematics:
             e = edges[reg]
             safe = np.where(e >= 0, e, 0)
             phi = geom.psi[safe] + th
-            x = edge_abscissa(geom.d[safe], phi, z0)
+            with np.errstate(divide="ignore", invalid="ignore"):  # lost regimes are masked
+                x = edge_abscissa(geom.d[safe], phi, z0)
             return np.asarray(np.where(e >= 0, x0 - x, np.nan))
 
         return t_of

@@ -95,6 +95,7 @@ def measure_jaw(
     contacts: list[LineFit | FailedFit] = []
     rough: list[tuple[Array | None, Array | None]] = []
     shared_ends = {e for pair in nominal.shared_corners(tol) for e in pair}
+    floor = np.eye(2) * tol.u_fit_floor**2
     for k in range(nominal.m):
         p, q = nominal.segments[k]
         e, n = nominal.direction(k), nominal.outward_normal(k)
@@ -186,7 +187,7 @@ def measure_jaw(
             if isinstance(hz, LineFit):
                 v = intersect_lines(cf, hz)
                 if v is not None:
-                    cov = vertex_covariance(cf, hz, v, sigma) + datum_u.covariance(v)
+                    cov = vertex_covariance(cf, hz, v, sigma) + datum_u.covariance(v) + floor
                     pair.append(MeasuredVertex(lab, v, cov, "horizontal", "", hz))
                     continue
             r2 = rough[other[0]][other[1]] if other is not None else None
@@ -196,7 +197,7 @@ def measure_jaw(
                 v = intersect_lines(cf, cf2)
                 # a closed corner: the two faces' point sets meet (within the corner trim)
                 if v is not None and float(np.hypot(*(r - r2))) <= tol.corner_trim:
-                    cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v)
+                    cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v) + floor
                     pair.append(MeasuredVertex(lab, v, cov, "corner", "", None))
                     continue
             why = (
@@ -260,9 +261,9 @@ def _corner_horizontals(
     """
     xf, trim, hs = nominal.plate.x_front, tol.corner_trim, tol.horizontal_search
     if nominal.side == "right":
-        x_a, x_b = max(ra[0], rb[0]) + trim, xf - trim
+        x_a, x_b = min(ra[0], rb[0]) + trim, xf - trim
     else:
-        x_a, x_b = xf + trim, min(ra[0], rb[0]) - trim
+        x_a, x_b = xf + trim, max(ra[0], rb[0]) - trim
     z_lo, z_hi = min(ra[1], rb[1]) - hs, max(ra[1], rb[1]) + hs
     sel = (fx > x_a) & (fx < x_b) & (fz > z_lo) & (fz < z_hi)
     pts = full_xz[sel]
@@ -284,12 +285,20 @@ def _corner_horizontals(
             break
         c = c_new
     upper = z > 0.5 * (c[0] + c[1])
-    groups = {lo_end: pts[~upper], hi_end: pts[upper]}
-    spread = max(float(g[:, 1].std()) for g in groups.values() if len(g)) if len(pts) else 0.0
+    groups = {}
+    for e_, g in ((lo_end, pts[~upper]), (hi_end, pts[upper])):
+        # each horizontal runs from its own tip to the plate front (not the other face's points)
+        x_tip = (ra if e_ == a else rb)[0]
+        keep = g[:, 0] > x_tip + trim if nominal.side == "right" else g[:, 0] < x_tip - trim
+        groups[e_] = g[keep]
+    spreads = [float(g[:, 1].std()) for g in groups.values() if len(g) >= tol.min_face_points]
     sep = float(c[1] - c[0])
-    sigma = max(spread, nominal.scanner_sigma)
+    sigma = max([*spreads, nominal.scanner_sigma])
     out: dict[tuple[int, int], LineFit | FailedFit] = {}
-    if sep < 6.0 * sigma or min(len(g) for g in groups.values()) < tol.min_face_points:
+    if min(len(g) for g in groups.values()) < tol.min_face_points:
+        why = "its horizontal face has too few points (unseen)"
+        return {lo_end: FailedFit(why), hi_end: FailedFit(why)}
+    if sep < 6.0 * sigma:
         why = f"the corner opened by ~{max(sep, 0.0):.3f} mm: its two horizontals cannot be told apart"
         return {lo_end: FailedFit(why), hi_end: FailedFit(why)}
     band = min(tol.refit_band, sep / 3.0)

@@ -26,6 +26,7 @@ import numpy as np
 from core.cloud import voxel_cloud
 from core.design import Design, JawSpec, PlateSpec
 from core.errors import AlignmentError, ScanSideError
+from core.fitting import LineFit
 from core.inspection import (
     Characteristic,
     Decision,
@@ -178,6 +179,13 @@ def measure_scan(
         alignment = "best-fit"
     say(0.7, "fit")
     meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol)
+    if all(not isinstance(c, LineFit) for c in meas.contacts):
+        raise AlignmentError(
+            "no contact face lies where the aligned nominal expects one: the scan could not be "
+            "aligned to this jaw ("
+            + "; ".join(str(getattr(c, "reason", "")) for c in meas.contacts)
+            + ")"
+        )
     tm["fit"] = time.perf_counter() - t0
     datum = {
         "D1": {"n_points": d1.n_points, "rms": d1.rms},

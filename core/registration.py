@@ -288,14 +288,14 @@ def match_profile(
             s = coarse @ M.T
             lo, hi = np.percentile(s, [1, 99], axis=0)
             c = tc - 0.5 * (lo + hi)
-            M, c = icp_2d(coarse, target, M, c, (12.0, 6.0, 3.0), 4)
+            M, c = icp_2d(coarse, target, M, c, (12.0, 6.0, 3.0), 8)
             d, _, _ = target.query(coarse @ M.T + c, 1.0)
             cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
     cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
     if coarse_only:
         return ProfileMatch(cands[0][3], cands[0][4], cands[0][0], float("nan"), cands[0][0])
     best: ProfileMatch | None = None
-    for frac0, _, _, M, c in cands[:2]:
+    for frac0, _, _, M, c in cands[:4]:
         if frac0 <= 0.0:
             continue
         M, c = icp_2d(fine, target, M, c, (2.0, 0.8, 0.4), tol.icp_iterations)

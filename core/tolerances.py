@@ -84,6 +84,10 @@ class Tolerances:
         rounded edges are not the face).
     end_trim : mm. Points this close to the end faces y = 0, D are left out of profile fits.
     horizontal_search : mm. Half-height of the search zone of a tip's horizontal face.
+    u_fit_floor : mm. Standard uncertainty added in quadrature to every measured vertex
+        coordinate and profile deviation: alignment and face-extent effects that the
+        per-point statistics do not capture (synthetic sweep: errors up to ~2x the purely
+        statistical u; docs/inspection.md §5).
     """
 
     # --- mechanics ---
@@ -132,6 +136,7 @@ class Tolerances:
     corner_trim: float = 1.0
     end_trim: float = 0.5
     horizontal_search: float = 1.5
+    u_fit_floor: float = 0.003
 
     def replace(self, **changes: Any) -> Tolerances:
         """Return a copy with ``changes`` applied (the object itself is frozen)."""

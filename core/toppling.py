@@ -563,14 +563,15 @@ def _refine(
 
 
 def _root(f: Any, a: float, b: float, xtol: float) -> float:
-    fa, fb = f(a), f(b)
-    if fa == 0.0:
-        return a
-    if fb == 0.0:
-        return b
-    if (fa > 0) == (fb > 0):  # the sign flip was a grid artefact (e.g. a pole): take the midpoint
+    """Brent on [a, b]; brentq evaluates both ends itself (zero ends are returned as roots).
+
+    A bracket without a sign change of g (the fail state flipped at a pole or at the strict/
+    non-strict boundary g = 0 of a flat g) returns its midpoint: it is already below 8 xtol.
+    """
+    try:
+        return float(brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps))
+    except ValueError:
         return 0.5 * (a + b)
-    return float(brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps))
 
 
 def _merge(iv: list[tuple[float, float]], xtol: float) -> list[tuple[float, float]]:

@@ -13,11 +13,12 @@ part directly, so every static test is exactly the §8.1 predicate:
 * event type 2: jaw vertex w crossing the line of an eroded part edge i,
   f = (w - q_i(theta)) . n_i(theta).
 
-Crossings of the *lines* are a superset of the crossings with the foot inside the
-edge, which only adds test points; it never removes one. Roots are bracketed on a
-fixed grid of ``tol.grid_per_regime`` intervals per regime (regimes = [0, theta_f]
-split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by vectorised
-bisection to ``tol.root_xtol_deg``. The overlap is tested (separating-axis test of
+Roots are found for the edge lines and kept only where the crossing point lies on the
+edge (a line crossing beyond the edge changes no overlap); pairs that cannot meet on a
+regime (bounding boxes of the sampled motion) are skipped. Roots are
+bracketed on a fixed grid of ``tol.grid_per_regime`` intervals per regime (regimes =
+[0, theta_f] split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by a
+vectorised Illinois iteration to ``tol.root_xtol_deg``. The overlap is tested (separating-axis test of
 the convex eroded part against each convex jaw piece) at theta = 0, at theta_f and
 at the midpoint of every inter-event interval. With the erosion the contact pair
 (A against its own contact edge) is a constant tol_pen, never a root; for
@@ -226,6 +227,13 @@ class _Scene:
     ja: Array  # (E, 2) jaw edge starts
     jd: Array  # (E, 2) jaw edge unit directions
     jw: Array  # (W, 2) jaw vertices
+    jl: Array  # (E,) jaw edge lengths
+    je_min: Array  # (E, 2) bounding-box corners of the jaw edges
+    je_max: Array  # (E, 2)
+    body_u: Array  # (n, 2) unit edge directions of the eroded part, body frame
+    body_len: Array  # (n,) eroded edge lengths
+    body_lo: Array  # (n,) n_i . v_i (support value of edge i along its inward normal)
+    body_width: Array  # (n,) width of the part along n_i (rigid-motion invariant)
     pieces: tuple[Array, ...]
     piece_axes: tuple[Array, ...]  # per piece (k, 2) unit edge normals
 
@@ -233,11 +241,14 @@ class _Scene:
 def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
     body = erode_convex(part_vertices, delta)
     e = _nxt(body) - body
-    u = e / np.linalg.norm(e, axis=1)[:, None]
+    body_len = np.linalg.norm(e, axis=1)
+    u = e / body_len[:, None]
     body_n = np.column_stack([-u[:, 1], u[:, 0]])
+    proj = body_n @ body.T  # (n axes, n vertices)
+    body_lo = np.einsum("ij,ij->i", body_n, body)
     pieces: list[Array] = []
     axes: list[Array] = []
-    starts, dirs = [], []
+    starts, dirs, lens = [], [], []
     for j, piece in enumerate(jaw_pieces):
         pc = _check_polygon(piece, f"jaw piece {j}")
         if _signed_area2(pc) < 0.0:
@@ -250,61 +261,129 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
         axes.append(np.column_stack([-pd[:, 1], pd[:, 0]]))
         starts.append(pc[keep])
         dirs.append(pd)
+        lens.append(ln[keep])
     if not pieces:
         raise GeometryError("a jaw needs at least one polygon")
     jw = np.concatenate(pieces)  # shared corners repeat: duplicate events merge later
+    ja, jd, jl = np.concatenate(starts), np.concatenate(dirs), np.concatenate(lens)
     return _Scene(
         body=body,
         body_n=body_n,
-        ja=np.concatenate(starts),
-        jd=np.concatenate(dirs),
+        ja=ja,
+        jd=jd,
         jw=jw,
+        jl=jl,
+        je_min=np.minimum(ja, ja + jd * jl[:, None]),
+        je_max=np.maximum(ja, ja + jd * jl[:, None]),
+        body_u=u,
+        body_len=body_len,
+        body_lo=body_lo,
+        body_width=proj.max(axis=1) - body_lo,
         pieces=tuple(pieces),
         piece_axes=tuple(axes),
     )
 
 
+_PROBE_CHUNK = 256
+_PRUNE_MIN = 0  # vertex/edge pairs at or below which every pair is evaluated (no pruning)
+
+
 def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
-    """(k, pieces) True where the eroded part at (theta, t) meets jaw piece p (SAT)."""
-    q = _pose(sc.body, theta, t)  # (k, n, 2)
-    c, s = _rot(theta)
-    pn = np.stack(
-        [
-            c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1],
-            s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1],
-        ],
-        axis=-1,
-    )  # (k, n, 2) part edge normals
+    """(k, pieces) True where the eroded part at (theta, t) meets jaw piece p (SAT).
+
+    Axes: the piece's edge normals (fixed) and the part's edge normals n_i(theta). On its own
+    axis the part projects to [n_i . v_i + t n_i,x, + width_i] (width is invariant under the
+    rigid motion), so no (k, n, n) array is needed. Probes are processed in chunks.
+    """
     hit = np.zeros((len(theta), len(sc.pieces)), dtype=bool)
-    for p_idx, (piece, ax) in enumerate(zip(sc.pieces, sc.piece_axes, strict=True)):
-        # axes of the piece (fixed)
-        pp = piece @ ax.T  # (m, A)
-        qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
-        sep1 = np.any(
-            (qp.max(axis=1) <= pp.min(axis=0)) | (pp.max(axis=0) <= qp.min(axis=1)), axis=1
-        )
-        # axes of the part (moving)
-        pq = np.einsum("knd,kmd->knm", pn, q)  # (k, axes n, verts n)
-        pj = np.einsum("knd,md->knm", pn, piece)  # (k, axes n, piece verts)
-        sep2 = np.any(
-            (pq.max(axis=2) <= pj.min(axis=2)) | (pj.max(axis=2) <= pq.min(axis=2)), axis=1
-        )
-        hit[:, p_idx] = ~(sep1 | sep2)
+    for lo_i in range(0, len(theta), _PROBE_CHUNK):
+        sl = slice(lo_i, lo_i + _PROBE_CHUNK)
+        th, tt = theta[sl], t[sl]
+        q = _pose(sc.body, th, tt)  # (k, n, 2)
+        c, s = _rot(th)
+        nx = c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1]
+        nz = s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1]
+        part_lo = sc.body_lo[None, :] + tt[:, None] * nx  # (k, n)
+        part_hi = part_lo + sc.body_width[None, :]
+        for p_idx, (piece, ax) in enumerate(zip(sc.pieces, sc.piece_axes, strict=True)):
+            pp = piece @ ax.T  # (m, A)
+            qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
+            sep1 = np.any(
+                (qp.max(axis=1) <= pp.min(axis=0)) | (pp.max(axis=0) <= qp.min(axis=1)), axis=1
+            )
+            pj = nx[:, :, None] * piece[None, None, :, 0] + nz[:, :, None] * piece[None, None, :, 1]
+            sep2 = np.any((part_hi <= pj.min(axis=2)) | (pj.max(axis=2) <= part_lo), axis=1)
+            hit[sl, p_idx] = ~(sep1 | sep2)
     return hit
 
 
-def _f_all(sc: _Scene, theta: Array, t: Array) -> tuple[Array, Array]:
-    """Event functions on a theta grid: type 1 (k, n, E) and type 2 (k, W, n)."""
-    q = _pose(sc.body, theta, t)
-    rel = q[:, :, None, :] - sc.ja[None, None, :, :]
-    f1 = sc.jd[None, None, :, 0] * rel[..., 1] - sc.jd[None, None, :, 1] * rel[..., 0]
+def _foot_inside(
+    sc: _Scene,
+    kind: NDArray[np.intp],
+    i: NDArray[np.intp],
+    j: NDArray[np.intp],
+    theta: Array,
+    t: Array,
+    slack: float,
+) -> NDArray[np.bool_]:
+    """At each root: does the crossing point lie on the edge (not only on its line)?"""
     c, s = _rot(theta)
-    nx = c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1]
-    nz = s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1]
-    dx = sc.jw[None, :, None, 0] - q[:, None, :, 0]
-    dz = sc.jw[None, :, None, 1] - q[:, None, :, 1]
-    f2 = dx * nx[:, None, :] + dz * nz[:, None, :]
-    return f1, f2
+    m1 = kind == 1
+    out = np.zeros(len(kind), dtype=bool)
+    if np.any(m1):
+        v = sc.body[i[m1]]
+        qx = c[m1] * v[:, 0] - s[m1] * v[:, 1] + t[m1]
+        qz = s[m1] * v[:, 0] + c[m1] * v[:, 1]
+        a, d, ln = sc.ja[j[m1]], sc.jd[j[m1]], sc.jl[j[m1]]
+        foot = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
+        out[m1] = (foot >= -slack) & (foot <= ln + slack)
+    m2 = ~m1
+    if np.any(m2):
+        v, ub, ln = sc.body[j[m2]], sc.body_u[j[m2]], sc.body_len[j[m2]]
+        cc, ss = c[m2], s[m2]
+        qx = cc * v[:, 0] - ss * v[:, 1] + t[m2]
+        qz = ss * v[:, 0] + cc * v[:, 1]
+        ux = cc * ub[:, 0] - ss * ub[:, 1]
+        uz = ss * ub[:, 0] + cc * ub[:, 1]
+        w = sc.jw[i[m2]]
+        foot = (w[:, 0] - qx) * ux + (w[:, 1] - qz) * uz
+        out[m2] = (foot >= -slack) & (foot <= ln + slack)
+    return out
+
+
+def _candidate_pairs(
+    sc: _Scene, grid: Array, tg: Array, slack: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """(kind, i, j) of the vertex/edge pairs that can meet on this regime (bounding boxes).
+
+    Over the grid each part vertex moves within the box of its samples inflated by twice the
+    largest step between samples (the path between two samples is shorter than that), and a
+    part edge within the union of its endpoints' boxes. A jaw edge outside a vertex box cannot
+    be crossed by that vertex (type 1), a jaw vertex outside an edge box cannot be crossed by
+    that edge (type 2): those pairs have no event and are skipped, which makes the sweep cost
+    proportional to the pairs that are actually near each other.
+    """
+    n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
+    if n * (n_e + n_w) <= _PRUNE_MIN:  # every pair (a switch kept for the equivalence test)
+        k1, e1 = np.divmod(np.arange(n * n_e, dtype=np.intp), n_e)
+        w2, j2 = np.divmod(np.arange(n_w * n, dtype=np.intp), n)
+        kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
+        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2])
+    q = _pose(sc.body, grid, tg)  # (G, n, 2)
+    step = np.sqrt(np.max(np.sum(np.diff(q, axis=0) ** 2, axis=2), axis=0))  # (n,)
+    infl = (2.0 * step + slack)[:, None]
+    pmin, pmax = q.min(axis=0) - infl, q.max(axis=0) + infl  # (n, 2)
+    c1 = np.all(pmin[:, None, :] <= sc.je_max[None, :, :], axis=2) & np.all(
+        sc.je_min[None, :, :] <= pmax[:, None, :], axis=2
+    )  # (n, E)
+    k1, e1 = np.nonzero(c1)
+    emin, emax = np.minimum(pmin, _nxt(pmin)), np.maximum(pmax, _nxt(pmax))  # part edge boxes
+    c2 = np.all(sc.jw[:, None, :] >= emin[None, :, :], axis=2) & np.all(
+        sc.jw[:, None, :] <= emax[None, :, :], axis=2
+    )  # (W, n)
+    w2, j2 = np.nonzero(c2)
+    kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
+    return kind, np.concatenate([k1, w2]).astype(np.intp), np.concatenate([e1, j2]).astype(np.intp)
 
 
 def _picker(
@@ -527,40 +606,32 @@ def trajectory_clearance(
     all_t = tr(all_theta)
     events: list[Array] = []
     offset = 0
+    slack = max(tol.tol_pen, tol.min_segment_length)
     for grid in grids:
         k = len(grid)
         tg = all_t[offset : offset + k]
         offset += k
-        f1, f2 = _f_all(sc, grid, tg)
-        cells, ii, jj = [], [], []
-        dips, dkinds, di, dj = [], [], [], []
-        for kind, f in ((1, f1), (2, f2)):
-            cell, i_idx, j_idx = _brackets(f, tol.min_segment_length)
-            cells.append(cell)
-            ii.append(i_idx)
-            jj.append(j_idx)
-            pt, i_idx, j_idx = _dips(f, tol.min_segment_length)
-            dips.append(pt)
-            dkinds.append(np.full(len(pt), kind, dtype=np.intp))
-            di.append(i_idx)
-            dj.append(j_idx)
+        kind_p, i_p, j_p = _candidate_pairs(sc, grid, tg, slack)
+        if len(kind_p) == 0:
+            continue
+        fpairs = _picker(sc, kind_p, i_p, j_p)
+        f = fpairs(grid[:, None], tg[:, None])  # (G, P)
+        cell, pb = _brackets(f, tol.min_segment_length)
         lo_l, hi_l, flo_l, fhi_l, k_l, i_l, j_l = [], [], [], [], [], [], []
-        for kind, f, cell, i_idx, j_idx in zip((1, 2), (f1, f2), cells, ii, jj, strict=True):
-            if len(cell):
-                lo_l.append(grid[cell])
-                hi_l.append(grid[cell + 1])
-                flo_l.append(f[cell, i_idx, j_idx])
-                fhi_l.append(f[cell + 1, i_idx, j_idx])
-                k_l.append(np.full(len(cell), kind, dtype=np.intp))
-                i_l.append(i_idx)
-                j_l.append(j_idx)
-        pt = np.concatenate(dips)
+        if len(cell):
+            lo_l.append(grid[cell])
+            hi_l.append(grid[cell + 1])
+            flo_l.append(f[cell, pb])
+            fhi_l.append(f[cell + 1, pb])
+            k_l.append(kind_p[pb])
+            i_l.append(i_p[pb])
+            j_l.append(j_p[pb])
+        pt, pd = _dips(f, tol.min_segment_length)
         if len(pt):  # a possible dip through zero between grid points: find the extremum
-            kind_d, i_d, j_d = np.concatenate(dkinds), np.concatenate(di), np.concatenate(dj)
+            kind_d, i_d, j_d = kind_p[pd], i_p[pd], j_p[pd]
             dpick = _picker(sc, kind_d, i_d, j_d)
             lo, hi = grid[pt - 1], grid[pt + 1]
-            f_mid = dpick(grid[pt], tg[pt])
-            sign = np.sign(f_mid)
+            sign = np.sign(f[pt, pd])
 
             def fdip(th: Array, dpick: Any = dpick) -> Array:
                 out: Array = dpick(th, tr(th))
@@ -570,11 +641,10 @@ def trajectory_clearance(
             crossed = np.sign(fx) != sign
             if np.any(crossed):
                 c = crossed
-                f_lo, f_hi = dpick(lo, tg[pt - 1])[c], dpick(hi, tg[pt + 1])[c]
                 lo_l += [lo[c], x[c]]
                 hi_l += [x[c], hi[c]]
-                flo_l += [f_lo, fx[c]]
-                fhi_l += [fx[c], f_hi]
+                flo_l += [f[pt - 1, pd][c], fx[c]]
+                fhi_l += [fx[c], f[pt + 1, pd][c]]
                 k_l += [kind_d[c], kind_d[c]]
                 i_l += [i_d[c], i_d[c]]
                 j_l += [j_d[c], j_d[c]]
@@ -586,16 +656,25 @@ def trajectory_clearance(
             out: Array = fpick(th, tr(th))
             return out
 
-        events.append(
-            _illinois(
-                fsel,
-                np.concatenate(lo_l),
-                np.concatenate(hi_l),
-                np.concatenate(flo_l),
-                np.concatenate(fhi_l),
-                xtol,
-            )
+        roots = _illinois(
+            fsel,
+            np.concatenate(lo_l),
+            np.concatenate(hi_l),
+            np.concatenate(flo_l),
+            np.concatenate(fhi_l),
+            xtol,
         )
+        # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
+        inside = _foot_inside(
+            sc,
+            np.concatenate(k_l),
+            np.concatenate(i_l),
+            np.concatenate(j_l),
+            roots,
+            tr(roots),
+            slack,
+        )
+        events.append(roots[inside])
     ev = np.unique(np.concatenate(events)) if events else np.empty(0)
     ev = ev[(ev > 0.0) & (ev < theta_f)]
     bounds = np.concatenate([[0.0], ev, [theta_f]])

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import logging
 import sys
+from typing import Any
 
 from service.auth import AuthCache
 from service.jobs import queue
@@ -42,7 +43,23 @@ class Runtime:
         )
         self.bootstrap_key: str | None = None
         self.auth_cache = AuthCache()
+        self._celery: Any = None
         self.metrics.watch_queue(self._depth)
+
+    def dispatch(self, job_id: str) -> None:
+        """A job row was committed as queued: wake the local pool and, with a broker, send the
+        Celery hint (a failed send only logs: the row stays queued for any pool)."""
+        self.pool.notify()
+        if not self.settings.broker_url:
+            return
+        try:
+            from service.jobs.celery_app import TASK_NAME, create_celery
+
+            if self._celery is None:
+                self._celery = create_celery(self.settings)
+            self._celery.send_task(TASK_NAME, args=[job_id], queue=self.settings.celery_queue)
+        except Exception:
+            _log.exception("could not hand the job to Celery", extra={"job_id": job_id})
 
     def _depth(self) -> dict[str, int]:
         with self.db.session() as s:
@@ -77,6 +94,8 @@ class Runtime:
         )
 
     def stop(self) -> None:
+        if self._celery is not None:
+            self._celery.close()
         self.pool.stop()
         self.leases.stop()
         self.db.dispose()

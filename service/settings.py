@@ -57,7 +57,12 @@ class Settings(BaseSettings):
     )
     job_poll_seconds: float = Field(1.0, gt=0, description="Idle poll interval of job workers.")
     job_max_attempts: int = Field(3, ge=1, description="Attempts before a job is failed for good.")
-    broker_url: str | None = Field(None, description="Reserved for the Celery runner (scale-out).")
+    broker_url: str | None = Field(
+        None, description="Celery broker (redis://...): also hand queued jobs to Celery workers."
+    )
+    celery_queue: str = Field(
+        "jawqc", min_length=1, max_length=100, description="Celery queue name."
+    )
 
     seed: bool = Field(True, description="Preload samples/seed/design.json on start (idempotent).")
     seed_path: Path | None = Field(

@@ -325,7 +325,7 @@ def create_inspection(
                         rt.blobs.discard(temp.sha256)
             raise
     if not synchronous:
-        rt.pool.notify()
+        rt.dispatch(job_id)
         return _answer(_representation(rt, inspection_id))
     rt.leases.hold(job_id, token)  # type: ignore[arg-type]
     try:

@@ -56,7 +56,14 @@ def run(args: argparse.Namespace) -> int:
         return 2
     get_settings.cache_clear()
     setup_logging(settings.log_level, settings.log_format)
-    Runtime(settings).prepare()  # migrate + seed + bootstrap key, once, before the workers
+    try:
+        boot = Runtime(settings)
+        boot.prepare()  # migrate + seed + bootstrap key, once, before the workers
+        boot.db.dispose()
+    except Exception as exc:  # database unreachable, data dir not writable, ...
+        first = (str(exc).splitlines() or [type(exc).__name__])[0]
+        print(f"jawqc: error: cannot prepare the service: {first}", file=sys.stderr)
+        return 1
     print(
         f"jawqc: serving {settings.url}/ (API {settings.url}/v1, docs {settings.url}/docs)",
         flush=True,

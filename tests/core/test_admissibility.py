@@ -159,9 +159,16 @@ def test_friction_range_inside_the_passing_box_passes(
 )
 @given(seed=st.integers(0, 10_000))
 def test_random_designs_complete_with_a_sorted_json_verdict(seed: int) -> None:
+    from hypothesis import assume
+
+    from core.errors import GeometryError
     from core.testing import build_jaws_for_part, random_convex_part
 
-    doc = build_jaws_for_part(random_convex_part(seed), seed)
+    try:
+        doc = build_jaws_for_part(random_convex_part(seed), seed)
+    except GeometryError:  # the generator found no visible chain edge for this part
+        assume(False)
+        return
     out = check_admissible(parse_design(doc)).to_dict()
     assert out["failures"] == sorted(set(out["failures"]))
     assert out["admissible"] == (not out["failures"])
@@ -243,3 +250,14 @@ def test_segment_order_and_orientation_do_not_matter(
     for key, val in base["toppling"]["margins"].items():
         assert out["toppling"]["margins"][key] == pytest.approx(val, abs=1e-9)
     assert out["form_closure"]["margin"] == pytest.approx(base["form_closure"]["margin"], abs=1e-9)
+
+
+def test_snapshots_with_a_lost_contact_mark_it_undefined(seed_doc: dict[str, Any]) -> None:
+    d = copy.deepcopy(seed_doc)
+    d["pushing_vertex"] = [-6.669, 103.035]  # a5, above the part's top at theta = 0
+    design = parse_design(d)
+    assert "CONTACT_LOST" in check_admissible(design).failures
+    snaps = motion_snapshots(design, [0.0, 25.0])
+    assert snaps[0]["t"]["left"] is None and snaps[0]["jaws"]["left"] == []  # t_L undefined
+    json.dumps(snaps, allow_nan=False)
+    assert snaps[1]["t"]["left"] == pytest.approx(0.0, abs=1e-6)

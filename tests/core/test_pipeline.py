@@ -101,3 +101,25 @@ def test_metres_and_garbage_clouds_are_rejected(tclass) -> None:
     blob = np.random.default_rng(13).normal(0.0, 25.0, (20000, 3))
     with pytest.raises(AlignmentError):
         inspect_scan(scan_from_points(blob), tclass, "right")
+
+
+def test_small_corner_opening_is_measured_not_mixed(tclass) -> None:
+    """lambda = 0.5: the shared corner a2 = a3 opens into two tips 0.74 mm apart in z; each
+    must get its own horizontal (mixing them gave a false FAIL once)."""
+    opt = SampleOptions(
+        n_points=20000, sigma=0.03, outlier_fraction=0.01, unseen=("top",), support_plane=True
+    )
+    res, truth = _run(tclass, "right", 0.5, opt, 22)
+    for pair in res.measured.vertices:
+        for mv in pair:
+            assert mv.point is not None and mv.method == "horizontal"
+            assert float(np.hypot(*(mv.point - np.array(truth["vertices"][mv.label])))) < 0.02
+    assert res.verdict == "pass"
+
+
+def test_unseen_horizontals_leave_tips_unmeasured(tclass) -> None:
+    opt = SampleOptions(n_points=20000, sigma=0.03, unseen=("horizontal",))
+    res, _ = _run(tclass, "right", 3.0, opt, 24)
+    assert res.verdict == "inconclusive"
+    tips = {c.name: c for c in res.characteristics if c.kind == "lambda"}
+    assert all(c.value is None and "horizontal" in c.reason for c in tips.values())

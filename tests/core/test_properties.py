@@ -13,7 +13,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from core.design import parse_design
@@ -151,8 +151,8 @@ def test_fast_check_agrees_with_reference(seed: int, kind: str) -> None:
     check_admissible = _fast_check()
     d = _raw_design(kind, seed)
     ref = reference_check(d, dtheta_deg=STEP, lambda_search=False)
-    if not well_conditioned(ref, _rho(d)):
-        return  # §11: a margin within 1e-3 of its scale; verdicts may legitimately differ
+    # §11: with a margin within 1e-3 of its scale verdicts may legitimately differ
+    assume(well_conditioned(ref, _rho(d)))
     fast = check_admissible(parse_design(d)).to_dict()
     _assert_agree(fast, ref, STEP)
     if ref["admissible"]:

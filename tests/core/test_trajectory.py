@@ -390,3 +390,39 @@ def test_event_method_equals_dense_sweep_on_random_parts() -> None:
             else:
                 assert res.ok or all(b - a < 0.02 for a, b in res.intervals_deg)
     assert outcomes[True] and outcomes[False] and switched
+
+
+def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Vertex/edge pairs that cannot meet are skipped; evaluating every pair gives the same."""
+    import core.trajectory as traj
+
+    d = _design("design-paper-labels.json")
+    cases = []
+    for side in ("right", "left"):
+        js = d.right if side == "right" else d.left
+        pieces = module_polygons(js.segments, resolve_plate(d, side), side)
+        t, bps = kinematics_translation(d, A_PAPER, AP_PAPER, side)
+        cases.append((pieces, t, bps, side))
+    seed = _design("design.json")
+    t_id, _ = contact_translation(seed.part.vertices, A_ID, "right")
+    rng = np.random.default_rng(4)
+    for _ in range(6):
+        x0, z0 = rng.uniform(20.0, 60.0), rng.uniform(0.5, 110.0)
+        box = np.array([[x0, z0], [x0 + 4, z0], [x0 + 4, z0 + 3], [x0, z0 + 3]])
+        cases.append(([box], t_id, [], "right"))
+    part = {id(c): (d if i < 2 else seed).part.vertices for i, c in enumerate(cases)}
+    pruned = [
+        trajectory_clearance(part[id(c)], c[0], c[1], 25.0, side=c[3], breakpoints_deg=c[2])
+        for c in cases
+    ]
+    monkeypatch.setattr(traj, "_PRUNE_MIN", 10**9)  # every pair
+    every = [
+        trajectory_clearance(part[id(c)], c[0], c[1], 25.0, side=c[3], breakpoints_deg=c[2])
+        for c in cases
+    ]
+    for a, b in zip(pruned, every, strict=True):
+        assert a.ok == b.ok and len(a.intervals_deg) == len(b.intervals_deg)
+        np.testing.assert_allclose(
+            np.array(a.intervals_deg).reshape(-1), np.array(b.intervals_deg).reshape(-1), atol=1e-9
+        )
+    assert any(not r.ok for r in pruned) and any(r.ok for r in pruned)

@@ -215,3 +215,22 @@ def test_two_workers_share_the_job_table(tmp_path: Path, seed_tclass: Any) -> No
         assert sum("bootstrap admin API key" in ln for ln in log.read_text().splitlines()) == 1
     finally:
         _stop(proc)
+
+
+def test_serve_refuses_bad_settings_and_unreachable_database(tmp_path: Path) -> None:
+    exe = Path(sys.executable).with_name("jawqc")
+    cmd = [str(exe), "serve"] if exe.exists() else [sys.executable, "-m", "service.cli", "serve"]
+    env = os.environ | {"JAWQC_DATA_DIR": str(tmp_path / "var")}
+    bad = subprocess.run(
+        cmd, env=env | {"JAWQC_PORT": "99999"}, capture_output=True, text=True, timeout=60
+    )
+    assert bad.returncode == 2 and bad.stderr.startswith("jawqc: error: setting port")
+    down = subprocess.run(
+        cmd,
+        env=env | {"JAWQC_DATABASE_URL": "postgresql+psycopg://nobody@127.0.0.1:1/x"},
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert down.returncode == 1 and "cannot prepare the service" in down.stderr
+    assert len(down.stderr.strip().splitlines()) == 1

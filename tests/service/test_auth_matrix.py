@@ -6,8 +6,6 @@ route exists that the table does not list (so new routes must state their role).
 
 from __future__ import annotations
 
-import pytest
-
 from service.auth import ROLES, role_at_least
 from tests.service.conftest import Svc
 
@@ -61,31 +59,33 @@ def test_protected_operations_declare_security(svc: Svc) -> None:
         assert bool(op.get("security")) == (role is not None), (method, path)
 
 
-@pytest.mark.parametrize("who", [None, "bad", *ROLES])
-def test_auth_matrix(svc: Svc, who: str | None) -> None:
-    headers = (
-        {}
-        if who is None
-        else {"X-API-Key": "jawqc_000000000000_nope" if who == "bad" else svc.keys[who]}
-    )
-    for (method, path), role in POLICY.items():
-        url = path.format(
-            part_id=X, design_id=X, revision="0" * 64, inspection_id=X, job_id=X, key_id=X
+def test_auth_matrix(svc: Svc) -> None:
+    for who in (None, "bad", *ROLES):
+        headers = (
+            {}
+            if who is None
+            else {"X-API-Key": "jawqc_000000000000_nope" if who == "bad" else svc.keys[who]}
         )
-        r = svc.client.request(method, url, headers=headers, json={} if method == "POST" else None)
-        got = r.status_code
-        if role is None:
-            assert got not in (401, 403), (method, path, who, got)
-        elif who in (None, "bad"):
-            assert got == 401, (method, path, who, got)
-            assert r.headers["content-type"].startswith("application/problem+json")
-            assert r.json()["type"] == "urn:jawqc:problem:unauthenticated"
-            assert "WWW-Authenticate" in r.headers
-        elif not role_at_least(who, role):  # type: ignore[arg-type]
-            assert got == 403, (method, path, who, got)
-            assert r.json()["type"] == "urn:jawqc:problem:forbidden"
-        else:
-            assert got not in (401, 403), (method, path, who, got)
+        for (method, path), role in POLICY.items():
+            url = path.format(
+                part_id=X, design_id=X, revision="0" * 64, inspection_id=X, job_id=X, key_id=X
+            )
+            r = svc.client.request(
+                method, url, headers=headers, json={} if method == "POST" else None
+            )
+            got = r.status_code
+            if role is None:
+                assert got not in (401, 403), (method, path, who, got)
+            elif who in (None, "bad"):
+                assert got == 401, (method, path, who, got)
+                assert r.headers["content-type"].startswith("application/problem+json")
+                assert r.json()["type"] == "urn:jawqc:problem:unauthenticated"
+                assert "WWW-Authenticate" in r.headers
+            elif not role_at_least(who, role):  # type: ignore[arg-type]
+                assert got == 403, (method, path, who, got)
+                assert r.json()["type"] == "urn:jawqc:problem:forbidden"
+            else:
+                assert got not in (401, 403), (method, path, who, got)
 
 
 def test_bearer_header_and_revoked_key(svc: Svc) -> None:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Any
 
-import pytest
 from sqlalchemy import func, select
 
 from service.storage.models import InspectionRow, JobRow, ScanRow
@@ -39,27 +38,27 @@ CASES: list[tuple[str, dict[str, Any], int, str, str | None]] = [
 ]
 
 
-@pytest.mark.parametrize("case", CASES, ids=[c[0] for c in CASES])
-def test_refused_multipart_upload(classed: tuple[Svc, str], seed_scan: bytes, case: Any) -> None:
+def test_refused_multipart_uploads(classed: tuple[Svc, str], seed_scan: bytes) -> None:
+    """One app, every case in turn (each must leave nothing behind before the next)."""
     svc, rev = classed
-    name, kw, code, slug, field = case
-    form: dict[str, Any] = {"class_revision": rev, "side": "right"} | kw.get("data", {})
-    form = {k: v for k, v in form.items() if v is not None}
-    scan = kw.get("scan", seed_scan)
-    files = (
-        {"scan": (kw.get("name", "jaw.ply"), scan)}
-        if scan is not None
-        else {"other": ("x.txt", b"x")}
-    )
-    r = svc.client.post("/v1/inspections", files=files, data=form, headers=svc.h("operator"))
-    assert r.status_code == code, (name, r.text)
-    assert r.headers["content-type"].startswith("application/problem+json")
-    doc = r.json()
-    assert doc["type"] == f"urn:jawqc:problem:{slug}" and doc["status"] == code
-    if field is not None:
-        assert field in [e["field"] for e in doc["errors"]]
-    assert "upload-" not in doc.get("detail", "")  # the temp name never leaks
-    _assert_nothing_kept(svc)
+    for name, kw, code, slug, field in CASES:
+        form: dict[str, Any] = {"class_revision": rev, "side": "right"} | kw.get("data", {})
+        form = {k: v for k, v in form.items() if v is not None}
+        scan = kw.get("scan", seed_scan)
+        files = (
+            {"scan": (kw.get("name", "jaw.ply"), scan)}
+            if scan is not None
+            else {"other": ("x.txt", b"x")}
+        )
+        r = svc.client.post("/v1/inspections", files=files, data=form, headers=svc.h("operator"))
+        assert r.status_code == code, (name, r.text)
+        assert r.headers["content-type"].startswith("application/problem+json"), name
+        doc = r.json()
+        assert doc["type"] == f"urn:jawqc:problem:{slug}" and doc["status"] == code, name
+        if field is not None:
+            assert field in [e["field"] for e in doc["errors"]], name
+        assert "upload-" not in doc.get("detail", ""), name  # the temp name never leaks
+        _assert_nothing_kept(svc)
 
 
 def test_refused_raw_uploads(classed: tuple[Svc, str], seed_scan: bytes) -> None:

@@ -28,6 +28,8 @@ def test_paper_labels_text_says_what_failed_and_what_to_change(
     assert "TOPPLE_KIN on [0.00°, 4.33°]" in text
     assert "LIFTOFF on [16.75°, 22.54°]" in text
     assert "jaw right collides" in text
+    assert "switch: pushing contact passes v5 at 4.326°" in text
+    assert "worst friction corner" in text  # SEPARATION / LIFTOFF name the friction corner
     assert "what to change:" in text and "raise A" in text
 
 
