@@ -82,6 +82,8 @@ case "$cmd" in
         exec "$VENV/bin/jawqc" serve "$@" ;;
     test)
         setup
+        # the operator-page browser test drives Debian's Chromium (never a downloaded browser)
+        apt_install chromium
         "$VENV/bin/ruff" check core service tests benchmarks
         "$VENV/bin/ruff" format --check core service tests benchmarks
         "$VENV/bin/mypy" core

@@ -159,6 +159,7 @@ def main() -> int:
         f"| equal identified contacts | {cnt('contacts_equal', [r for r in cond if 'contacts_equal' in r])} |",
         f"| max abs Δ fail_theta (deg) | {mx([r['d_fail_theta'] for r in cond])} |",
         f"| max abs Δ lambda_max (mm) | {mx([r['d_lambda'] for r in cond])} |",
+        f"| max abs Δ trajectory depth proxy per jaw (mm, diagnostic) | {mx([r.get('d_depth') for r in cond])} |",
     ]
     for k in margin_names:
         lines.append(

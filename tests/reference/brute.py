@@ -798,6 +798,7 @@ def _trajectory(
     deg = np.degrees(thetas)
     res: dict[str, Any] = {
         "knife_edge": False,
+        "max_depth_by_jaw": {"right": 0.0, "left": 0.0},
         "ok": True,
         "fail_theta_deg": None,
         "jaws": [],
@@ -834,8 +835,9 @@ def _trajectory(
             res["fail_theta_deg"] = (
                 f if res["fail_theta_deg"] is None else min(res["fail_theta_deg"], f)
             )
-            for j in np.nonzero(hit)[0]:
-                res["max_depth_mm"] = max(res["max_depth_mm"], _depth(polys[j], J))
+            dj = max(_depth(polys[j], J) for j in np.nonzero(hit)[0])
+            res["max_depth_by_jaw"][side] = dj
+            res["max_depth_mm"] = max(res["max_depth_mm"], dj)
     return res
 
 

@@ -84,6 +84,13 @@ def compare(fast: dict[str, Any], ref: dict[str, Any]) -> dict[str, Any]:
             elif (a is None) != (b is None):
                 d_theta.append(math.inf)
     out["d_fail_theta"] = max(d_theta) if d_theta else None
+    # trajectory depth proxy per jaw (§8.1 diagnostic, not a §11 margin)
+    ft, rt = fast.get("trajectory") or {}, ref.get("trajectory") or {}
+    fd, rd = ft.get("max_depth_mm"), rt.get("max_depth_by_jaw")
+    if isinstance(fd, dict) and isinstance(rd, dict):
+        out["d_depth"] = max(abs(float(fd.get(k) or 0.0) - float(rd[k])) for k in rd)
+    else:
+        out["d_depth"] = None
     # margins
     dm: dict[str, float] = {}
     if ref.get("toppling") and fast.get("toppling"):
