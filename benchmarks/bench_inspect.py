@@ -225,13 +225,13 @@ def main(argv: list[str] | None = None) -> int:
         "inspection, no pictures (read, check, clean, axis, match both sides, datum, fits, "
         "judgement, Problem (1)).",
         "",
-        "| points | file MB | median s | min s | max s | runs | verdict | target |",
-        "|---|---|---|---|---|---|---|---|",
+        "| points | file MB | median s | min s | max s | CPU s (median, all threads) | runs | verdict | target |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for n, med, lo, hi, k, verdict, size in speed_rows:
+    for n, med, lo, hi, k, verdict, size, cpu_s in speed_rows:
         target = "≤ 0.5 s" if n == 1_000_000 else ""
         lines.append(
-            f"| {n:,} | {size / 1e6:.1f} | {med:.3f} | {lo:.3f} | {hi:.3f} | {k} | {verdict} | {target} |"
+            f"| {n:,} | {size / 1e6:.1f} | {med:.3f} | {lo:.3f} | {hi:.3f} | {cpu_s:.3f} | {k} | {verdict} | {target} |"
         )
     lines += [
         "",

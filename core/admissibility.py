@@ -42,6 +42,7 @@ from core.kinematics import (
     vertex_functions,
 )
 from core.pushing import InitiationResult, PushingResult, initiation_check, pushing_check
+from core.quasi_vertex import quasi_vertex_jaw
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.toppling import (
     ToppleInputs,
@@ -114,7 +115,7 @@ class AdmissibilityResult:
             "pushing": None if self.pushing is None else self.pushing.to_dict(),
             "initiation": None if self.initiation is None else self.initiation.to_dict(),
             "toppling": None if self.toppling is None else self.toppling.to_dict(),
-            "trajectory": None if self.trajectory is None else self.trajectory.to_dict(),
+            "trajectory": None if self.trajectory is None else self._trajectory_dict(),
             "form_closure": None
             if fc is None
             else {"ok": fc.ok, "rank": fc.rank, "lp_t": fc.lp_t, "margin": fc.margin},
@@ -131,6 +132,34 @@ class AdmissibilityResult:
             tree["validation"]["stopped"] = bool(self.validation.stopped or self.contacts.stopped)
         out: dict[str, Any] = _jsonable(tree)
         return out
+
+    def _trajectory_dict(self) -> dict[str, Any]:
+        """The §11 ``trajectory`` node plus the paper's quasi-vertex test (§8.3) per jaw.
+
+        The quasi-vertex test is a labelled diagnostic (necessary, not sufficient; not part of
+        the verdict) computed here, on request, not by ``check_admissible``.
+        """
+        assert self.trajectory is not None
+        node = self.trajectory.to_dict()
+        kin, geom = self.kinematics, self.validation.geometry
+        if kin is None or geom is None:  # pragma: no cover - trajectory implies both
+            return node
+        qv: dict[str, Any] = {
+            "diagnostic": "paper quasi-vertex test, MECHANICS.md §8.3: necessary, not "
+            "sufficient for clearance; not part of the verdict"
+        }
+        for side in SIDES:
+            segs = [(s.edge, np.array([s.p, s.q])) for s in self.validation.segments[side]]
+            res = quasi_vertex_jaw(
+                geom.vertices,
+                self.validation.design.part.theta_f_deg,
+                segs,
+                kin.translation(side),
+                breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
+            )
+            qv[side] = [r.to_dict() for r in res]
+        node["quasi_vertex"] = qv
+        return node
 
 
 def _jsonable(x: Any) -> Any:
@@ -273,6 +302,7 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
                     part.theta_f_deg,
                     side=side,
                     breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
+                    piece_labels=[s.label for s in vd.segments[side]] + ["plate"],
                     tol=tol,
                 )
         except (GeometryError, GEOSException) as e:

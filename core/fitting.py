@@ -227,19 +227,24 @@ def band_refit_line(
     sel_t = (t0 >= lo) & (t0 <= hi)
     pp = p[sel_t]
     cut = band
-    for i in range(max(iterations, 1) + 1):
+    n_it = max(iterations, 1) + 1
+    # the intermediate re-selections run on a regular subsample (<= 20k points); the last,
+    # deciding fit uses every point in the final band
+    sub = pp[:: max(1, len(pp) // 20000)]
+    for i in range(n_it):
         assert isinstance(fit, LineFit)
-        d = np.abs(_proj(pp, fit.centroid, fit.normal))
+        cur = pp if i == n_it - 1 else sub
+        d = np.abs(_proj(cur, fit.centroid, fit.normal))
         inl = d <= cut
-        new = LineFit.from_points(pp[inl], min_points=tol.min_face_points)
+        new = LineFit.from_points(cur[inl], min_points=tol.min_face_points)
         if isinstance(new, FailedFit):
             return new
         fit = new.orient(start.normal)
         if i == 0 or i == iterations - 1:
             # robust cut: 3.5 MAD-sigmas of the band residuals (outlier spikes that fall in
             # the band are not the face), never wider than the band, never below band/5
-            r = np.abs(fit.signed_distance(pp[d <= band]))
-            cut = min(band, max(3.5 * 1.4826 * float(np.median(r)), band / 5.0))
+            r = np.abs(fit.signed_distance(cur[d <= band]))
+            cut = min(band, max(tol.robust_cut_sigmas * 1.4826 * float(np.median(r)), band / 5.0))
     return fit
 
 

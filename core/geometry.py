@@ -213,44 +213,36 @@ def jam_margin(w: Array) -> Array:
     -------
     (p,) m_jam >= 0 (0 iff 0 is in conv{w}); equal to the LP value (tests compare with HiGHS).
     """
-    w = np.asarray(w, dtype=np.float64)
-    best = np.abs(w).sum(axis=2).min(axis=1)  # vertices
-    # segments crossing x_j = 0
-    wa, wb = w[:, _PAIRS[:, 0], :], w[:, _PAIRS[:, 1], :]  # (p, 15, 3)
-    den = wa - wb
+    # coordinate-major layout (3, p, 6): every step below works on contiguous (p, k) planes
+    wt = np.ascontiguousarray(np.asarray(w, dtype=np.float64).transpose(2, 0, 1))
+    best = np.abs(wt).sum(axis=0).min(axis=1)  # vertices
+    # segments crossing x_j = 0: s_j = a_j / (a_j - b_j), point a + s_j (b - a)
+    wa, wb = wt[:, :, _PAIRS[:, 0]], wt[:, :, _PAIRS[:, 1]]  # (3, p, 15)
+    dab = wb - wa
     ok = (wa * wb) <= 0.0
-    den = np.where(ok & (den != 0.0), den, 1.0)
-    sj = np.where(ok, wa / den, 0.0)  # (p, 15, 3): parameter of the crossing of plane j
-    pts = wa[:, :, None, :] + sj[..., None] * (wb - wa)[:, :, None, :]  # (p, 15, 3 planes, 3)
-    l1 = np.abs(pts).sum(axis=3)
-    best = np.minimum(best, np.where(ok, l1, np.inf).min(axis=(1, 2)))
-    # triangles meeting axis j (the other two coordinates vanish), all three axes at once
-    ta, tb, tc = w[:, _TRIPLES[:, 0], :], w[:, _TRIPLES[:, 1], :], w[:, _TRIPLES[:, 2], :]
-    e1, e2 = tb - ta, tc - ta  # (p, 20, 3)
+    sj = np.where(ok, wa / np.where(ok & (dab != 0.0), -dab, 1.0), 0.0)  # (3 planes, p, 15)
+    l1 = np.abs(wa[None, :, :, :] + sj[:, None, :, :] * dab[None, :, :, :]).sum(axis=1)
+    best = np.minimum(best, np.where(ok, l1, np.inf).min(axis=(0, 2)))
+    # triangles meeting axis j (the other two coordinates q, r vanish), all three axes at once
+    ta, tb, tc = wt[:, :, _TRIPLES[:, 0]], wt[:, :, _TRIPLES[:, 1]], wt[:, :, _TRIPLES[:, 2]]
+    e1, e2 = tb - ta, tc - ta  # (3, p, 20)
     q, r = _AX_OTHER[:, 0], _AX_OTHER[:, 1]
-    e1q, e1r, e2q, e2r, taq, tar = (
-        e1[..., q],
-        e1[..., r],
-        e2[..., q],
-        e2[..., r],
-        ta[..., q],
-        ta[..., r],
-    )
-    det = e1q * e2r - e1r * e2q  # (p, 20, 3 axes)
+    e1q, e1r, e2q, e2r, taq, tar = e1[q], e1[r], e2[q], e2[r], ta[q], ta[r]  # (3 axes, p, 20)
+    det = e1q * e2r - e1r * e2q
     nz = det != 0.0
     dd = np.where(nz, det, 1.0)
     beta = (tar * e2q - taq * e2r) / dd
     gam = (e1r * taq - e1q * tar) / dd
     inside = nz & (beta >= 0.0) & (gam >= 0.0) & (beta + gam <= 1.0)
     xj = np.abs(ta + beta * e1 + gam * e2)  # component j of the crossing point on axis j
-    best = np.minimum(best, np.where(inside, xj, np.inf).min(axis=(1, 2)))
+    best = np.minimum(best, np.where(inside, xj, np.inf).min(axis=(0, 2)))
     # origin inside a tetrahedron (Caratheodory): m_jam = 0
-    t1, t2, t3 = ta, tb, tc
     tri = (
-        t1[..., 0] * (t2[..., 1] * t3[..., 2] - t2[..., 2] * t3[..., 1])
-        - t1[..., 1] * (t2[..., 0] * t3[..., 2] - t2[..., 2] * t3[..., 0])
-        + t1[..., 2] * (t2[..., 0] * t3[..., 1] - t2[..., 1] * t3[..., 0])
+        ta[0] * (tb[1] * tc[2] - tb[2] * tc[1])
+        - ta[1] * (tb[0] * tc[2] - tb[2] * tc[0])
+        + ta[2] * (tb[0] * tc[1] - tb[1] * tc[0])
     )  # (p, 20)
     lam = tri[:, _TET_TRI] * _TET_SGN  # (p, 15, 4)
     inside0 = (np.all(lam >= 0.0, axis=2) | np.all(lam <= 0.0, axis=2)) & np.any(lam != 0.0, axis=2)
-    return np.where(inside0.any(axis=1), 0.0, best)
+    out: Array = np.where(inside0.any(axis=1), 0.0, best)
+    return out

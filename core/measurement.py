@@ -298,7 +298,7 @@ def _corner_horizontals(
     if min(len(g) for g in groups.values()) < tol.min_face_points:
         why = "its horizontal face has too few points (unseen)"
         return {lo_end: FailedFit(why), hi_end: FailedFit(why)}
-    if sep < 6.0 * sigma:
+    if sep < tol.corner_split_sigmas * sigma:
         why = f"the corner opened by ~{max(sep, 0.0):.3f} mm: its two horizontals cannot be told apart"
         return {lo_end: FailedFit(why), hi_end: FailedFit(why)}
     band = min(tol.refit_band, sep / 3.0)

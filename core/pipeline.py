@@ -134,9 +134,11 @@ def measure_scan(
     if opt.check_side and other is not None:
         mine = match.coarse_fraction
         alt = match_profile(prof, other, tol, coarse_only=True)
-        if alt.inlier_fraction > mine + 0.1:
+        if alt.inlier_fraction > mine + tol.side_margin:
             alt = match_profile(prof, other, tol)
-        if alt.inlier_fraction > max(match.inlier_fraction + 0.15, tol.align_min_inliers):
+        if alt.inlier_fraction > max(
+            match.inlier_fraction + tol.side_margin, tol.align_min_inliers
+        ):
             raise ScanSideError(
                 f"the scan matches the {other.side} jaw ({alt.inlier_fraction:.0%} of its profile on the "
                 f"nominal) better than the requested {nominal.side} jaw ({match.inlier_fraction:.0%}): "

@@ -270,8 +270,9 @@ def match_profile(
     """Match projected side-wall points (n, 2) to the nominal profile (§5 step 3).
 
     Tries both mirror states and 8 start rotations (45° apart) with the bounding-box centres
-    aligned, keeps the best two after a coarse ICP and refines them (``coarse_only``: returns
-    the best coarse start, its fraction within 1 mm). Deterministic.
+    aligned; the best four after a coarse ICP get one fine stage, the best (two if close) are
+    refined to the end (``coarse_only``: returns the best coarse start, its fraction within
+    1 mm, from a shorter coarse ICP). Deterministic.
     """
     target = InvariantProfile(nominal)
     poly = nominal.polygon()
@@ -288,17 +289,25 @@ def match_profile(
             s = coarse @ M.T
             lo, hi = np.percentile(s, [1, 99], axis=0)
             c = tc - 0.5 * (lo + hi)
-            M, c = icp_2d(coarse, target, M, c, (12.0, 6.0, 3.0), 8)
+            M, c = icp_2d(coarse, target, M, c, (12.0, 6.0, 3.0), 5 if coarse_only else 8)
             d, _, _ = target.query(coarse @ M.T + c, 1.0)
             cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
     cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
     if coarse_only:
         return ProfileMatch(cands[0][3], cands[0][4], cands[0][0], float("nan"), cands[0][0])
-    best: ProfileMatch | None = None
-    for frac0, _, _, M, c in cands[:4]:
+    pre = []
+    for i, (frac0, _, _, M, c) in enumerate(cands[:4]):
         if frac0 <= 0.0:
             continue
-        M, c = icp_2d(fine, target, M, c, (2.0, 0.8, 0.4), tol.icp_iterations)
+        M, c = icp_2d(fine, target, M, c, (2.0,), tol.icp_iterations)
+        d, _, _ = target.query(fine @ M.T + c, 1.0)
+        pre.append((float(np.mean(np.isfinite(d))), -i, M, c))
+    pre.sort(key=lambda x: (x[0], x[1]), reverse=True)
+    best: ProfileMatch | None = None
+    for frac1, _, M, c in pre[:2]:
+        if best is not None and frac1 < pre[0][0] - 0.05:
+            break
+        M, c = icp_2d(fine, target, M, c, (0.8, 0.4), tol.icp_iterations)
         d, _, _ = target.query(fine @ M.T + c, tol.align_inlier_dist)
         inl = np.isfinite(d)
         frac = float(inl.mean())
@@ -368,12 +377,14 @@ def _datum_plane(
     d = plane[3] / np.linalg.norm(plane[:3])
     pts = full_w[region_full]
     fit: PlaneFit | FailedFit = FailedFit(f"datum {name}: no points in the band")
-    dist = np.abs(pts @ n + d)
-    for _ in range(3):
-        fit = PlaneFit.from_points(pts[dist <= tol.refit_band], min_points=tol.min_face_points)
+    sub = pts[:: max(1, len(pts) // 20000)]  # band re-selection on a subsample; last fit: all
+    dist = np.abs(sub @ n + d)
+    for i in range(3):
+        cur = pts if i == 2 else sub
+        fit = PlaneFit.from_points(cur[dist <= tol.refit_band], min_points=tol.min_face_points)
         if isinstance(fit, FailedFit):
             return FailedFit(f"datum {name}: {fit.reason}")
-        dist = np.abs(fit.signed_distance(pts))
+        dist = np.abs(fit.signed_distance(pts if i == 1 else sub))
     return fit
 
 

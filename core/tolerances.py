@@ -84,6 +84,12 @@ class Tolerances:
         rounded edges are not the face).
     end_trim : mm. Points this close to the end faces y = 0, D are left out of profile fits.
     horizontal_search : mm. Half-height of the search zone of a tip's horizontal face.
+    side_margin : 1. The other jaw's nominal must match this much better (fraction of the
+        profile) before a scan is called the other side (ScanSideError).
+    corner_split_sigmas : 1. The two horizontals of an opened shared corner must lie this many
+        point sigmas apart to be told apart.
+    robust_cut_sigmas : 1. Inside a refit band, points beyond this many robust (MAD) sigmas
+        are left out.
     u_fit_floor : mm. Standard uncertainty added in quadrature to every measured vertex
         coordinate and profile deviation: alignment and face-extent effects that the
         per-point statistics do not capture (synthetic sweep: errors up to ~2x the purely
@@ -136,6 +142,9 @@ class Tolerances:
     corner_trim: float = 1.0
     end_trim: float = 0.5
     horizontal_search: float = 1.5
+    side_margin: float = 0.1
+    corner_split_sigmas: float = 6.0
+    robust_cut_sigmas: float = 3.5
     u_fit_floor: float = 0.003
 
     def replace(self, **changes: Any) -> Tolerances:

@@ -236,6 +236,8 @@ class _Scene:
     body_width: Array  # (n,) width of the part along n_i (rigid-motion invariant)
     pieces: tuple[Array, ...]
     piece_axes: tuple[Array, ...]  # per piece (k, 2) unit edge normals
+    stack: Array | None = None  # (P, m, 2) pieces when all have m vertices and no null edge
+    stack_axes: Array | None = None  # (P, m, 2) their unit edge normals
 
 
 def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
@@ -246,6 +248,30 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
     body_n = np.column_stack([-u[:, 1], u[:, 0]])
     proj = body_n @ body.T  # (n axes, n vertices)
     body_lo = np.einsum("ij,ij->i", body_n, body)
+    fast = _stacked_pieces(jaw_pieces)
+    if fast is not None:  # all pieces have m vertices and no null edge: one vectorised pass
+        st, pe, ln = fast
+        pd_all = pe / ln[..., None]
+        ax_all = np.stack([-pd_all[..., 1], pd_all[..., 0]], axis=-1)
+        ja, jd, jl = st.reshape(-1, 2), pd_all.reshape(-1, 2), ln.reshape(-1)
+        return _Scene(
+            body=body,
+            body_n=body_n,
+            ja=ja,
+            jd=jd,
+            jw=ja,
+            jl=jl,
+            je_min=np.minimum(ja, ja + jd * jl[:, None]),
+            je_max=np.maximum(ja, ja + jd * jl[:, None]),
+            body_u=u,
+            body_len=body_len,
+            body_lo=body_lo,
+            body_width=proj.max(axis=1) - body_lo,
+            pieces=tuple(st),
+            piece_axes=tuple(ax_all),
+            stack=st,
+            stack_axes=ax_all,
+        )
     pieces: list[Array] = []
     axes: list[Array] = []
     starts, dirs, lens = [], [], []
@@ -284,6 +310,29 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
     )
 
 
+def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array] | None:
+    """(P, m, 2) CCW pieces, their edge vectors and lengths when every piece is a finite (m, 2)
+    polygon (same m >= 3) without a null edge (module_polygons: quadrilaterals); else None."""
+    if not jaw_pieces:
+        return None
+    try:
+        st = np.array(jaw_pieces, dtype=np.float64)
+    except ValueError:  # ragged
+        return None
+    if st.ndim != 3 or st.shape[2] != 2 or st.shape[1] < 3 or not np.all(np.isfinite(st)):
+        return None
+    x, z = st[..., 0], st[..., 1]
+    area2 = np.sum(x * np.roll(z, -1, axis=1) - z * np.roll(x, -1, axis=1), axis=1)
+    cw = area2 < 0.0
+    if cw.any():
+        st[cw] = st[cw, ::-1]
+    pe = np.roll(st, -1, axis=1) - st
+    ln = np.sqrt(pe[..., 0] ** 2 + pe[..., 1] ** 2)
+    if not np.all(ln > 0.0):
+        return None
+    return st, pe, ln
+
+
 _PROBE_CHUNK = 256
 _PRUNE_MIN = 0  # vertex/edge pairs at or below which every pair is evaluated (no pruning)
 
@@ -305,6 +354,24 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
         nz = s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1]
         part_lo = sc.body_lo[None, :] + tt[:, None] * nx  # (k, n)
         part_hi = part_lo + sc.body_width[None, :]
+        if sc.stack is not None and sc.stack_axes is not None:  # all pieces at once
+            st, ax = sc.stack, sc.stack_axes  # (P, m, 2)
+            pp = np.einsum("pmd,pad->pma", st, ax)  # (P, m, A)
+            qp = np.einsum("knd,pad->kpna", q, ax)  # (k, P, n, A)
+            sep1 = np.any(
+                (qp.max(axis=2) <= pp.min(axis=1)[None]) | (pp.max(axis=1)[None] <= qp.min(axis=2)),
+                axis=2,
+            )  # (k, P)
+            pj = (
+                nx[:, None, :, None] * st[None, :, None, :, 0]
+                + nz[:, None, :, None] * st[None, :, None, :, 1]
+            )  # (k, P, n, m)
+            sep2 = np.any(
+                (part_hi[:, None, :] <= pj.min(axis=3)) | (pj.max(axis=3) <= part_lo[:, None, :]),
+                axis=2,
+            )
+            hit[sl] = ~(sep1 | sep2)
+            continue
         for p_idx, (piece, ax) in enumerate(zip(sc.pieces, sc.piece_axes, strict=True)):
             pp = piece @ ax.T  # (m, A)
             qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
@@ -317,6 +384,43 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
     return hit
 
 
+def _foot(
+    sc: _Scene,
+    kind: NDArray[np.intp],
+    i: NDArray[np.intp],
+    j: NDArray[np.intp],
+    theta: Array,
+    t: Array,
+) -> tuple[Array, Array]:
+    """(foot, edge length): abscissa of the moving point's projection along the crossed edge.
+
+    kind 1: (q_i - a_j) . d_j with q_i = R v_i + (t, 0) (jaw frame); kind 2:
+    (w_i - q_j) . u_j(theta) = (R^T (w_i - (t, 0)) - v_j) . u_j (body frame).
+    """
+    c, s = _rot(theta)
+    m1 = kind == 1
+    m2 = ~m1
+    foot = np.empty(len(kind))
+    ln = np.empty(len(kind))
+    if m1.any():
+        v = sc.body[i[m1]]
+        qx = c[m1] * v[:, 0] - s[m1] * v[:, 1] + t[m1]
+        qz = s[m1] * v[:, 0] + c[m1] * v[:, 1]
+        a, d = sc.ja[j[m1]], sc.jd[j[m1]]
+        foot[m1] = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
+        ln[m1] = sc.jl[j[m1]]
+    if m2.any():
+        v, ub = sc.body[j[m2]], sc.body_u[j[m2]]
+        cc, ss = c[m2], s[m2]
+        w = sc.jw[i[m2]]
+        wx = w[:, 0] - t[m2]
+        bx = cc * wx + ss * w[:, 1] - v[:, 0]
+        bz = -ss * wx + cc * w[:, 1] - v[:, 1]
+        foot[m2] = bx * ub[:, 0] + bz * ub[:, 1]
+        ln[m2] = sc.body_len[j[m2]]
+    return foot, ln
+
+
 def _foot_inside(
     sc: _Scene,
     kind: NDArray[np.intp],
@@ -327,33 +431,45 @@ def _foot_inside(
     slack: float,
 ) -> NDArray[np.bool_]:
     """At each root: does the crossing point lie on the edge (not only on its line)?"""
-    c, s = _rot(theta)
-    m1 = kind == 1
-    out = np.zeros(len(kind), dtype=bool)
-    if np.any(m1):
-        v = sc.body[i[m1]]
-        qx = c[m1] * v[:, 0] - s[m1] * v[:, 1] + t[m1]
-        qz = s[m1] * v[:, 0] + c[m1] * v[:, 1]
-        a, d, ln = sc.ja[j[m1]], sc.jd[j[m1]], sc.jl[j[m1]]
-        foot = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
-        out[m1] = (foot >= -slack) & (foot <= ln + slack)
-    m2 = ~m1
-    if np.any(m2):
-        v, ub, ln = sc.body[j[m2]], sc.body_u[j[m2]], sc.body_len[j[m2]]
-        cc, ss = c[m2], s[m2]
-        qx = cc * v[:, 0] - ss * v[:, 1] + t[m2]
-        qz = ss * v[:, 0] + cc * v[:, 1]
-        ux = cc * ub[:, 0] - ss * ub[:, 1]
-        uz = ss * ub[:, 0] + cc * ub[:, 1]
-        w = sc.jw[i[m2]]
-        foot = (w[:, 0] - qx) * ux + (w[:, 1] - qz) * uz
-        out[m2] = (foot >= -slack) & (foot <= ln + slack)
+    foot, ln = _foot(sc, kind, i, j, theta, t)
+    out: NDArray[np.bool_] = (foot >= -slack) & (foot <= ln + slack)
+    return out
+
+
+def _may_meet_edge(
+    sc: _Scene,
+    kind: NDArray[np.intp],
+    i: NDArray[np.intp],
+    j: NDArray[np.intp],
+    lo: Array,
+    hi: Array,
+    t_lo: Array,
+    t_hi: Array,
+    infl: Array,
+) -> NDArray[np.bool_]:
+    """Can a root in [lo, hi] of pair (kind, i, j) lie on the edge itself (not beyond it)?
+
+    Used to skip the golden-section dip search (40 iterations) for dips beyond the edge; plain
+    sign-change brackets are refined regardless (their Illinois refinement is cheaper than this
+    test on small scenes).
+
+    The foot of the moving point (``_foot``) at the bracket ends, widened by ``infl`` (the
+    bounding-box inflation of ``_candidate_pairs``: twice the largest grid step of the moving
+    point in the edge's frame, plus the slack) for the path between the ends. A bracket whose
+    foot range stays beyond one end of the edge cannot contain an event that changes the overlap
+    (§8.2: a line crossing beyond the edge changes nothing), so its root is not refined.
+    """
+    f_lo, ln = _foot(sc, kind, i, j, lo, t_lo)
+    f_hi, _ = _foot(sc, kind, i, j, hi, t_hi)
+    out: NDArray[np.bool_] = (np.maximum(f_lo, f_hi) + infl >= 0.0) & (
+        np.minimum(f_lo, f_hi) - infl <= ln
+    )
     return out
 
 
 def _candidate_pairs(
     sc: _Scene, grid: Array, tg: Array, slack: float
-) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], Array]:
     """(kind, i, j) of the vertex/edge pairs that can meet on this regime (bounding boxes).
 
     Over the grid each part vertex moves within the box of its samples inflated by twice the
@@ -362,15 +478,26 @@ def _candidate_pairs(
     be crossed by that vertex (type 1), a jaw vertex outside an edge box cannot be crossed by
     that edge (type 2): those pairs have no event and are skipped, which makes the sweep cost
     proportional to the pairs that are actually near each other.
+
+    The fourth array is, per pair, the inflation 2 * step + slack of the moving point (the part
+    vertex in the jaw frame for type 1, the jaw vertex in the body frame for type 2), used by
+    ``_may_meet_edge``.
     """
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
+    q = _pose(sc.body, grid, tg)  # (G, n, 2)
+    step = np.sqrt(np.max(np.sum(np.diff(q, axis=0) ** 2, axis=2), axis=0))  # (n,)
+    # jaw vertices in the body frame, R^T (w - (t, 0)): their largest grid step
+    c, s = _rot(grid)
+    wx = sc.jw[None, :, 0] - tg[:, None]
+    bx = c[:, None] * wx + s[:, None] * sc.jw[None, :, 1]
+    bz = -s[:, None] * wx + c[:, None] * sc.jw[None, :, 1]
+    step_w = np.sqrt(np.max(np.diff(bx, axis=0) ** 2 + np.diff(bz, axis=0) ** 2, axis=0))  # (W,)
     if n * (n_e + n_w) <= _PRUNE_MIN:  # every pair (a switch kept for the equivalence test)
         k1, e1 = np.divmod(np.arange(n * n_e, dtype=np.intp), n_e)
         w2, j2 = np.divmod(np.arange(n_w * n, dtype=np.intp), n)
         kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
-        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2])
-    q = _pose(sc.body, grid, tg)  # (G, n, 2)
-    step = np.sqrt(np.max(np.sum(np.diff(q, axis=0) ** 2, axis=2), axis=0))  # (n,)
+        pair_infl = np.concatenate([2.0 * step[k1], 2.0 * step_w[w2]]) + slack
+        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2]), pair_infl
     infl = (2.0 * step + slack)[:, None]
     pmin, pmax = q.min(axis=0) - infl, q.max(axis=0) + infl  # (n, 2)
     c1 = np.all(pmin[:, None, :] <= sc.je_max[None, :, :], axis=2) & np.all(
@@ -383,13 +510,36 @@ def _candidate_pairs(
     )  # (W, n)
     w2, j2 = np.nonzero(c2)
     kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
-    return kind, np.concatenate([k1, w2]).astype(np.intp), np.concatenate([e1, j2]).astype(np.intp)
+    pair_infl = np.concatenate([2.0 * step[k1], 2.0 * step_w[w2]]) + slack
+    return (
+        kind,
+        np.concatenate([k1, w2]).astype(np.intp),
+        np.concatenate([e1, j2]).astype(np.intp),
+        pair_infl,
+    )
 
 
 def _picker(
     sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]
 ) -> Callable[[Array, Array], Array]:
-    """Selected event functions f(theta, t) for brackets.
+    """Selected event functions f(theta, t) (``_coeffs`` bound to ``_event_values``)."""
+    cf = _coeffs(sc, kind, i, j)
+
+    def f(theta: Array, t: Array) -> Array:
+        return _event_values(cf, theta, t)
+
+    return f
+
+
+def _event_values(cf: Array, theta: Array, t: Array) -> Array:
+    """f = A cos + B sin + (C + E cos + F sin) t + D for coefficient rows ``cf`` (6, P)."""
+    c, s = np.cos(theta), np.sin(theta)
+    out: Array = cf[0] * c + cf[1] * s + (cf[2] + cf[4] * c + cf[5] * s) * t + cf[3]
+    return out
+
+
+def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]) -> Array:
+    """(6, P) coefficients of the selected event functions (see ``_event_values``).
 
     kind 1: eroded part vertex i against jaw edge line j; kind 2: jaw vertex i
     against eroded part edge line j. Both are written as
@@ -423,44 +573,41 @@ def _picker(
     da[:] = np.where(m1, da1, da2)
     tn_c = np.where(m1, 0.0, -nb[:, 0])
     tn_s = np.where(m1, 0.0, nb[:, 1])
-
-    def f(theta: Array, t: Array) -> Array:
-        c, s = np.cos(theta), np.sin(theta)
-        out: Array = ca * c + sa * s + (ta + tn_c * c + tn_s * s) * t + da
-        return out
-
-    return f
+    return np.stack([ca, sa, ta, da, tn_c, tn_s])
 
 
 def _illinois(
     f: Callable[[Array], Array], lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: float
 ) -> Array:
-    """Vectorised Illinois (modified regula falsi) on brackets with a sign change."""
+    """Vectorised Illinois (modified regula falsi) on brackets with a sign change.
+
+    The bracket updates are done in place (``np.copyto`` with a mask): the same iterates as the
+    ``np.where`` form, with fewer temporaries (this runs on the admissible seed).
+    """
     lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
     x = lo.copy()
     side = np.zeros(len(lo), dtype=np.int8)
     for _ in range(_BISECT_MAX):
         den = f_hi - f_lo
-        x_new = np.where(
-            den != 0.0, hi - f_hi * (hi - lo) / np.where(den != 0.0, den, 1.0), 0.5 * (lo + hi)
-        )
-        x_new = np.clip(x_new, lo, hi)
+        nz = den != 0.0
+        x_new = np.where(nz, hi - f_hi * (hi - lo) / np.where(nz, den, 1.0), 0.5 * (lo + hi))
+        np.clip(x_new, lo, hi, out=x_new)
         fx = f(x_new)
         done = float(np.max(np.abs(x_new - x), initial=0.0)) <= xtol
         x = x_new
         if done:
             break
         left = np.sign(fx) == np.sign(f_lo)
+        right = ~left
         # replace lo where fx has the sign of f_lo, else hi; halve the stale end (Illinois)
-        f_hi = np.where(left & (side == 1), 0.5 * f_hi, f_hi)
-        f_lo = np.where(~left & (side == -1), 0.5 * f_lo, f_lo)
-        lo = np.where(left, x, lo)
-        f_lo = np.where(left, fx, f_lo)
-        hi = np.where(left, hi, x)
-        f_hi = np.where(left, f_hi, fx)
+        np.multiply(f_hi, 0.5, out=f_hi, where=left & (side == 1))
+        np.multiply(f_lo, 0.5, out=f_lo, where=right & (side == -1))
+        np.copyto(lo, x, where=left)
+        np.copyto(f_lo, fx, where=left)
+        np.copyto(hi, x, where=right)
+        np.copyto(f_hi, fx, where=right)
         side = np.where(left, 1, -1).astype(np.int8)
-        exact = fx == 0.0
-        if np.all(exact | (hi - lo <= xtol)):
+        if np.all((fx == 0.0) | (hi - lo <= xtol)):
             break
     return x
 
@@ -611,31 +758,40 @@ def trajectory_clearance(
         k = len(grid)
         tg = all_t[offset : offset + k]
         offset += k
-        kind_p, i_p, j_p = _candidate_pairs(sc, grid, tg, slack)
+        kind_p, i_p, j_p, infl_p = _candidate_pairs(sc, grid, tg, slack)
         if len(kind_p) == 0:
             continue
-        fpairs = _picker(sc, kind_p, i_p, j_p)
-        f = fpairs(grid[:, None], tg[:, None])  # (G, P)
+        cf = _coeffs(sc, kind_p, i_p, j_p)
+        f = _event_values(cf, grid[:, None], tg[:, None])  # (G, P)
         cell, pb = _brackets(f, tol.min_segment_length)
-        lo_l, hi_l, flo_l, fhi_l, k_l, i_l, j_l = [], [], [], [], [], [], []
+        lo_l, hi_l, flo_l, fhi_l, idx_l = [], [], [], [], []
         if len(cell):
             lo_l.append(grid[cell])
             hi_l.append(grid[cell + 1])
             flo_l.append(f[cell, pb])
             fhi_l.append(f[cell + 1, pb])
-            k_l.append(kind_p[pb])
-            i_l.append(i_p[pb])
-            j_l.append(j_p[pb])
+            idx_l.append(pb)
         pt, pd = _dips(f, tol.min_segment_length)
+        if len(pt):  # a dip whose crossing cannot lie on the edge needs no extremum search
+            on_edge = _may_meet_edge(
+                sc,
+                kind_p[pd],
+                i_p[pd],
+                j_p[pd],
+                grid[pt - 1],
+                grid[pt + 1],
+                tg[pt - 1],
+                tg[pt + 1],
+                infl_p[pd],
+            )
+            pt, pd = pt[on_edge], pd[on_edge]
         if len(pt):  # a possible dip through zero between grid points: find the extremum
-            kind_d, i_d, j_d = kind_p[pd], i_p[pd], j_p[pd]
-            dpick = _picker(sc, kind_d, i_d, j_d)
+            cf_d = cf[:, pd]
             lo, hi = grid[pt - 1], grid[pt + 1]
             sign = np.sign(f[pt, pd])
 
-            def fdip(th: Array, dpick: Any = dpick) -> Array:
-                out: Array = dpick(th, tr(th))
-                return out
+            def fdip(th: Array, cf_d: Array = cf_d) -> Array:
+                return _event_values(cf_d, th, tr(th))
 
             x, fx = _golden_extremum(fdip, lo, hi, sign, _GOLDEN_ITERS)
             crossed = np.sign(fx) != sign
@@ -645,16 +801,14 @@ def trajectory_clearance(
                 hi_l += [x[c], hi[c]]
                 flo_l += [f[pt - 1, pd][c], fx[c]]
                 fhi_l += [fx[c], f[pt + 1, pd][c]]
-                k_l += [kind_d[c], kind_d[c]]
-                i_l += [i_d[c], i_d[c]]
-                j_l += [j_d[c], j_d[c]]
+                idx_l += [pd[c], pd[c]]
         if not lo_l:
             continue
-        fpick_all = _picker(sc, np.concatenate(k_l), np.concatenate(i_l), np.concatenate(j_l))
+        sel = np.concatenate(idx_l)
+        cf_s = cf[:, sel]
 
-        def fsel(th: Array, fpick: Any = fpick_all) -> Array:
-            out: Array = fpick(th, tr(th))
-            return out
+        def fsel(th: Array, cf_s: Array = cf_s) -> Array:
+            return _event_values(cf_s, th, tr(th))
 
         roots = _illinois(
             fsel,
@@ -665,15 +819,7 @@ def trajectory_clearance(
             xtol,
         )
         # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
-        inside = _foot_inside(
-            sc,
-            np.concatenate(k_l),
-            np.concatenate(i_l),
-            np.concatenate(j_l),
-            roots,
-            tr(roots),
-            slack,
-        )
+        inside = _foot_inside(sc, kind_p[sel], i_p[sel], j_p[sel], roots, tr(roots), slack)
         events.append(roots[inside])
     ev = np.unique(np.concatenate(events)) if events else np.empty(0)
     ev = ev[(ev > 0.0) & (ev < theta_f)]

@@ -38,8 +38,20 @@ def write_section(doc: Path, name: str, body: str) -> None:
     begin, end = f"<!-- BEGIN {name} -->", f"<!-- END {name} -->"
     text = doc.read_text() if doc.exists() else "# Benchmarks\n"
     block = f"{begin}\n{body.rstrip()}\n{end}"
+    heading = body.lstrip().splitlines()[0]
     if begin in text and end in text:
         text = re.sub(re.escape(begin) + r".*?" + re.escape(end), lambda _: block, text, flags=re.S)
+    elif heading.startswith("#") and heading in text:
+        # markers lost by another writer: replace from our heading to our END marker (if it
+        # follows) or to the next level-2 heading
+        i = text.index(heading)
+        j_end = text.find(end, i)
+        j_next = text.find("\n## ", i + len(heading))
+        if j_end != -1 and (j_next == -1 or j_end < j_next):
+            j = j_end + len(end)
+        else:
+            j = len(text) if j_next == -1 else j_next
+        text = text[:i] + block + text[j:]
     else:
         text = text.rstrip() + "\n\n" + block + "\n"
     doc.write_text(text)
