@@ -243,6 +243,7 @@ def jam_margin(w: Array) -> Array:
         + ta[2] * (tb[0] * tc[1] - tb[1] * tc[0])
     )  # (p, 20)
     lam = tri[:, _TET_TRI] * _TET_SGN  # (p, 15, 4)
-    inside0 = (np.all(lam >= 0.0, axis=2) | np.all(lam <= 0.0, axis=2)) & np.any(lam != 0.0, axis=2)
+    lmin, lmax = lam.min(axis=2), lam.max(axis=2)  # all >= 0 / all <= 0 / not all zero
+    inside0 = ((lmin >= 0.0) | (lmax <= 0.0)) & ((lmin != 0.0) | (lmax != 0.0))
     out: Array = np.where(inside0.any(axis=1), 0.0, best)
     return out

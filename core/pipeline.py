@@ -155,9 +155,15 @@ def measure_scan(
     say(0.5, "datum")
     pose, d1, d2, (y_lo, y_hi) = datum_frame(vox, pts, coarse, nominal, seed=seed, tol=tol)
     tm["datum"] = time.perf_counter() - t0
-    fw = apply(pose, pts)
-    keep = (fw[:, 1] > y_lo + tol.end_trim) & (fw[:, 1] < y_hi - tol.end_trim)
-    full_xz = np.ascontiguousarray(fw[keep][:, [0, 2]])
+    # W y first (end faces out), then x, z of the kept points only: column arithmetic
+    px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
+    R, t = pose.R, pose.t
+    yw = px * R[1, 0] + py * R[1, 1] + pz * R[1, 2] + t[1]
+    keep = (yw > y_lo + tol.end_trim) & (yw < y_hi - tol.end_trim)
+    kx, ky, kz = px[keep], py[keep], pz[keep]
+    full_xz = np.empty((len(kx), 2))
+    full_xz[:, 0] = kx * R[0, 0] + ky * R[0, 1] + kz * R[0, 2] + t[0]
+    full_xz[:, 1] = kx * R[2, 0] + ky * R[2, 1] + kz * R[2, 2] + t[2]
     vox_w = apply(pose, vox.points)
     vox_n = vox.normals @ pose.R.T
     wall_w = vox_w[np.abs(vox_n[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))][:, [0, 2]]

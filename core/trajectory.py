@@ -436,6 +436,31 @@ def _foot_inside(
     return out
 
 
+def _pair_inflation(
+    sc: _Scene,
+    kind: NDArray[np.intp],
+    i: NDArray[np.intp],
+    grid: Array,
+    tg: Array,
+    step: Array,
+    slack: float,
+) -> Array:
+    """Per pair, 2 * (largest grid step of the moving point) + slack, the inflation of the
+    bounding boxes of ``_candidate_pairs``: the part vertex in the jaw frame (type 1, ``step``)
+    or the jaw vertex in the body frame, R^T (w - (t, 0)) (type 2)."""
+    c, s = _rot(grid)
+    wx = sc.jw[None, :, 0] - tg[:, None]
+    bx = c[:, None] * wx + s[:, None] * sc.jw[None, :, 1]
+    bz = -s[:, None] * wx + c[:, None] * sc.jw[None, :, 1]
+    step_w = np.sqrt(np.max(np.diff(bx, axis=0) ** 2 + np.diff(bz, axis=0) ** 2, axis=0))  # (W,)
+    out: Array = (
+        2.0
+        * np.where(kind == 1, step[np.where(kind == 1, i, 0)], step_w[np.where(kind == 1, 0, i)])
+        + slack
+    )
+    return out
+
+
 def _may_meet_edge(
     sc: _Scene,
     kind: NDArray[np.intp],
@@ -479,25 +504,17 @@ def _candidate_pairs(
     that edge (type 2): those pairs have no event and are skipped, which makes the sweep cost
     proportional to the pairs that are actually near each other.
 
-    The fourth array is, per pair, the inflation 2 * step + slack of the moving point (the part
-    vertex in the jaw frame for type 1, the jaw vertex in the body frame for type 2), used by
-    ``_may_meet_edge``.
+    The fourth array is the largest grid step of each part vertex in the jaw frame (n,), for
+    ``_pair_inflation``.
     """
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
     q = _pose(sc.body, grid, tg)  # (G, n, 2)
     step = np.sqrt(np.max(np.sum(np.diff(q, axis=0) ** 2, axis=2), axis=0))  # (n,)
-    # jaw vertices in the body frame, R^T (w - (t, 0)): their largest grid step
-    c, s = _rot(grid)
-    wx = sc.jw[None, :, 0] - tg[:, None]
-    bx = c[:, None] * wx + s[:, None] * sc.jw[None, :, 1]
-    bz = -s[:, None] * wx + c[:, None] * sc.jw[None, :, 1]
-    step_w = np.sqrt(np.max(np.diff(bx, axis=0) ** 2 + np.diff(bz, axis=0) ** 2, axis=0))  # (W,)
     if n * (n_e + n_w) <= _PRUNE_MIN:  # every pair (a switch kept for the equivalence test)
         k1, e1 = np.divmod(np.arange(n * n_e, dtype=np.intp), n_e)
         w2, j2 = np.divmod(np.arange(n_w * n, dtype=np.intp), n)
         kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
-        pair_infl = np.concatenate([2.0 * step[k1], 2.0 * step_w[w2]]) + slack
-        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2]), pair_infl
+        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2]), step
     infl = (2.0 * step + slack)[:, None]
     pmin, pmax = q.min(axis=0) - infl, q.max(axis=0) + infl  # (n, 2)
     c1 = np.all(pmin[:, None, :] <= sc.je_max[None, :, :], axis=2) & np.all(
@@ -510,12 +527,11 @@ def _candidate_pairs(
     )  # (W, n)
     w2, j2 = np.nonzero(c2)
     kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
-    pair_infl = np.concatenate([2.0 * step[k1], 2.0 * step_w[w2]]) + slack
     return (
         kind,
         np.concatenate([k1, w2]).astype(np.intp),
         np.concatenate([e1, j2]).astype(np.intp),
-        pair_infl,
+        step,
     )
 
 
@@ -758,7 +774,7 @@ def trajectory_clearance(
         k = len(grid)
         tg = all_t[offset : offset + k]
         offset += k
-        kind_p, i_p, j_p, infl_p = _candidate_pairs(sc, grid, tg, slack)
+        kind_p, i_p, j_p, step_p = _candidate_pairs(sc, grid, tg, slack)
         if len(kind_p) == 0:
             continue
         cf = _coeffs(sc, kind_p, i_p, j_p)
@@ -782,7 +798,7 @@ def trajectory_clearance(
                 grid[pt + 1],
                 tg[pt - 1],
                 tg[pt + 1],
-                infl_p[pd],
+                _pair_inflation(sc, kind_p[pd], i_p[pd], grid, tg, step_p, slack),
             )
             pt, pd = pt[on_edge], pd[on_edge]
         if len(pt):  # a possible dip through zero between grid points: find the extremum
