@@ -133,10 +133,9 @@ def _extreme_edges(a: Array, b: Array, z: Array, side: str) -> Array:
     dz = zb - za
     flat = dz == 0.0
     s = (zz - za) / np.where(flat, 1.0, dz)
-    x = a[:, 0][None, :] + s * (b[:, 0] - a[:, 0])[None, :]
-    xa = np.broadcast_to(a[:, 0][None, :], x.shape)
-    xb = np.broadcast_to(b[:, 0][None, :], x.shape)
-    if side == "right":
+    xa, xb = a[:, 0], b[:, 0]
+    x = xa[None, :] + s * (xb - xa)[None, :]
+    if side == "right":  # np.where broadcasts the (E,) flat-edge ends over the k heights
         x = np.where(flat, np.maximum(xa, xb), x)
         out = np.where(inside, x, -np.inf).max(axis=1)
     else:

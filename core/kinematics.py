@@ -70,7 +70,7 @@ def contact_edges(geom: PartGeometry, z: float, theta: Array, side: Side) -> Arr
     """
     th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
     vv = vertex_functions(geom, th)
-    v0, v1 = vv, np.roll(vv, -1, axis=1)
+    v0, v1 = vv, np.concatenate([vv[:, 1:], vv[:, :1]], axis=1)  # v1[:, j] = V_{j+1}
     sphi = np.sin(geom.psi[None, :] + th[:, None])
     if side == "right":
         ok = (sphi > 0) & (v0 <= z) & (z <= v1)
