@@ -15,7 +15,6 @@ Writes the section "accuracy_mechanics" of docs/benchmarks.md.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import math
 import sys
@@ -24,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _common import machine, utc_now, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -37,7 +37,6 @@ from tests.reference.corpus import (  # noqa: E402
     admitted_seed_jitter,
     well_conditioned,
 )
-from tests.reference.report import machine, write_section  # noqa: E402
 
 #: seeds of the "raw" recipe whose class is bound by form closure (scan of 3000 seeds)
 FC_BOUND_SEEDS = (1136, 1957, 2164, 2324, 2834)
@@ -134,7 +133,7 @@ def main() -> int:
     lines = [
         "## Mechanics accuracy: fast vs brute-force reference (MECHANICS.md §11)",
         "",
-        f"Measured {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {machine()}.",
+        f"Measured {utc_now()} on {machine()}.",
         "",
         f"Method: `benchmarks/accuracy_mechanics.py --n {args.n} --step {args.step}`. "
         f"{len(rows)} designs: the two seeds of MECHANICS.md §13, {len(FC_BOUND_SEEDS)} random "

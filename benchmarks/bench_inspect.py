@@ -17,10 +17,8 @@ Usage: ``.venv/bin/python benchmarks/bench_inspect.py [--quick] [--no-write]``.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import os
-import platform
 import statistics
 import subprocess
 import sys
@@ -28,21 +26,11 @@ import tempfile
 import time
 from pathlib import Path
 
+from _common import host, replace_section, utc_now
+
 ROOT = Path(__file__).resolve().parents[1]
 SECTION = "## Scan inspection (bench_inspect.py)"
 VENV_BIN = Path(sys.executable).parent
-
-
-def _write_section(text: str) -> None:
-    path = ROOT / "docs" / "benchmarks.md"
-    doc = path.read_text() if path.exists() else "# Benchmarks\n"
-    if SECTION in doc:
-        start = doc.index(SECTION)
-        nxt = doc.find("\n## ", start + len(SECTION))
-        doc = doc[:start] + text + ("" if nxt < 0 else doc[nxt:])
-    else:
-        doc = doc.rstrip("\n") + "\n\n" + text
-    path.write_text(doc if doc.endswith("\n") else doc + "\n")
 
 
 _ONE = """
@@ -204,7 +192,7 @@ def main(argv: list[str] | None = None) -> int:
             f"sigma {sigma}: median {np.median(ok) * 1000:.2f} um, p95 {np.percentile(ok, 95) * 1000:.2f} um"
         )
 
-    now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    now = utc_now()
     try:
         load = os.getloadavg()
         load_s = (
@@ -215,8 +203,7 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         SECTION,
         "",
-        f"Measured {now} on {platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}); {load_s} — other sessions share the 2 cores, so times are "
+        f"Measured {now} on {host()}; {load_s} — other sessions share the 2 cores, so times are "
         "upper bounds for an idle machine.",
         "",
         "Scans: the seed jaw R at J(λ_max/2) (λ = 14.659 mm), noise σ = 0.02 mm along the normal, "
@@ -277,7 +264,7 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines) + "\n"
     print(text)
     if not args.no_write:
-        _write_section(text)
+        replace_section(SECTION, text)
     return 0
 
 

@@ -177,7 +177,9 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---|---|---|",
         *[_row(n, ms) for n, ms in rows],
         "",
-        f"Target (median <= 2 ms, stretch 1 ms): not met on this shared machine. Best case (min) of "
+        f"Target (median <= 2 ms, stretch 1 ms): "
+        f"{'met' if statistics.median(rows[0][1]) <= 2.0 else 'not met'} on this shared machine "
+        f"(median {statistics.median(rows[0][1]):.2f} ms). Best case (min) of "
         f"the whole check {min(rows[0][1]):.2f} ms; of it, validation + contacts + kinematics + "
         f"toppling + pushing (core.validation/contacts/kinematics/toppling/pushing) "
         f"{sum(min(ms) for _, ms in rows[2:7]):.2f} ms, trajectory {min(rows[7][1]):.2f} ms and form "

@@ -20,7 +20,6 @@ Writes the section "bench_scaling" of docs/benchmarks.md.
 from __future__ import annotations
 
 import argparse
-import datetime as dt
 import json
 import math
 import statistics
@@ -30,6 +29,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from _common import machine, utc_now, write_section
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -37,7 +37,6 @@ sys.path.insert(0, str(ROOT))
 from core.design import parse_design  # noqa: E402
 from core.testing import build_jaws_for_part, random_convex_part  # noqa: E402
 from tests.reference import reference_check  # noqa: E402
-from tests.reference.report import machine, write_section  # noqa: E402
 
 NS = (5, 10, 20, 50, 100, 200)
 
@@ -116,7 +115,7 @@ def main() -> int:
     lines = [
         "## Problem (1) scaling and speed-up over the reference",
         "",
-        f"Measured {dt.datetime.now(dt.UTC):%Y-%m-%d %H:%M} UTC on {machine()}.",
+        f"Measured {utc_now()} on {machine()}.",
         "",
         f"Method: `benchmarks/bench_scaling.py --designs {args.designs} --repeat {args.repeat}`. "
         "Seed: in-process minimum of repeated calls on the parsed design "

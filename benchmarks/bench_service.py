@@ -19,9 +19,7 @@ from __future__ import annotations
 
 import argparse
 import asyncio
-import datetime as dt
 import os
-import platform
 import re
 import shutil
 import signal
@@ -35,9 +33,9 @@ from typing import Any
 
 import httpx
 import numpy as np
+from _common import host, replace_section, utc_now
 
 ROOT = Path(__file__).resolve().parents[1]
-DOC = ROOT / "docs" / "benchmarks.md"
 SECTION = "## Service: HTTP throughput and latency (bench_service.py)"
 
 
@@ -251,12 +249,11 @@ def main() -> int:
         scan = _scan_bytes(tmp, args.points)
         results = {w: run_one(w, scan, args, tmp) for w in args.workers}
     load1 = os.getloadavg()[0]
-    now = dt.datetime.now(dt.UTC).strftime("%Y-%m-%d %H:%M UTC")
+    now = utc_now()
     lines = [
         SECTION,
         "",
-        f"Measured {now} on {platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
-        f"{platform.python_version()}). `jawqc serve --workers N`, embedded SQLite (WAL) in a fresh data "
+        f"Measured {now} on {host()}. `jawqc serve --workers N`, embedded SQLite (WAL) in a fresh data "
         f"directory, job executor default; load generator: {'wrk 4.1 (1 thread)' if args.wrk else 'asyncio + httpx'} "
         "on the same machine over loopback (it competes with the server for the 2 cores, so these are lower bounds). "
         f"1-minute load average {load0:.1f} before and {load1:.1f} after the run (other work shared the "
@@ -292,15 +289,7 @@ def main() -> int:
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
-        cur = DOC.read_text(encoding="utf-8") if DOC.exists() else "# Benchmarks\n\n"
-        if SECTION in cur:
-            head, rest = cur.split(SECTION, 1)
-            nxt = rest.find("\n## ")
-            tail = rest[nxt + 1 :] if nxt >= 0 else ""
-            cur = head + text + ("\n" + tail if tail else "")
-        else:
-            cur = cur.rstrip("\n") + "\n\n" + text
-        DOC.write_text(cur, encoding="utf-8")
+        replace_section(SECTION, text)
     return 0
 
 

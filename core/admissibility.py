@@ -150,14 +150,18 @@ class AdmissibilityResult:
         }
         for side in SIDES:
             segs = [(s.edge, np.array([s.p, s.q])) for s in self.validation.segments[side]]
-            res = quasi_vertex_jaw(
-                geom.vertices,
-                self.validation.design.part.theta_f_deg,
-                segs,
-                kin.translation(side),
-                breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
-            )
-            qv[side] = [r.to_dict() for r in res]
+            try:
+                res = quasi_vertex_jaw(
+                    geom.vertices,
+                    self.validation.design.part.theta_f_deg,
+                    segs,
+                    kin.translation(side),
+                    breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
+                )
+            except GeometryError as e:  # pragma: no cover - a diagnostic never breaks the tree
+                qv[side] = {"error": " ".join(str(e).split())}
+            else:
+                qv[side] = [r.to_dict() for r in res]
         node["quasi_vertex"] = qv
         return node
 

@@ -93,7 +93,26 @@ def identify_contact(
     pts = np.array([p for _, p in ends]).reshape(-1, 2)
     zs = pts[:, 1]
     in_range = (zs >= 0.0) & (zs <= z_top)
-    xpart = extreme_abscissa(body, zs, side)
+    if not in_range.any():
+        none_gaps = tuple((name, p, None) for name, p in ends)
+        return Identification(
+            side,
+            None,
+            None,
+            f"no endpoint of jaw {side} lies within the part's height range [0, {z_top:g}] mm",
+            none_gaps,
+            None,
+            None,
+        )
+    segs = np.array([[s.p, s.q] for s in vd.segments[side]]).reshape(-1, 2, 2)
+    pieces = module_polygons(segs, plate, side)
+    cand = np.concatenate([p[:, 1] for p in pieces] + [body[:, 1]])
+    zlo = min(float(p[:, 1].min()) for p in pieces)
+    zhi = max(float(p[:, 1].max()) for p in pieces)
+    cand = np.unique(cand[(cand >= max(0.0, zlo)) & (cand <= min(z_top, zhi))])
+    # part abscissae at the endpoint heights and at the candidate heights in one call
+    x_all = extreme_abscissa(body, np.concatenate([zs, cand]), side)
+    xpart, xp = x_all[: len(zs)], x_all[len(zs) :]
     gap = np.where(in_range, xpart - pts[:, 0], np.nan)
     gaps = tuple(
         (name, p, None if not in_range[a] else float(gap[a])) for a, (name, p) in enumerate(ends)
@@ -104,18 +123,7 @@ def identify_contact(
     ) -> Identification:
         return Identification(side, None, None, reason, gaps, f_star, ru)
 
-    if not in_range.any():
-        return fail(
-            f"no endpoint of jaw {side} lies within the part's height range [0, {z_top:g}] mm"
-        )
-    segs = np.array([[s.p, s.q] for s in vd.segments[side]]).reshape(-1, 2, 2)
-    pieces = module_polygons(segs, plate, side)
-    cand = np.concatenate([p[:, 1] for p in pieces] + [body[:, 1]])
-    zlo = min(float(p[:, 1].min()) for p in pieces)
-    zhi = max(float(p[:, 1].max()) for p in pieces)
-    cand = np.unique(cand[(cand >= max(0.0, zlo)) & (cand <= min(z_top, zhi))])
     xj = jaw_extreme_abscissa(pieces, cand, side)
-    xp = extreme_abscissa(body, cand, side)
     ok = ~(np.isnan(xj) | np.isnan(xp))
     cand, xj, xp = cand[ok], xj[ok], xp[ok]
     sgn = 1.0 if side == "right" else -1.0

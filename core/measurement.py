@@ -41,6 +41,11 @@ class MeasuredVertex:
     reason: str
     horizontal: LineFit | None
 
+    @classmethod
+    def unmeasured(cls, label: str, reason: str) -> MeasuredVertex:
+        """The endpoint ``label`` left unmeasured (method "none") because of ``reason``."""
+        return cls(label, None, None, "none", reason, None)
+
 
 @dataclass(frozen=True, slots=True)
 class MeasuredJaw:
@@ -165,16 +170,8 @@ def measure_jaw(
             cf = contacts[k]
             r = rough[k][end]
             if isinstance(cf, FailedFit) or r is None:
-                pair.append(
-                    MeasuredVertex(
-                        lab,
-                        None,
-                        None,
-                        "none",
-                        f"contact face unmeasured: {cf.reason if isinstance(cf, FailedFit) else ''}",
-                        None,
-                    )
-                )
+                why = cf.reason if isinstance(cf, FailedFit) else ""
+                pair.append(MeasuredVertex.unmeasured(lab, f"contact face unmeasured: {why}"))
                 continue
             other = shared.get((k, end))
             if other is not None and (k, end) in corner_hz:
@@ -206,14 +203,7 @@ def measure_jaw(
                 else "horizontal parallel to the contact face"
             )
             pair.append(
-                MeasuredVertex(
-                    lab,
-                    None,
-                    None,
-                    "none",
-                    f"horizontal face through {lab} unmeasured: {why}",
-                    None,
-                )
+                MeasuredVertex.unmeasured(lab, f"horizontal face through {lab} unmeasured: {why}")
             )
         verts.append((pair[0], pair[1]))
     return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough))

@@ -96,12 +96,7 @@ def _diversity(n: Array, a: Array, s: float) -> int:
     wall = n[np.abs(n @ a) < s]
     if len(wall) == 0:
         return 0
-    k = int(np.argmin(np.abs(a)))
-    e = np.zeros(3)
-    e[k] = 1.0
-    u = np.cross(a, e)
-    u /= np.linalg.norm(u)
-    v = np.cross(a, u)
+    u, v = profile_basis(a)
     ang = np.mod(np.arctan2(wall @ v, wall @ u), np.pi)
     hist, _ = np.histogram(ang, bins=36, range=(0.0, np.pi))
     occ = hist >= 0.02 * len(wall)

@@ -321,12 +321,13 @@ def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array
         return None
     if st.ndim != 3 or st.shape[2] != 2 or st.shape[1] < 3 or not np.all(np.isfinite(st)):
         return None
-    x, z = st[..., 0], st[..., 1]
-    area2 = np.sum(x * np.roll(z, -1, axis=1) - z * np.roll(x, -1, axis=1), axis=1)
+    nxt = np.concatenate([st[:, 1:], st[:, :1]], axis=1)  # st[:, (k + 1) % m]
+    area2 = np.sum(st[..., 0] * nxt[..., 1] - st[..., 1] * nxt[..., 0], axis=1)
     cw = area2 < 0.0
     if cw.any():
         st[cw] = st[cw, ::-1]
-    pe = np.roll(st, -1, axis=1) - st
+        nxt = np.concatenate([st[:, 1:], st[:, :1]], axis=1)
+    pe = nxt - st
     ln = np.sqrt(pe[..., 0] ** 2 + pe[..., 1] ** 2)
     if not np.all(ln > 0.0):
         return None
@@ -566,30 +567,24 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
     # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
     #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
-    ca = np.empty(len(kind))
-    sa = np.empty(len(kind))
-    ta = np.empty(len(kind))
-    da = np.empty(len(kind))
-    v = sc.body[np.where(m1, i, 0)]
-    a, d = sc.ja[np.where(m1, j, 0)], sc.jd[np.where(m1, j, 0)]
-    ca1 = d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]
-    sa1 = d[:, 0] * v[:, 0] + d[:, 1] * v[:, 1]
-    ta1 = -d[:, 1]
-    da1 = -d[:, 0] * a[:, 1] + d[:, 1] * a[:, 0]
-    w = sc.jw[np.where(m1, 0, i)]
-    nb = sc.body_n[np.where(m1, 0, j)]
-    vb = sc.body[np.where(m1, 0, j)]
+    out = np.zeros((6, len(kind)))  # rows A, B, C, D, E, F; C = 0 for kind 2, E = F = 0 for 1
+    i1, j1 = i[m1], j[m1]
+    v = sc.body[i1]
+    a, d = sc.ja[j1], sc.jd[j1]
+    out[0, m1] = d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]
+    out[1, m1] = d[:, 0] * v[:, 0] + d[:, 1] * v[:, 1]
+    out[2, m1] = -d[:, 1]
+    out[3, m1] = -d[:, 0] * a[:, 1] + d[:, 1] * a[:, 0]
+    m2 = ~m1
+    i2, j2 = i[m2], j[m2]
+    w, nb, vb = sc.jw[i2], sc.body_n[j2], sc.body[j2]
     # R^T w = (c w_x + s w_z, -s w_x + c w_z)
-    ca2 = w[:, 0] * nb[:, 0] + w[:, 1] * nb[:, 1]
-    sa2 = w[:, 1] * nb[:, 0] - w[:, 0] * nb[:, 1]
-    da2 = -(vb[:, 0] * nb[:, 0] + vb[:, 1] * nb[:, 1])
-    ca[:] = np.where(m1, ca1, ca2)
-    sa[:] = np.where(m1, sa1, sa2)
-    ta[:] = np.where(m1, ta1, 0.0)
-    da[:] = np.where(m1, da1, da2)
-    tn_c = np.where(m1, 0.0, -nb[:, 0])
-    tn_s = np.where(m1, 0.0, nb[:, 1])
-    return np.stack([ca, sa, ta, da, tn_c, tn_s])
+    out[0, m2] = w[:, 0] * nb[:, 0] + w[:, 1] * nb[:, 1]
+    out[1, m2] = w[:, 1] * nb[:, 0] - w[:, 0] * nb[:, 1]
+    out[3, m2] = -(vb[:, 0] * nb[:, 0] + vb[:, 1] * nb[:, 1])
+    out[4, m2] = -nb[:, 0]
+    out[5, m2] = nb[:, 1]
+    return out
 
 
 def _illinois(

@@ -304,18 +304,25 @@ def _assign(
     phi = geom.psi + geom.theta_f
     u = np.column_stack([np.cos(phi), np.sin(phi)])
     res: list[SegmentInfo] = []
+    # every segment of the jaw at once: (S, n, 2) distances from / abscissae along each edge line
+    all_ends = np.asarray(segs, dtype=np.float64).reshape(-1, 2, 2)  # (S, 2, 2)
+    all_rel = all_ends[:, None, :, :] - vf[None, :, None, :]  # (S, n, 2, 2)
+    all_dist = np.abs(
+        u[None, :, None, 0] * all_rel[..., 1] - u[None, :, None, 1] * all_rel[..., 0]
+    )  # (S, n, 2), cross2(u, rel)
+    all_along = u[None, :, None, 0] * all_rel[..., 0] + u[None, :, None, 1] * all_rel[..., 1]
+    all_worst = all_dist.max(axis=2)  # (S, n)
+    all_inside = (
+        (all_along >= -tol.tol_on_edge)
+        & (all_along <= geom.length[None, :, None] + tol.tol_on_edge)
+    ).all(axis=2)
+    all_cand = np.where(all_inside, all_worst, np.inf)
+    best = all_cand.argmin(axis=1)
     for idx, (p, q) in enumerate(segs):
         label = segment_label(side, idx)
-        ends = np.stack([p, q])  # (2, 2)
-        rel = ends[None, :, :] - vf[:, None, :]  # (n, 2, 2)
-        dist = np.abs(cross2(u[:, None, :], rel))  # (n, 2)
-        along = np.einsum("nd,nkd->nk", u, rel)
-        worst = dist.max(axis=1)
-        inside = np.all(
-            (along >= -tol.tol_on_edge) & (along <= geom.length[:, None] + tol.tol_on_edge), axis=1
-        )
-        cand = np.where(inside, worst, np.inf)
-        i = int(np.argmin(cand))
+        ends, along, worst = all_ends[idx], all_along[idx], all_worst[idx]
+        cand = all_cand[idx]
+        i = int(best[idx])
         if not np.isfinite(cand[i]) or cand[i] > tol.tol_on_edge:
             # report the nearest edge by distance to the edge segment
             s = np.clip(along, 0, geom.length[:, None])

@@ -7,7 +7,7 @@ from typing import Annotated, Any
 from fastapi import APIRouter, Query, Response, status
 from sqlalchemy.exc import IntegrityError
 
-from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
 from service.catalog import effective_sigma, make_class, save_class
 from service.deps import RuntimeDep, SessionDep
 from service.figures_adapter import class_figure_svg, toppling_graph_svg
@@ -86,16 +86,12 @@ def list_tolerance_classes(
     cursor: str | None = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
 ) -> ToleranceClassesPublic:
-    try:
-        page = repo.list_classes(
+    return list_page(
+        ToleranceClassesPublic,
+        ToleranceClassPublic.from_row,
+        lambda: repo.list_classes(
             session=session, design_id=design_id, part_id=part_id, cursor=cursor, limit=limit
-        )
-    except repo.InvalidCursor:
-        raise bad_cursor() from None
-    return ToleranceClassesPublic(
-        data=[ToleranceClassPublic.from_row(r) for r in page.items],
-        count=page.count,
-        next_cursor=page.next_cursor,
+        ),
     )
 
 
@@ -120,12 +116,7 @@ def get_tolerance_class(revision: str, session: SessionDep) -> ToleranceClassPub
 )
 def get_toppling_graph(revision: str, rt: RuntimeDep) -> Response:
     """The toppling graph of J_max (MECHANICS.md; rendered by service.figures)."""
-    svg = toppling_graph_svg(revision, _class_doc(rt, revision))
-    return Response(
-        svg,
-        media_type="image/svg+xml",
-        headers={"Cache-Control": "public, max-age=31536000, immutable"},
-    )
+    return _immutable_svg(toppling_graph_svg(revision, _class_doc(rt, revision)))
 
 
 @router.get(
@@ -136,7 +127,11 @@ def get_toppling_graph(revision: str, rt: RuntimeDep) -> Response:
 )
 def get_class_figure(revision: str, rt: RuntimeDep) -> Response:
     """J_max and J_min of the class with the part at final grasp."""
-    svg = class_figure_svg(revision, _class_doc(rt, revision))
+    return _immutable_svg(class_figure_svg(revision, _class_doc(rt, revision)))
+
+
+def _immutable_svg(svg: bytes) -> Response:
+    """An SVG answer cached for good: a class revision never changes."""
     return Response(
         svg,
         media_type="image/svg+xml",

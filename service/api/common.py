@@ -1,15 +1,30 @@
-"""Shared route helpers: documented problem responses, role dependencies, cursor errors."""
+"""Shared route helpers: documented problem responses, role dependencies, cursor errors, pages."""
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Callable
+from typing import Any, TypeVar
 
 from fastapi import Depends
+from pydantic import BaseModel
 
 from service.deps import require_role
 from service.problems import ProblemError
+from service.storage import repo
 
-__all__ = ["ADMIN", "ENGINEER", "OPERATOR", "bad_cursor", "not_found", "problems"]
+__all__ = [
+    "ADMIN",
+    "ENGINEER",
+    "OPERATOR",
+    "bad_cursor",
+    "fetch_page",
+    "list_page",
+    "not_found",
+    "problems",
+]
+
+R = TypeVar("R")
+P = TypeVar("P", bound=BaseModel)
 
 _DESCRIPTIONS = {
     400: "Malformed body (JSON or multipart)",
@@ -52,4 +67,20 @@ def bad_cursor() -> ProblemError:
         "Request validation failed",
         "invalid: cursor",
         errors=[{"field": "cursor", "pointer": "/cursor", "message": "not a cursor of this list"}],
+    )
+
+
+def fetch_page(fetch: Callable[[], repo.Page[R]]) -> repo.Page[R]:
+    """Run one page of a repo list query; a cursor this service did not issue is a 422."""
+    try:
+        return fetch()
+    except repo.InvalidCursor:
+        raise bad_cursor() from None
+
+
+def list_page(public: type[P], item: Callable[[R], Any], fetch: Callable[[], repo.Page[R]]) -> P:
+    """The list answer ``public(data, count, next_cursor)`` of one page, each row as ``item``."""
+    page = fetch_page(fetch)
+    return public(
+        data=[item(r) for r in page.items], count=page.count, next_cursor=page.next_cursor
     )

@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response, status
 from sqlalchemy.exc import IntegrityError
 
-from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
 from service.catalog import register_design
 from service.deps import SessionDep
 from service.schemas.designs import DesignCreate, DesignPublic, DesignsPublic
@@ -57,14 +57,10 @@ def list_designs(
     cursor: str | None = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
 ) -> DesignsPublic:
-    try:
-        page = repo.list_designs(session=session, part_id=part_id, cursor=cursor, limit=limit)
-    except repo.InvalidCursor:
-        raise bad_cursor() from None
-    return DesignsPublic(
-        data=[DesignPublic.from_row(r) for r in page.items],
-        count=page.count,
-        next_cursor=page.next_cursor,
+    return list_page(
+        DesignsPublic,
+        DesignPublic.from_row,
+        lambda: repo.list_designs(session=session, part_id=part_id, cursor=cursor, limit=limit),
     )
 
 

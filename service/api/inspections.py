@@ -25,7 +25,7 @@ from pydantic import ValidationError
 from sqlalchemy import select
 from sqlalchemy.exc import IntegrityError
 
-from service.api.common import OPERATOR, bad_cursor, not_found, problems
+from service.api.common import OPERATOR, fetch_page, not_found, problems
 from service.api.uploads import RAW_MEDIA_TYPES, UploadDep
 from service.deps import CurrentKey, RuntimeDep, SessionDep
 from service.figures_adapter import overlay_svg
@@ -383,8 +383,8 @@ def list_inspections(
     def utc(t: dt.datetime | None) -> dt.datetime | None:
         return None if t is None else (t.replace(tzinfo=dt.UTC) if t.tzinfo is None else t)
 
-    try:
-        page = repo.list_inspections(
+    page = fetch_page(
+        lambda: repo.list_inspections(
             session=session,
             class_revision=class_revision,
             serial=serial,
@@ -396,8 +396,7 @@ def list_inspections(
             cursor=cursor,
             limit=limit,
         )
-    except repo.InvalidCursor:
-        raise bad_cursor() from None
+    )
     scans = {
         r.sha256: r
         for r in session.scalars(

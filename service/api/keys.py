@@ -6,7 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Response, status
 
-from service.api.common import ADMIN, bad_cursor, not_found, problems
+from service.api.common import ADMIN, list_page, not_found, problems
 from service.deps import RuntimeDep, SessionDep
 from service.schemas.keys import ApiKeyCreate, ApiKeyCreated, ApiKeyPublic, ApiKeysPublic
 from service.storage import repo
@@ -35,14 +35,10 @@ def list_api_keys(
     cursor: str | None = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
 ) -> ApiKeysPublic:
-    try:
-        page = repo.list_api_keys(session=session, cursor=cursor, limit=limit)
-    except repo.InvalidCursor:
-        raise bad_cursor() from None
-    return ApiKeysPublic(
-        data=[ApiKeyPublic.from_row(r) for r in page.items],
-        count=page.count,
-        next_cursor=page.next_cursor,
+    return list_page(
+        ApiKeysPublic,
+        ApiKeyPublic.from_row,
+        lambda: repo.list_api_keys(session=session, cursor=cursor, limit=limit),
     )
 
 

@@ -7,7 +7,7 @@ from typing import Annotated
 from fastapi import APIRouter, Query, Response, status
 from sqlalchemy.exc import IntegrityError
 
-from service.api.common import ENGINEER, OPERATOR, bad_cursor, not_found, problems
+from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
 from service.deps import SessionDep
 from service.problems import ProblemError
 from service.schemas.parts import PartCreate, PartPublic, PartsPublic
@@ -45,14 +45,10 @@ def list_parts(
     cursor: str | None = None,
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
 ) -> PartsPublic:
-    try:
-        page = repo.list_parts(session=session, cursor=cursor, limit=limit)
-    except repo.InvalidCursor:
-        raise bad_cursor() from None
-    return PartsPublic(
-        data=[PartPublic.from_row(r) for r in page.items],
-        count=page.count,
-        next_cursor=page.next_cursor,
+    return list_page(
+        PartsPublic,
+        PartPublic.from_row,
+        lambda: repo.list_parts(session=session, cursor=cursor, limit=limit),
     )
 
 

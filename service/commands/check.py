@@ -13,6 +13,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from service.commands._common import cli_error
+
 __all__ = ["HINTS", "add_arguments", "run", "text_report"]
 
 #: What a tooling engineer can change, per failure code (MECHANICS.md §1-§10).
@@ -58,12 +60,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "design", metavar="DESIGN.json", help="design document (docs/formats.md), - for stdin"
     )
     parser.add_argument("--format", choices=("json", "text"), default="json", help="stdout format")
-
-
-def _error(message: str) -> int:
-    line = " ".join(str(message).split())
-    print(f"jawqc: error: {line}", file=sys.stderr)
-    return 2
 
 
 def _fmt_iv(ivs: list[list[float]]) -> str:
@@ -176,11 +172,11 @@ def run(args: argparse.Namespace) -> int:
     try:
         text = sys.stdin.buffer.read() if args.design == "-" else Path(args.design).read_bytes()
     except OSError as e:
-        return _error(f"cannot read {args.design}: {e.strerror or e}")
+        return cli_error(f"cannot read {args.design}: {e.strerror or e}")
     try:
         design = parse_design(text)
     except DesignError as e:
-        return _error(f"{args.design}: {e}")
+        return cli_error(f"{args.design}: {e}")
     try:
         result = check_admissible(design).to_dict()
     except JawqcError as e:  # geometry a sub-computation cannot handle: not the user's input format

@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from service.commands._common import cli_error
+
 __all__ = ["add_arguments", "run", "text_report"]
 
 
@@ -47,11 +49,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--seed", type=int, default=None, help="RANSAC seed (default fixed: reproducible)"
     )
-
-
-def _error(message: object, code: int) -> int:
-    print(f"jawqc: error: {' '.join(str(message).split())}", file=sys.stderr)
-    return code
 
 
 def text_report(doc: dict[str, Any]) -> str:
@@ -91,20 +88,20 @@ def run(args: argparse.Namespace) -> int:
     try:
         raw = Path(args.tclass).read_bytes()
     except OSError as exc:
-        return _error(f"cannot read {args.tclass}: {exc.strerror or exc}", 2)
+        return cli_error(f"cannot read {args.tclass}: {exc.strerror or exc}", 2)
     try:
         tclass = ToleranceClass.from_dict(raw)
     except DesignError as exc:
-        return _error(f"{args.tclass}: {exc}", 2)
+        return cli_error(f"{args.tclass}: {exc}", 2)
     opt = InspectOptions(alignment=args.alignment, fmt=args.scan_format)
     try:
         result = inspect_scan(args.scan, tclass, args.side, options=opt, rng=args.seed)
     except ScanError as exc:
-        return _error(exc, 2)
+        return cli_error(exc, 2)
     except AlignmentError as exc:
-        return _error(f"{args.scan}: {exc}", 1)
+        return cli_error(f"{args.scan}: {exc}", 1)
     except JawqcError as exc:
-        return _error(exc, 1)
+        return cli_error(exc, 1)
     doc = result.to_dict()
     if args.svg or args.png:
         from service.figures.overlay import write_overlay

@@ -17,6 +17,8 @@ import json
 import sys
 from pathlib import Path
 
+from service.commands._common import cli_error
+
 __all__ = ["add_arguments", "run"]
 
 _SEED = Path(__file__).resolve().parents[2] / "samples" / "seed" / "design.json"
@@ -80,11 +82,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("-o", "--output", default=".", help="output directory")
 
 
-def _error(message: object) -> int:
-    print(f"jawqc: error: {' '.join(str(message).split())}", file=sys.stderr)
-    return 2
-
-
 def _pairs(items: list[str], what: str) -> dict[str, float]:
     out: dict[str, float] = {}
     for it in items:
@@ -114,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
             lam, state = args.lam, f"lambda{args.lam:g}"
         else:
             if lam_max is None and args.state in ("good", "bad-profile"):
-                return _error("the class is empty (no lambda_max): give --lambda")
+                return cli_error("the class is empty (no lambda_max): give --lambda")
             lam = {
                 "good": (lam_max or 0) / 2,
                 "jmax": 0.0,
@@ -129,12 +126,12 @@ def run(args: argparse.Namespace) -> int:
         labels = set(nom.labels())
         for k in set(offs) | set(tilts):
             if k not in labels:
-                return _error(f"unknown face {k!r} (this jaw has {', '.join(sorted(labels))})")
+                return cli_error(f"unknown face {k!r} (this jaw has {', '.join(sorted(labels))})")
         faces = {k: (offs.get(k, 0.0), tilts.get(k, 0.0)) for k in set(offs) | set(tilts)}
         formats = tuple(f.strip() for f in args.formats.split(",") if f.strip())
         for f in formats:
             if f not in SAMPLE_FORMATS:
-                return _error(f"unknown format {f!r} (known: {', '.join(SAMPLE_FORMATS)})")
+                return cli_error(f"unknown format {f!r} (known: {', '.join(SAMPLE_FORMATS)})")
         jaw = synth_jaw(nom, lam, faces)
         opt = SampleOptions(
             n_points=args.points,
@@ -150,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         name = args.name or f"{args.side}-{state}"
         paths = write_sample(jaw, pts, truth, args.output, name, formats)
     except (OSError, ValueError, JawqcError) as exc:
-        return _error(exc)
+        return cli_error(exc)
     sys.stdout.write(
         json.dumps({"files": [str(p) for p in paths], "lambda": lam, "side": args.side}) + "\n"
     )

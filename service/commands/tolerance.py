@@ -16,6 +16,8 @@ import tempfile
 from pathlib import Path
 from typing import Any
 
+from service.commands._common import cli_error
+
 __all__ = ["add_arguments", "result_dict", "run", "text_report", "write_atomic"]
 
 
@@ -30,12 +32,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scanner-sigma", type=float, default=None, help="scanner 1-sigma accuracy, mm"
     )
-
-
-def _error(message: str) -> int:
-    line = " ".join(str(message).split())
-    print(f"jawqc: error: {line}", file=sys.stderr)
-    return 2
 
 
 def write_atomic(path: Path, text: str) -> None:
@@ -116,7 +112,7 @@ def run(args: argparse.Namespace) -> int:
     try:
         raw = Path(args.design).read_bytes()
     except OSError as exc:
-        return _error(f"cannot read {args.design}: {exc.strerror or exc}")
+        return cli_error(f"cannot read {args.design}: {exc.strerror or exc}")
     try:
         design = parse_design(raw)
         sigma = DEFAULT_TOL.scanner_sigma if args.scanner_sigma is None else args.scanner_sigma
@@ -124,14 +120,13 @@ def run(args: argparse.Namespace) -> int:
             design, t_vertex=args.t_vertex, t_profile=args.t_profile, scanner_sigma=sigma
         )
     except DesignError as exc:
-        return _error(f"{args.design}: {exc}")
+        return cli_error(f"{args.design}: {exc}")
     except JawqcError as exc:
-        print(f"jawqc: error: {' '.join(str(exc).split())}", file=sys.stderr)
-        return 1
+        return cli_error(exc, 1)
     if args.output:
         out = Path(args.output)
         if not out.parent.is_dir():
-            return _error(f"output directory {out.parent} does not exist")
+            return cli_error(f"output directory {out.parent} does not exist")
         write_atomic(out, json.dumps(tclass.to_dict(), indent=2, sort_keys=True) + "\n")
     if args.svg:
         from service.figures.mechanics import write_class_figures

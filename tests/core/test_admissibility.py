@@ -64,6 +64,25 @@ def test_paper_labels_codes(seed_paper_design: Design) -> None:
     assert out["form_closure"]["ok"] is True
 
 
+def test_blocking_features_are_named_and_the_quasi_vertex_test_is_a_labelled_diagnostic(
+    seed_design: Design, seed_paper_design: Design
+) -> None:
+    paper = check_admissible(seed_paper_design).to_dict()["trajectory"]
+    # the protruding modules [a3, a4] (R2) and [a7, a8] (L2) block, named by segment label
+    assert "R2" in paper["blocking"]["right"] and "L2" in paper["blocking"]["left"]
+    qv = paper["quasi_vertex"]
+    assert "not part of the verdict" in qv["diagnostic"]
+    # MECHANICS §8.3: the only crossing of e3's final line is v4 at theta_f, x = 47.21 mm,
+    # outside [a3, a4]: the paper's test passes although the exact test collides
+    e3 = next(r for r in qv["right"] if r["edge"] == "e3")
+    v4 = [c for c in e3["crossings"] if c["vertex"] == "v4"]
+    assert e3["ok"] is True and v4 and v4[0]["x_mm"] == pytest.approx(47.21, abs=0.01)
+    assert paper["ok"] is False
+    seed = check_admissible(seed_design).to_dict()["trajectory"]
+    assert seed["ok"] is True and seed["blocking"] == {"right": [], "left": []}
+    assert all(r["ok"] for side in ("right", "left") for r in seed["quasi_vertex"][side])
+
+
 def test_diagnostics_tree_has_the_issue_keys_and_is_strict_json(seed_paper_design: Design) -> None:
     out = check_admissible(seed_paper_design).to_dict()
     assert set(out) >= ISSUE_KEYS
