@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from shapely.errors import GEOSException
 
 from core.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
-from core.contacts import ContactResult, resolve_contacts
+from core.contacts import ContactResult, _jaw_pieces, resolve_contacts
 from core.design import Design, Plate, module_polygons
 from core.errors import GeometryError
 from core.geometry import rotate
@@ -298,7 +298,7 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
             for side in SIDES:
                 plate = vd.plates[side]
                 assert plate is not None
-                pieces = module_polygons(_segment_arrays(vd, side), plate, side)
+                pieces = _jaw_pieces(_segment_arrays(vd, side), plate, side)
                 per[side] = trajectory_clearance(
                     geom.vertices,
                     pieces,

@@ -112,7 +112,7 @@ def _check_contacts(points: Points2D, normals: Points2D, rho: float) -> tuple[Ar
         raise GeometryError(f"contact points must have shape (m, 2), got {p.shape}")
     if n.shape != p.shape:
         raise GeometryError(f"normals must have shape {p.shape}, got {n.shape}")
-    if not (np.all(np.isfinite(p)) and np.all(np.isfinite(n))):
+    if not (np.isfinite(p).all() and np.isfinite(n).all()):
         raise GeometryError("contact points and normals must be finite")
     if not (math.isfinite(rho) and rho > 0.0):
         raise GeometryError(f"rho must be a positive finite length, got {rho!r}")
@@ -182,12 +182,12 @@ def _lp_t_bases(m: Array, tol: Tolerances) -> float | None:
     basis[:, :, 1:] = np.transpose(a[:, idx], (1, 0, 2))
     det = np.linalg.det(basis)
     keep = np.abs(det) > tol.fc_rank_tol
-    if not np.any(keep):
+    if not keep.any():
         return 0.0
     rhs = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0]), (int(keep.sum()), 4))
     sol = np.linalg.solve(basis[keep], rhs[..., None])[..., 0]
     feasible = np.all(sol[:, 1:] >= -tol.fc_rank_tol, axis=1)
-    if not np.any(feasible):
+    if not feasible.any():
         return 0.0
     return float(max(sol[feasible, 0].max(), 0.0))
 
@@ -295,7 +295,7 @@ def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
             affine_rank = 2
         else:
             offsets = hull.equations[:, 3]  # n . x + offset <= 0 inside, |n| = 1
-            if np.all(offsets < 0.0):
+            if (offsets < 0.0).all():
                 return float(np.min(-offsets))
             return 0.0 - _dist_origin_triangles(pts[hull.simplices])
     # flat hull: no interior, epsilon = -dist(0, hull) (0 if 0 lies in it)
@@ -378,7 +378,7 @@ def eps_final(
         raise GeometryError(f"shape mismatch: points {p.shape}, edges {a.shape}/{b.shape}")
     ab = b - a
     length = np.linalg.norm(ab, axis=1)
-    if np.any(length <= 0.0):
+    if (length <= 0.0).any():
         raise GeometryError("degenerate edge in eps_final")
     s = np.clip(np.einsum("ij,ij->i", p - a, ab) / length, 0.0, length)
     dist = np.minimum(s, length - s)
@@ -386,4 +386,4 @@ def eps_final(
     if len(dist) == 0:
         return EpsFinalResult(ok=True, margin=math.inf, distances=dist)
     margin = float(dist.min()) - eps
-    return EpsFinalResult(ok=bool(np.all(dist >= eps)), margin=margin, distances=dist)
+    return EpsFinalResult(ok=bool((dist >= eps).all()), margin=margin, distances=dist)

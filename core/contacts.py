@@ -15,13 +15,41 @@ from typing import Any
 
 import numpy as np
 
-from core.design import module_polygons
-from core.geometry import extreme_abscissa, jaw_extreme_abscissa
+from core.design import Plate, module_polygons
+from core.geometry import _sorted_unique, extreme_abscissa, jaw_extreme_abscissa
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Side, Vec2
+from core.typed import Array, Side, Vec2
 from core.validation import SIDES, ValidatedDesign, ValidationIssue
 
 __all__ = ["ContactResult", "Identification", "identify_contact", "resolve_contacts"]
+
+_PIECES_CACHE: dict[tuple[bytes, bytes, str], tuple[Array, ...]] = {}
+_PIECES_CACHE_MAX = 16
+
+
+def _jaw_pieces(segments: Array, plate: Plate, side: Side) -> tuple[Array, ...]:
+    """``core.design.module_polygons`` memoised on the exact segment and plate bytes.
+
+    Contact identification (§2.5) and the trajectory clearance (§8) of one check build the
+    same pieces; the cached arrays are read-only (identical values to a fresh call).
+    """
+    segs = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
+    key = (
+        segs.tobytes(),
+        np.array([plate.x_front, plate.thickness, plate.z_lo, plate.z_hi]).tobytes(),
+        side,
+    )
+    hit = _PIECES_CACHE.get(key)
+    if hit is not None:
+        return hit
+    out = tuple(module_polygons(segs, plate, side))
+    for a in out:
+        a.setflags(write=False)
+    if len(_PIECES_CACHE) >= _PIECES_CACHE_MAX:
+        _PIECES_CACHE.clear()
+    _PIECES_CACHE[key] = out
+    return out
+
 
 ROLE = {"right": "toppling", "left": "pushing"}
 
@@ -105,11 +133,11 @@ def identify_contact(
             None,
         )
     segs = np.array([[s.p, s.q] for s in vd.segments[side]]).reshape(-1, 2, 2)
-    pieces = module_polygons(segs, plate, side)
+    pieces = _jaw_pieces(segs, plate, side)
     cand = np.concatenate([p[:, 1] for p in pieces] + [body[:, 1]])
     zlo = min(float(p[:, 1].min()) for p in pieces)
     zhi = max(float(p[:, 1].max()) for p in pieces)
-    cand = np.unique(cand[(cand >= max(0.0, zlo)) & (cand <= min(z_top, zhi))])
+    cand = _sorted_unique(cand[(cand >= max(0.0, zlo)) & (cand <= min(z_top, zhi))])
     # part abscissae at the endpoint heights and at the candidate heights in one call
     x_all = extreme_abscissa(body, np.concatenate([zs, cand]), side)
     xpart, xp = x_all[: len(zs)], x_all[len(zs) :]

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -161,7 +162,37 @@ def extreme_abscissa(poly: Points2D, z: Array, side: str) -> Array:
     return _extreme_edges(a, _next(a), z, side)
 
 
-def jaw_extreme_abscissa(pieces: list[Points2D], z: Array, side: str) -> Array:
+def _linspace(a: float, b: float, num: int) -> Array:
+    """``np.linspace(a, b, num)`` for float endpoints, num >= 2: the same operations (and values)
+    without its argument handling (it runs a dozen times per check)."""
+    a, b = float(a), float(b)
+    div = num - 1
+    delta = b - a
+    step = delta / div
+    y = np.arange(0, num, dtype=np.float64)
+    if step == 0:  # denormal handling of np.linspace (gh-5437)
+        y /= div
+        y *= delta
+    else:
+        y *= step
+    y += a
+    y[-1] = b
+    return y
+
+
+def _sorted_unique(a: Array) -> Array:
+    """``np.unique`` of a 1-D float array without NaN (same values, less call overhead)."""
+    s = np.sort(a)
+    if len(s) < 2:
+        return s
+    keep = np.empty(len(s), dtype=bool)
+    keep[0] = True
+    np.not_equal(s[1:], s[:-1], out=keep[1:])
+    out: Array = s[keep]
+    return out
+
+
+def jaw_extreme_abscissa(pieces: Sequence[Points2D], z: Array, side: str) -> Array:
     """x_J(z): min x (jaw R) / max x (jaw L) of the jaw polygon J_X at heights z (§2.5).
 
     Parameters

@@ -80,6 +80,22 @@ def contact_edges(geom: PartGeometry, z: float, theta: Array, side: Side) -> Arr
     return np.asarray(idx, dtype=np.intp)
 
 
+def _contact_edges_both(
+    geom: PartGeometry, za: float, za2: float, theta: Array
+) -> tuple[Array, Array]:
+    """``contact_edges`` of A (right, height za) and A' (left, za2) at the same angles, from one
+    evaluation of V and sin phi (row-wise identical to two ``contact_edges`` calls)."""
+    th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
+    vv = vertex_functions(geom, th)
+    v0, v1 = vv, np.concatenate([vv[:, 1:], vv[:, :1]], axis=1)
+    sphi = np.sin(geom.psi[None, :] + th[:, None])
+    ok_r = (sphi > 0) & (v0 <= za) & (za <= v1)
+    ok_l = (sphi < 0) & (v1 <= za2) & (za2 <= v0)
+    i = np.where(ok_r.any(axis=1), ok_r.argmax(axis=1), -1)
+    k = np.where(ok_l.any(axis=1), ok_l.argmax(axis=1), -1)
+    return np.asarray(i, dtype=np.intp), np.asarray(k, dtype=np.intp)
+
+
 def _in_range(th: Array, theta_f: float) -> Array:
     th = np.mod(th, 2 * math.pi)
     th = np.where(th > 2 * math.pi - 1e-13, th - 2 * math.pi, th)
@@ -232,13 +248,13 @@ def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinemati
     for sw, z, side in probes:
         if len(sw):
             th = sw[:, 0]
-            before = contact_edges(geom, z, np.maximum(th - _PROBE, 0.0), side)
-            after = contact_edges(geom, z, np.minimum(th + _PROBE, theta_f), side)
-            keep += th[before != after].tolist()
+            # one call for both one-sided probes (rows are independent)
+            probe = np.concatenate([np.maximum(th - _PROBE, 0.0), np.minimum(th + _PROBE, theta_f)])
+            ba = contact_edges(geom, z, probe, side)
+            keep += th[ba[: len(th)] != ba[len(th) :]].tolist()
     b0 = _clean(keep, theta_f)
     m0 = 0.5 * (b0[:-1] + b0[1:])
-    i0 = contact_edges(geom, za, m0, "right")
-    k0 = contact_edges(geom, za2, m0, "left")
+    i0, k0 = _contact_edges_both(geom, za, za2, m0)
     cuts = list(b0[1:-1])
     for lo, hi, i, k in zip(b0[:-1], b0[1:], i0, k0, strict=True):
         if i >= 0:
@@ -247,8 +263,7 @@ def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinemati
             cuts += _edge_zeros(geom, int(k), za2, lo, hi)
     b = _clean(cuts, theta_f)
     mids = 0.5 * (b[:-1] + b[1:])
-    ii = contact_edges(geom, za, mids, "right")
-    kk = contact_edges(geom, za2, mids, "left")
+    ii, kk = _contact_edges_both(geom, za, za2, mids)
     regs: list[Regime] = []
     for lo, hi, m, i, k in zip(b[:-1], b[1:], mids, ii, kk, strict=True):
         if i < 0 or k < 0:

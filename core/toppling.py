@@ -22,6 +22,7 @@ Friction (§6): 8 corners (mu_A, mu_A', mu_s) x the table slip signs sigma_P in
 
 from __future__ import annotations
 
+import bisect
 import itertools
 import math
 from dataclasses import dataclass, field
@@ -32,7 +33,7 @@ from scipy.optimize import brentq
 
 from core.design import FrictionRange
 from core.errors import GeometryError
-from core.geometry import PartGeometry, jam_margin
+from core.geometry import PartGeometry, _linspace, jam_margin
 from core.kinematics import (
     ContactKinematics,
     Regime,
@@ -301,12 +302,16 @@ def toppling_check(
     xtol = math.radians(tol.root_xtol_deg)
     regs = kin.regimes
     live = [r for r in regs if not r.lost]
-    grids = [np.linspace(r.lo, r.hi, g + 1) for r in live]
+    grids = [_linspace(r.lo, r.hi, g + 1) for r in live]
     ev: dict[str, Array] = {}
     if live:
         parts = [regime_points(r, gr) for r, gr in zip(live, grids, strict=True)]
-        cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
-        ev = _eval(inp, tuple(cat), tol)
+        cat = (
+            parts[0]
+            if len(parts) == 1
+            else tuple(np.concatenate([pa[j] for pa in parts]) for j in range(7))
+        )
+        ev = _eval(inp, cat, tol)
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
     geom = inp.geom
 
@@ -591,20 +596,20 @@ def _margins(
 
     All local grids are evaluated in one vectorised call.
     """
-    offs = np.cumsum([0] + [len(g) for g in grids])
+    offs = list(itertools.accumulate((len(g) for g in grids), initial=0))
     best: dict[str, float] = {}
     fine_parts: list[tuple[Regime, Array]] = []
     wanted: list[tuple[str, str, int]] = []
     start = 0
     for name, key in _MARGIN_KEYS.items():
         vals = ev[key]
-        a = int(np.argmin(vals))
+        a = int(vals.argmin())
         best[name] = float(vals[a])
-        r = int(np.searchsorted(offs, a, side="right") - 1)
+        r = bisect.bisect_right(offs, a) - 1  # = np.searchsorted(offs, a, side="right") - 1
         loc = a - offs[r]
         gr = grids[r]
         if 0 < loc < len(gr) - 1:
-            fine_parts.append((live[r], np.linspace(gr[loc - 1], gr[loc + 1], 33)))
+            fine_parts.append((live[r], _linspace(gr[loc - 1], gr[loc + 1], 33)))
             wanted.append((name, key, start))
             start += 33
     if fine_parts:

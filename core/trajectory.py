@@ -47,6 +47,7 @@ import shapely
 from numpy.typing import NDArray
 
 from core.errors import GeometryError
+from core.geometry import _linspace, _sorted_unique
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Side
 
@@ -153,7 +154,7 @@ def _check_polygon(poly: Points2D, name: str) -> Array:
     a = np.asarray(poly, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3:
         raise GeometryError(f"{name} must have shape (k>=3, 2), got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if not np.isfinite(a).all():
         raise GeometryError(f"{name} must be finite")
     return a
 
@@ -240,7 +241,18 @@ class _Scene:
     stack_axes: Array | None = None  # (P, m, 2) their unit edge normals
 
 
-def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
+_BODY_CACHE: dict[tuple[bytes, tuple[int, ...], float], tuple[Array, ...]] = {}
+_BODY_CACHE_MAX = 8
+
+
+def _body(part_vertices: Array, delta: float) -> tuple[Array, ...]:
+    """Part-side scene quantities (eroded body, normals, lengths, directions, support values,
+    widths), read-only and memoised on the exact part bytes and delta: the two jaws of one
+    check share them (same values as recomputing)."""
+    key = (part_vertices.tobytes(), part_vertices.shape, float(delta))
+    hit = _BODY_CACHE.get(key)
+    if hit is not None:
+        return hit
     body = erode_convex(part_vertices, delta)
     e = _nxt(body) - body
     body_len = np.linalg.norm(e, axis=1)
@@ -248,6 +260,17 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
     body_n = np.column_stack([-u[:, 1], u[:, 0]])
     proj = body_n @ body.T  # (n axes, n vertices)
     body_lo = np.einsum("ij,ij->i", body_n, body)
+    out = (body, body_n, u, body_len, body_lo, proj.max(axis=1) - body_lo)
+    for a in out:
+        a.setflags(write=False)
+    if len(_BODY_CACHE) >= _BODY_CACHE_MAX:
+        _BODY_CACHE.clear()
+    _BODY_CACHE[key] = out
+    return out
+
+
+def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
+    body, body_n, u, body_len, body_lo, body_width = _body(part_vertices, delta)
     fast = _stacked_pieces(jaw_pieces)
     if fast is not None:  # all pieces have m vertices and no null edge: one vectorised pass
         st, pe, ln = fast
@@ -266,7 +289,7 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
             body_u=u,
             body_len=body_len,
             body_lo=body_lo,
-            body_width=proj.max(axis=1) - body_lo,
+            body_width=body_width,
             pieces=tuple(st),
             piece_axes=tuple(ax_all),
             stack=st,
@@ -304,7 +327,7 @@ def _scene(part_vertices: Points2D, jaw_pieces: Sequence[Points2D], delta: float
         body_u=u,
         body_len=body_len,
         body_lo=body_lo,
-        body_width=proj.max(axis=1) - body_lo,
+        body_width=body_width,
         pieces=tuple(pieces),
         piece_axes=tuple(axes),
     )
@@ -319,7 +342,7 @@ def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array
         st = np.array(jaw_pieces, dtype=np.float64)
     except ValueError:  # ragged
         return None
-    if st.ndim != 3 or st.shape[2] != 2 or st.shape[1] < 3 or not np.all(np.isfinite(st)):
+    if st.ndim != 3 or st.shape[2] != 2 or st.shape[1] < 3 or not np.isfinite(st).all():
         return None
     nxt = np.concatenate([st[:, 1:], st[:, :1]], axis=1)  # st[:, (k + 1) % m]
     area2 = np.sum(st[..., 0] * nxt[..., 1] - st[..., 1] * nxt[..., 0], axis=1)
@@ -329,7 +352,7 @@ def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array
         nxt = np.concatenate([st[:, 1:], st[:, :1]], axis=1)
     pe = nxt - st
     ln = np.sqrt(pe[..., 0] ** 2 + pe[..., 1] ** 2)
-    if not np.all(ln > 0.0):
+    if not (ln > 0.0).all():
         return None
     return st, pe, ln
 
@@ -357,8 +380,12 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
         part_hi = part_lo + sc.body_width[None, :]
         if sc.stack is not None and sc.stack_axes is not None:  # all pieces at once
             st, ax = sc.stack, sc.stack_axes  # (P, m, 2)
-            pp = np.einsum("pmd,pad->pma", st, ax)  # (P, m, A)
-            qp = np.einsum("knd,pad->kpna", q, ax)  # (k, P, n, A)
+            # explicit 2-term dot products (same values as einsum, less call overhead)
+            pp = st[:, :, None, 0] * ax[:, None, :, 0] + st[:, :, None, 1] * ax[:, None, :, 1]
+            qp = (
+                q[:, None, :, None, 0] * ax[None, :, None, :, 0]
+                + q[:, None, :, None, 1] * ax[None, :, None, :, 1]
+            )  # (k, P, n, A)
             sep1 = np.any(
                 (qp.max(axis=2) <= pp.min(axis=1)[None]) | (pp.max(axis=1)[None] <= qp.min(axis=2)),
                 axis=2,
@@ -518,20 +545,28 @@ def _candidate_pairs(
         return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2]), step
     infl = (2.0 * step + slack)[:, None]
     pmin, pmax = q.min(axis=0) - infl, q.max(axis=0) + infl  # (n, 2)
-    c1 = np.all(pmin[:, None, :] <= sc.je_max[None, :, :], axis=2) & np.all(
-        sc.je_min[None, :, :] <= pmax[:, None, :], axis=2
-    )  # (n, E)
+    jmin, jmax = sc.je_min, sc.je_max
+    c1 = (
+        (pmin[:, None, 0] <= jmax[None, :, 0])
+        & (pmin[:, None, 1] <= jmax[None, :, 1])
+        & (jmin[None, :, 0] <= pmax[:, None, 0])
+        & (jmin[None, :, 1] <= pmax[:, None, 1])
+    )  # (n, E) box overlap
     k1, e1 = np.nonzero(c1)
     emin, emax = np.minimum(pmin, _nxt(pmin)), np.maximum(pmax, _nxt(pmax))  # part edge boxes
-    c2 = np.all(sc.jw[:, None, :] >= emin[None, :, :], axis=2) & np.all(
-        sc.jw[:, None, :] <= emax[None, :, :], axis=2
+    jw = sc.jw
+    c2 = (
+        (jw[:, None, 0] >= emin[None, :, 0])
+        & (jw[:, None, 1] >= emin[None, :, 1])
+        & (jw[:, None, 0] <= emax[None, :, 0])
+        & (jw[:, None, 1] <= emax[None, :, 1])
     )  # (W, n)
     w2, j2 = np.nonzero(c2)
     kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
     return (
         kind,
-        np.concatenate([k1, w2]).astype(np.intp),
-        np.concatenate([e1, j2]).astype(np.intp),
+        np.concatenate([k1, w2]).astype(np.intp, copy=False),
+        np.concatenate([e1, j2]).astype(np.intp, copy=False),
         step,
     )
 
@@ -597,28 +632,30 @@ def _illinois(
     """
     lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
     x = lo.copy()
-    side = np.zeros(len(lo), dtype=np.int8)
+    # which end the previous iterate replaced (neither before the first step)
+    prev_left = np.zeros(len(lo), dtype=bool)
+    prev_right = np.zeros(len(lo), dtype=bool)
     for _ in range(_BISECT_MAX):
         den = f_hi - f_lo
         nz = den != 0.0
         x_new = np.where(nz, hi - f_hi * (hi - lo) / np.where(nz, den, 1.0), 0.5 * (lo + hi))
-        np.clip(x_new, lo, hi, out=x_new)
+        np.minimum(np.maximum(x_new, lo, out=x_new), hi, out=x_new)  # = np.clip, cheaper
         fx = f(x_new)
-        done = float(np.max(np.abs(x_new - x), initial=0.0)) <= xtol
+        done = float(np.abs(x_new - x).max(initial=0.0)) <= xtol
         x = x_new
         if done:
             break
         left = np.sign(fx) == np.sign(f_lo)
         right = ~left
         # replace lo where fx has the sign of f_lo, else hi; halve the stale end (Illinois)
-        np.multiply(f_hi, 0.5, out=f_hi, where=left & (side == 1))
-        np.multiply(f_lo, 0.5, out=f_lo, where=right & (side == -1))
+        np.multiply(f_hi, 0.5, out=f_hi, where=left & prev_left)
+        np.multiply(f_lo, 0.5, out=f_lo, where=right & prev_right)
         np.copyto(lo, x, where=left)
         np.copyto(f_lo, fx, where=left)
         np.copyto(hi, x, where=right)
         np.copyto(f_hi, fx, where=right)
-        side = np.where(left, 1, -1).astype(np.int8)
-        if np.all((fx == 0.0) | (hi - lo <= xtol)):
+        prev_left, prev_right = left, right
+        if ((fx == 0.0) | (hi - lo <= xtol)).all():
             break
     return x
 
@@ -753,13 +790,13 @@ def trajectory_clearance(
         out = np.asarray(translation(theta), dtype=np.float64)
         if out.shape != theta.shape:
             raise GeometryError(f"translation returned shape {out.shape}, expected {theta.shape}")
-        if not np.all(np.isfinite(out)):
+        if not np.isfinite(out).all():
             bad = float(np.degrees(theta[~np.isfinite(out)][0]))
             raise GeometryError(f"t_X is undefined at theta = {bad:.4f} deg (contact lost?)")
         return out
 
     regimes = _regimes(theta_f, breakpoints_deg)
-    grids = [np.linspace(a, b, g + 1) for a, b in regimes]
+    grids = [_linspace(a, b, g + 1) for a, b in regimes]
     all_theta = np.concatenate(grids)
     all_t = tr(all_theta)
     events: list[Array] = []
@@ -806,7 +843,7 @@ def trajectory_clearance(
 
             x, fx = _golden_extremum(fdip, lo, hi, sign, _GOLDEN_ITERS)
             crossed = np.sign(fx) != sign
-            if np.any(crossed):
+            if crossed.any():
                 c = crossed
                 lo_l += [lo[c], x[c]]
                 hi_l += [x[c], hi[c]]
@@ -832,7 +869,7 @@ def trajectory_clearance(
         # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
         inside = _foot_inside(sc, kind_p[sel], i_p[sel], j_p[sel], roots, tr(roots), slack)
         events.append(roots[inside])
-    ev = np.unique(np.concatenate(events)) if events else np.empty(0)
+    ev = _sorted_unique(np.concatenate(events)) if events else np.empty(0)
     ev = ev[(ev > 0.0) & (ev < theta_f)]
     bounds = np.concatenate([[0.0], ev, [theta_f]])
     if len(bounds) > 2:  # merge events closer than the root tolerance

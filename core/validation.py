@@ -164,12 +164,12 @@ def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> 
         bad(f"v2 must be (x2 > 0, 0) so that e1 lies on the table, got ({v[1, 0]:g}, {v[1, 1]:g})")
     e = _next(v) - v
     ln = np.hypot(e[:, 0], e[:, 1])
-    if np.any(ln <= tol.min_segment_length):
+    if (ln <= tol.min_segment_length).any():
         j = int(np.argmin(ln))
         bad(f"repeated vertex: v{j + 1} and v{(j + 1) % n + 1} coincide")
         return False
     turn = cross2(e, _next(e))
-    if np.any(turn <= tol.convex_tol):
+    if (turn <= tol.convex_tol).any():
         j = int(np.argmin(turn))
         kind = "collinear" if abs(turn[j]) <= tol.convex_tol else "a reflex (clockwise) turn"
         bad(f"the part must be strictly convex and counter-clockwise: {kind} at v{(j + 1) % n + 1}")
@@ -178,7 +178,7 @@ def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> 
         ang = np.arctan2(turn, np.einsum("ij,ij->i", e, _next(e)))
         if abs(float(ang.sum()) - 2 * math.pi) > 1e-6:
             bad("the part polygon is self-intersecting (its edges wind more than once)")
-    if n >= 3 and np.any(v[2:, 1] <= 0):
+    if n >= 3 and (v[2:, 1] <= 0).any():
         j = int(np.argmin(v[2:, 1])) + 3
         bad(f"v{j} must lie above the table (z > 0), got z = {v[j - 1, 1]:g}")
     return ok
@@ -205,7 +205,7 @@ def _check_com(design: Design, part_ok: bool, out: list[ValidationIssue]) -> boo
     ok = True
     if part_ok:
         e = _next(v) - v
-        strictly = bool(np.all(cross2(e, c[None, :] - v) > 0))
+        strictly = bool((cross2(e, c[None, :] - v) > 0).all())
     else:
         strictly = _point_in_polygon(c, v)
     if not strictly:
