@@ -11,12 +11,25 @@ level-2 heading to the next one; :func:`write_section` owns a block between
 from __future__ import annotations
 
 import datetime as dt
+import math
 import os
 import platform
 import re
+import statistics
+import time
+from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["DOC", "host", "machine", "replace_section", "utc_now", "write_section"]
+__all__ = [
+    "DOC",
+    "host",
+    "machine",
+    "replace_section",
+    "time_calls",
+    "timing_row",
+    "utc_now",
+    "write_section",
+]
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "benchmarks.md"
 
@@ -27,6 +40,25 @@ def host() -> str:
         f"{platform.node()} ({platform.machine()}, {os.cpu_count()} cores, Python "
         f"{platform.python_version()})"
     )
+
+
+def time_calls(fn: Callable[[], object], repeat: int) -> list[float]:
+    """Wall time of ``repeat`` calls of ``fn`` in ms (``time.perf_counter``), after one warm-up."""
+    fn()  # warm-up (imports, caches)
+    out = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        fn()
+        out.append((time.perf_counter() - t0) * 1e3)
+    return out
+
+
+def timing_row(name: str, ms: list[float], digits: int = 3) -> str:
+    """A Markdown row ``| name | median | p90 | min | n |`` of timings in ms."""
+    s = sorted(ms)
+    p90 = s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
+    f = f".{digits}f"
+    return f"| {name} | {statistics.median(ms):{f}} | {p90:{f}} | {min(ms):{f}} | {len(ms)} |"
 
 
 def utc_now() -> str:

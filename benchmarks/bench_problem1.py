@@ -11,45 +11,17 @@ from __future__ import annotations
 
 import argparse
 import datetime as dt
-import math
 import os
 import platform
 import statistics
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 
+from _common import replace_section, time_calls, timing_row
+
 ROOT = Path(__file__).resolve().parents[1]
+
 SECTION = "## Problem (1): admissibility check on the seed (bench_problem1.py)"
-
-
-def _time(fn: Callable[[], object], repeat: int) -> list[float]:
-    fn()  # warm-up (imports, caches)
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append((time.perf_counter() - t0) * 1e3)
-    return out
-
-
-def _row(name: str, ms: list[float]) -> str:
-    s = sorted(ms)
-    p90 = s[min(len(s) - 1, math.ceil(0.9 * len(s)) - 1)]
-    return f"| {name} | {statistics.median(ms):.3f} | {p90:.3f} | {min(ms):.3f} | {len(ms)} |"
-
-
-def _write_section(text: str) -> None:
-    path = ROOT / "docs" / "benchmarks.md"
-    doc = path.read_text() if path.exists() else "# Benchmarks\n"
-    if SECTION in doc:
-        start = doc.index(SECTION)
-        nxt = doc.find("\n## ", start + len(SECTION))
-        doc = doc[:start] + text + ("" if nxt < 0 else doc[nxt:])
-    else:
-        doc = doc.rstrip("\n") + "\n\n" + text
-    path.write_text(doc if doc.endswith("\n") else doc + "\n")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -97,31 +69,31 @@ def main(argv: list[str] | None = None) -> int:
     rows = [
         (
             "check_admissible(seed) — Problem (1), target <= 2 ms",
-            _time(lambda: check_admissible(seed), args.repeat),
+            time_calls(lambda: check_admissible(seed), args.repeat),
         ),
         (
             "check_admissible(paper labels) — 7 failing codes",
-            _time(lambda: check_admissible(paper), args.repeat // 4),
+            time_calls(lambda: check_admissible(paper), args.repeat // 4),
         ),
         (
             "  validation §1 (steps 1-6, snapping, plates)",
-            _time(lambda: validate_design(seed), args.repeat),
+            time_calls(lambda: validate_design(seed), args.repeat),
         ),
         (
             "  contacts §2.5 + §1.7 (identification, uniqueness)",
-            _time(lambda: resolve_contacts(vd), args.repeat),
+            time_calls(lambda: resolve_contacts(vd), args.repeat),
         ),
         (
             "  kinematics §2-§3 (regimes, switches)",
-            _time(lambda: contact_kinematics(geom, a, a2), args.repeat),
+            time_calls(lambda: contact_kinematics(geom, a, a2), args.repeat),
         ),
         (
             "  toppling §5 (grid 64/regime, Brent, 16 corners, closed-form m_jam)",
-            _time(lambda: toppling_check(kin, inp), args.repeat),
+            time_calls(lambda: toppling_check(kin, inp), args.repeat),
         ),
         (
             "  pushing §7 + initiation §5.5",
-            _time(
+            time_calls(
                 lambda: (
                     pushing_check(geom, r0.k, float(a2[1]), p.mu_gripper, p.mu_surface),
                     initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1])),
@@ -129,10 +101,10 @@ def main(argv: list[str] | None = None) -> int:
                 args.repeat,
             ),
         ),
-        ("  trajectory §8 (both jaws, core.trajectory)", _time(traj, args.repeat)),
+        ("  trajectory §8 (both jaws, core.trajectory)", time_calls(traj, args.repeat)),
         (
             "  form closure + EPS_FINAL §9 (core.closure)",
-            _time(lambda: _final(vd, DEFAULT_TOL), args.repeat),
+            time_calls(lambda: _final(vd, DEFAULT_TOL), args.repeat),
         ),
     ]
     # toppling cost per theta sample vs n (MECHANICS §12: O(n) per sample)
@@ -154,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
         inn = ToppleInputs(
             vdn.geometry, float(an[1]), float(an2[1]), pn.mu_gripper, pn.mu_surface, 0.0
         )
-        ms = _time(lambda kn=kn, inn=inn: toppling_check(kn, inn), max(5, args.repeat // 20))
+        ms = time_calls(lambda kn=kn, inn=inn: toppling_check(kn, inn), max(5, args.repeat // 20))
         live = sum(1 for r in kn.regimes if not r.lost)
         samples = live * (DEFAULT_TOL.grid_per_regime + 1)
         res_n = toppling_check(kn, inn)
@@ -175,7 +147,7 @@ def main(argv: list[str] | None = None) -> int:
         "",
         "| operation | median | p90 | min | n |",
         "|---|---|---|---|---|",
-        *[_row(n, ms) for n, ms in rows],
+        *[timing_row(n, ms) for n, ms in rows],
         "",
         f"Target (median <= 2 ms, stretch 1 ms): "
         f"{'met' if statistics.median(rows[0][1]) <= 2.0 else 'not met'} on this shared machine "
@@ -207,7 +179,7 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
-        _write_section(text)
+        replace_section(SECTION, text)
     return 0
 
 

@@ -15,30 +15,14 @@ import os
 import platform
 import statistics
 import sys
-import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
+from _common import replace_section, time_calls, timing_row
 
 ROOT = Path(__file__).resolve().parents[1]
+
 SECTION = "## Problem (2): tolerance class on the seed (bench_problem2.py)"
-
-
-def _time(fn: Callable[[], object], repeat: int) -> list[float]:
-    fn()  # warm-up (imports, caches)
-    out = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        out.append((time.perf_counter() - t0) * 1e3)
-    return out
-
-
-def _row(name: str, ms: list[float]) -> str:
-    ms_sorted = sorted(ms)
-    p90 = ms_sorted[min(len(ms_sorted) - 1, math.ceil(0.9 * len(ms_sorted)) - 1)]
-    return f"| {name} | {statistics.median(ms):.2f} | {p90:.2f} | {min(ms):.2f} | {len(ms)} |"
 
 
 def _trajectory_scaling(repeat: int) -> list[str]:
@@ -79,7 +63,7 @@ def _trajectory_scaling(repeat: int) -> list[str]:
             for i, z in enumerate(np.linspace(1.0, 80.0, m))
         ]
         res = trajectory_clearance(v, boxes, t_r, 20.0, side="right", breakpoints_deg=bps)
-        ms = _time(
+        ms = time_calls(
             lambda v=v, boxes=boxes, t_r=t_r, bps=bps: trajectory_clearance(
                 v, boxes, t_r, 20.0, side="right", breakpoints_deg=bps
             ),
@@ -122,23 +106,23 @@ def main(argv: list[str] | None = None) -> int:
     rows = [
         (
             "tolerance_class(seed) — Problem (2), target <= 20 ms",
-            _time(lambda: tolerance_class(seed), args.repeat),
+            time_calls(lambda: tolerance_class(seed), args.repeat),
         ),
         (
             "tolerance_class(paper labels) — J_max fails, FC+length diagnostic",
-            _time(lambda: tolerance_class(paper), args.repeat),
+            time_calls(lambda: tolerance_class(paper), args.repeat),
         ),
         (
             "check_admissible(seed J_max) — Problem (1)",
-            _time(lambda: check_admissible(seed), args.repeat),
+            time_calls(lambda: check_admissible(seed), args.repeat),
         ),
         (
             "form_closure (8 contacts, exact basis LP + hull)",
-            _time(lambda: form_closure(pts, nrm, geom.rho), args.repeat),
+            time_calls(lambda: form_closure(pts, nrm, geom.rho), args.repeat),
         ),
         (
             "trajectory_clearance (jaw R, exact events)",
-            _time(
+            time_calls(
                 lambda: trajectory_clearance(
                     seed.part.vertices, pieces, t_r, 25.0, side="right", breakpoints_deg=bps
                 ),
@@ -147,7 +131,7 @@ def main(argv: list[str] | None = None) -> int:
         ),
         (
             "ToleranceClass.from_dict (revision check + Problem (1))",
-            _time(lambda: ToleranceClass.from_dict(doc), args.repeat),
+            time_calls(lambda: ToleranceClass.from_dict(doc), args.repeat),
         ),
     ]
     scale_rows = _trajectory_scaling(max(3, args.repeat // 10))
@@ -165,7 +149,7 @@ def main(argv: list[str] | None = None) -> int:
         "",
         "| operation | median | p90 | min | n |",
         "|---|---|---|---|---|",
-        *(_row(n, ms) for n, ms in rows),
+        *(timing_row(n, ms, digits=2) for n, ms in rows),
         "",
         "Trajectory clearance of one jaw vs part size (regular n-gon, n/5 small modules beside "
         "the path, core.kinematics translation; exact events with bounding-box pruning):",
@@ -178,16 +162,7 @@ def main(argv: list[str] | None = None) -> int:
     text = "\n".join(lines)
     print(text)
     if not args.no_write:
-        path = ROOT / "docs" / "benchmarks.md"
-        cur = path.read_text() if path.exists() else "# Benchmarks\n"
-        if SECTION in cur:
-            head, rest = cur.split(SECTION, 1)
-            nxt = rest.find("\n## ")
-            tail = rest[nxt + 1 :] if nxt >= 0 else ""
-            cur = head + text + ("\n" + tail if tail else "")
-        else:
-            cur = cur.rstrip("\n") + "\n\n" + text
-        path.write_text(cur)
+        replace_section(SECTION, text)
     return 0
 
 
