@@ -19,8 +19,9 @@ import numpy as np
 from numpy.typing import NDArray
 
 from core.errors import GeometryError
+from core.sweep import _check_polygon, _illinois, _regimes
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.trajectory import Translation, _check_polygon, _illinois, _regimes
+from core.trajectory import Translation
 from core.typed import Array, Points2D
 
 __all__ = ["QuasiVertexCrossing", "QuasiVertexResult", "quasi_vertex_jaw", "quasi_vertex_test"]

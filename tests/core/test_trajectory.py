@@ -394,7 +394,7 @@ def test_event_method_equals_dense_sweep_on_random_parts() -> None:
 
 def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
     """Vertex/edge pairs that cannot meet are skipped; evaluating every pair gives the same."""
-    import core.trajectory as traj
+    import core.sweep as sweep
 
     d = _design("design-paper-labels.json")
     cases = []
@@ -415,7 +415,7 @@ def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -
         trajectory_clearance(part[id(c)], c[0], c[1], 25.0, side=c[3], breakpoints_deg=c[2])
         for c in cases
     ]
-    monkeypatch.setattr(traj, "_PRUNE_MIN", 10**9)  # every pair
+    monkeypatch.setattr(sweep, "_PRUNE_MIN", 10**9)  # every pair
     every = [
         trajectory_clearance(part[id(c)], c[0], c[1], 25.0, side=c[3], breakpoints_deg=c[2])
         for c in cases
