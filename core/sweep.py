@@ -151,49 +151,40 @@ def _body(part_vertices: Array, delta: float) -> tuple[Array, ...]:
 def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
     body, body_n, u, body_len, body_lo, body_width = _body(part_vertices, delta)
     fast = _stacked_pieces(jaw_pieces)
+    stack: Array | None = None
+    stack_axes: Array | None = None
     if fast is not None:  # all pieces have m vertices and no null edge: one vectorised pass
         st, pe, ln = fast
         pd_all = pe / ln[..., None]
-        ax_all = np.stack([-pd_all[..., 1], pd_all[..., 0]], axis=-1)
+        stack = st
+        stack_axes = np.stack([-pd_all[..., 1], pd_all[..., 0]], axis=-1)
         ja, jd, jl = st.reshape(-1, 2), pd_all.reshape(-1, 2), ln.reshape(-1)
-        return _Scene(
-            body=body,
-            body_n=body_n,
-            ja=ja,
-            jd=jd,
-            jw=ja,
-            jl=jl,
-            je_min=np.minimum(ja, ja + jd * jl[:, None]),
-            je_max=np.maximum(ja, ja + jd * jl[:, None]),
-            body_u=u,
-            body_len=body_len,
-            body_lo=body_lo,
-            body_width=body_width,
-            pieces=tuple(st),
-            piece_axes=tuple(ax_all),
-            stack=st,
-            stack_axes=ax_all,
-        )
-    pieces: list[Array] = []
-    axes: list[Array] = []
-    starts, dirs, lens = [], [], []
-    for j, piece in enumerate(jaw_pieces):
-        pc = _check_polygon(piece, f"jaw piece {j}")
-        if _signed_area2(pc) < 0.0:
-            pc = pc[::-1].copy()
-        pe = _nxt(pc) - pc
-        ln = np.linalg.norm(pe, axis=1)
-        keep = ln > 0.0
-        pd = pe[keep] / ln[keep][:, None]
-        pieces.append(pc)
-        axes.append(np.column_stack([-pd[:, 1], pd[:, 0]]))
-        starts.append(pc[keep])
-        dirs.append(pd)
-        lens.append(ln[keep])
-    if not pieces:
-        raise GeometryError("a jaw needs at least one polygon")
-    jw = np.concatenate(pieces)  # shared corners repeat: duplicate events merge later
-    ja, jd, jl = np.concatenate(starts), np.concatenate(dirs), np.concatenate(lens)
+        jw = ja
+        pieces: tuple[Array, ...] = tuple(st)
+        axes: tuple[Array, ...] = tuple(stack_axes)
+    else:
+        piece_list: list[Array] = []
+        axis_list: list[Array] = []
+        starts, dirs, lens = [], [], []
+        for j, piece in enumerate(jaw_pieces):
+            pc = _check_polygon(piece, f"jaw piece {j}")
+            if _signed_area2(pc) < 0.0:
+                pc = pc[::-1].copy()
+            pe = _nxt(pc) - pc
+            ln = np.linalg.norm(pe, axis=1)
+            keep = ln > 0.0
+            pd = pe[keep] / ln[keep][:, None]
+            piece_list.append(pc)
+            axis_list.append(np.column_stack([-pd[:, 1], pd[:, 0]]))
+            starts.append(pc[keep])
+            dirs.append(pd)
+            lens.append(ln[keep])
+        if not piece_list:
+            raise GeometryError("a jaw needs at least one polygon")
+        jw = np.concatenate(piece_list)  # shared corners repeat: duplicate events merge later
+        ja, jd, jl = np.concatenate(starts), np.concatenate(dirs), np.concatenate(lens)
+        pieces, axes = tuple(piece_list), tuple(axis_list)
+    je_end = ja + jd * jl[:, None]
     return _Scene(
         body=body,
         body_n=body_n,
@@ -201,14 +192,16 @@ def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -
         jd=jd,
         jw=jw,
         jl=jl,
-        je_min=np.minimum(ja, ja + jd * jl[:, None]),
-        je_max=np.maximum(ja, ja + jd * jl[:, None]),
+        je_min=np.minimum(ja, je_end),
+        je_max=np.maximum(ja, je_end),
         body_u=u,
         body_len=body_len,
         body_lo=body_lo,
         body_width=body_width,
-        pieces=tuple(pieces),
-        piece_axes=tuple(axes),
+        pieces=pieces,
+        piece_axes=axes,
+        stack=stack,
+        stack_axes=stack_axes,
     )
 
 
