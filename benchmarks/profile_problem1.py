@@ -31,7 +31,7 @@ STAGES = (
     "toppling_check",
     "pushing_check",
     "initiation_check",
-    "trajectory_clearance",
+    "trajectory_clearances",
     "_final",
     "_length",
 )

@@ -51,7 +51,12 @@ from core.toppling import (
     regime_points,
     toppling_check,
 )
-from core.trajectory import TrajectoryResult, combine_trajectories, trajectory_clearance
+from core.trajectory import (
+    JawMotion,
+    TrajectoryResult,
+    combine_trajectories,
+    trajectory_clearances,
+)
 from core.typed import Array, Side, Vec2
 from core.validation import SIDES, ValidatedDesign, validate_design
 
@@ -293,28 +298,27 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
     if any(r.lost for r in kin.regimes):
         notes.append("trajectory not evaluated: t_X(theta) is undefined where a contact is lost")
     else:
-        per = {}
+        jaws = []
         try:
             for side in SIDES:
                 plate = vd.plates[side]
                 assert plate is not None
-                pieces = _jaw_pieces(_segment_arrays(vd, side), plate, side)
-                per[side] = trajectory_clearance(
-                    geom.vertices,
-                    pieces,
-                    kin.translation(side),
-                    part.theta_f_deg,
-                    side=side,
-                    breakpoints_deg=[math.degrees(t) for t in kin.switch_angles_for(side)],
-                    piece_labels=[s.label for s in vd.segments[side]] + ["plate"],
-                    tol=tol,
+                jaws.append(
+                    JawMotion(
+                        side,
+                        _jaw_pieces(_segment_arrays(vd, side), plate, side),
+                        kin.translation(side),
+                        [math.degrees(t) for t in kin.switch_angles_for(side)],
+                        [s.label for s in vd.segments[side]] + ["plate"],
+                    )
                 )
+            right, left = trajectory_clearances(geom.vertices, jaws, part.theta_f_deg, tol=tol)
         except (GeometryError, GEOSException) as e:
             # only reachable with INPUT_PLATE (modules crossing the plate front make invalid
             # polygons); the verdict is already negative
             notes.append(f"trajectory not evaluated: {' '.join(str(e).split())}")
         else:
-            traj = combine_trajectories(per["right"], per["left"])
+            traj = combine_trajectories(right, left)
             if not traj.ok:
                 codes.add("TRAJ_COLLISION")
     try:

@@ -53,6 +53,33 @@ def _signed_area2(poly: Array) -> float:
     return float(np.dot(x, _nxt(z)) - np.dot(z, _nxt(x)))
 
 
+def _erode(v: Array, delta: float) -> tuple[Array, Array, Array]:
+    """(eroded polygon, unit edge directions u, inward unit normals) of a convex CCW polygon.
+
+    The offset polygon's edges are parallel to the original ones, so ``u`` and the normals are
+    those of both polygons.
+    """
+    nxt = _nxt(v)
+    e = nxt - v
+    ln = np.sqrt(e[:, 0] ** 2 + e[:, 1] ** 2)
+    u = e / ln[:, None]
+    nrm = np.empty_like(u)
+    nrm[:, 0] = -u[:, 1]
+    nrm[:, 1] = u[:, 0]  # inward for CCW
+    if delta == 0.0:
+        return v.copy(), u, nrm
+    c = nrm[:, 0] * v[:, 0] + nrm[:, 1] * v[:, 1] + delta  # n . x = c on offset line
+    n_prev, c_prev = _prv(nrm), _prv(c)
+    det = n_prev[:, 0] * nrm[:, 1] - n_prev[:, 1] * nrm[:, 0]
+    out = np.empty_like(v)
+    out[:, 0] = (c_prev * nrm[:, 1] - c * n_prev[:, 1]) / det
+    out[:, 1] = (n_prev[:, 0] * c - nrm[:, 0] * c_prev) / det
+    e2 = _nxt(out) - out
+    if np.any(e2[:, 0] * e[:, 0] + e2[:, 1] * e[:, 1] <= 0.0) or _signed_area2(out) <= 0.0:
+        raise GeometryError(f"erosion by {delta} mm collapses the part polygon")
+    return out, u, nrm
+
+
 def erode_convex(vertices: Points2D, delta: float) -> Points2D:
     """Inward offset of a convex CCW polygon by ``delta`` mm (mitred, exact).
 
@@ -64,22 +91,7 @@ def erode_convex(vertices: Points2D, delta: float) -> Points2D:
     GeometryError
         The offset polygon degenerates (delta too large for the polygon).
     """
-    v = _check_polygon(vertices, "part")
-    if delta == 0.0:
-        return v.copy()
-    e = _nxt(v) - v
-    u = e / np.linalg.norm(e, axis=1)[:, None]
-    nrm = np.column_stack([-u[:, 1], u[:, 0]])  # inward for CCW
-    c = np.einsum("ij,ij->i", nrm, v) + delta  # n . x = c on offset line
-    n_prev, c_prev = _prv(nrm), _prv(c)
-    det = n_prev[:, 0] * nrm[:, 1] - n_prev[:, 1] * nrm[:, 0]
-    x = (c_prev * nrm[:, 1] - c * n_prev[:, 1]) / det
-    z = (n_prev[:, 0] * c - nrm[:, 0] * c_prev) / det
-    out = np.column_stack([x, z])
-    e2 = _nxt(out) - out
-    if np.any(np.einsum("ij,ij->i", e2, e) <= 0.0) or _signed_area2(out) <= 0.0:
-        raise GeometryError(f"erosion by {delta} mm collapses the part polygon")
-    return out
+    return _erode(_check_polygon(vertices, "part"), delta)[0]
 
 
 def _rot(theta: Array) -> tuple[Array, Array]:
@@ -88,10 +100,12 @@ def _rot(theta: Array) -> tuple[Array, Array]:
 
 def _pose(body: Array, theta: Array, t: Array) -> Array:
     """(k, n, 2) positions R(theta) v + (t, 0) in the jaw frame."""
-    c, s = _rot(theta)
-    x = c[:, None] * body[None, :, 0] - s[:, None] * body[None, :, 1] + t[:, None]
-    z = s[:, None] * body[None, :, 0] + c[:, None] * body[None, :, 1]
-    return np.stack([x, z], axis=-1)
+    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    bx, bz = body[None, :, 0], body[None, :, 1]
+    out = np.empty((len(theta), len(body), 2))
+    out[..., 0] = c * bx - s * bz + t[:, None]
+    out[..., 1] = s * bx + c * bz
+    return out
 
 
 def _regimes(theta_f: float, breakpoints_deg: Sequence[float]) -> list[tuple[float, float]]:
@@ -102,6 +116,13 @@ def _regimes(theta_f: float, breakpoints_deg: Sequence[float]) -> list[tuple[flo
 
 @dataclass(frozen=True, slots=True)
 class _Scene:
+    """One part against one or more jaws (each jaw: convex pieces in its own frame).
+
+    Jaw-side arrays are concatenated over the jaws; ``e_jaw``/``w_jaw``/``piece_jaw`` give the
+    jaw index of every edge, vertex and piece, so the part's motion in every jaw's frame is
+    handled by the same vectorised calls (the two jaws of a check cost one pass, not two).
+    """
+
     body: Array  # (n, 2) eroded part, body frame
     body_n: Array  # (n, 2) inward unit normals of the eroded part edges, body frame
     ja: Array  # (E, 2) jaw edge starts
@@ -110,6 +131,9 @@ class _Scene:
     jl: Array  # (E,) jaw edge lengths
     je_min: Array  # (E, 2) bounding-box corners of the jaw edges
     je_max: Array  # (E, 2)
+    e_jaw: NDArray[np.intp]  # (E,) jaw index of each edge
+    w_jaw: NDArray[np.intp]  # (W,) jaw index of each vertex
+    piece_jaw: NDArray[np.intp]  # (P,) jaw index of each piece
     body_u: Array  # (n, 2) unit edge directions of the eroded part, body frame
     body_len: Array  # (n,) eroded edge lengths
     body_lo: Array  # (n,) n_i . v_i (support value of edge i along its inward normal)
@@ -118,56 +142,62 @@ class _Scene:
     piece_axes: tuple[Array, ...]  # per piece (k, 2) unit edge normals
     stack: Array | None = None  # (P, m, 2) pieces when all have m vertices and no null edge
     stack_axes: Array | None = None  # (P, m, 2) their unit edge normals
-
-
-_BODY_CACHE: dict[tuple[bytes, tuple[int, ...], float], tuple[Array, ...]] = {}
-_BODY_CACHE_MAX = 8
+    stack_lo: Array | None = None  # (P, m) min over the piece's vertices of its own axes
+    stack_hi: Array | None = None  # (P, m) max
 
 
 def _body(part_vertices: Array, delta: float) -> tuple[Array, ...]:
-    """Part-side scene quantities (eroded body, normals, lengths, directions, support values,
-    widths), read-only and memoised on the exact part bytes and delta: the two jaws of one
-    check share them (same values as recomputing)."""
-    key = (part_vertices.tobytes(), part_vertices.shape, float(delta))
-    hit = _BODY_CACHE.get(key)
-    if hit is not None:
-        return hit
-    body = erode_convex(part_vertices, delta)
+    """Part-side scene quantities: eroded body, inward normals, unit directions, lengths,
+    support values and widths along the normals (body frame)."""
+    body, u, body_n = _erode(part_vertices, delta)
     e = _nxt(body) - body
-    body_len = np.linalg.norm(e, axis=1)
-    u = e / body_len[:, None]
-    body_n = np.column_stack([-u[:, 1], u[:, 0]])
+    body_len = e[:, 0] * u[:, 0] + e[:, 1] * u[:, 1]  # |e|: e is parallel to u
     proj = body_n @ body.T  # (n axes, n vertices)
-    body_lo = np.einsum("ij,ij->i", body_n, body)
-    out = (body, body_n, u, body_len, body_lo, proj.max(axis=1) - body_lo)
-    for a in out:
-        a.setflags(write=False)
-    if len(_BODY_CACHE) >= _BODY_CACHE_MAX:
-        _BODY_CACHE.clear()
-    _BODY_CACHE[key] = out
-    return out
+    body_lo = proj.diagonal().copy()  # n_i . v_i
+    return body, body_n, u, body_len, body_lo, proj.max(axis=1) - body_lo
 
 
-def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -> _Scene:
+def _scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: float) -> _Scene:
+    """Scene of the eroded part against the pieces of each jaw in ``jaws`` (jaw index = position).
+
+    Raises
+    ------
+    GeometryError
+        A jaw without pieces, a malformed piece, or an erosion that collapses the part.
+    """
     body, body_n, u, body_len, body_lo, body_width = _body(part_vertices, delta)
-    fast = _stacked_pieces(jaw_pieces)
+    counts = [len(p) for p in jaws]
+    if not jaws or min(counts) == 0:
+        raise GeometryError("a jaw needs at least one polygon")
+    flat = [p for pieces in jaws for p in pieces]
+    piece_jaw = np.repeat(np.arange(len(jaws), dtype=np.intp), counts)
+    fast = _stacked_pieces(flat)
     stack: Array | None = None
     stack_axes: Array | None = None
+    stack_lo: Array | None = None
+    stack_hi: Array | None = None
     if fast is not None:  # all pieces have m vertices and no null edge: one vectorised pass
         st, pe, ln = fast
         pd_all = pe / ln[..., None]
         stack = st
         stack_axes = np.stack([-pd_all[..., 1], pd_all[..., 0]], axis=-1)
+        pp = (
+            st[:, :, None, 0] * stack_axes[:, None, :, 0]
+            + st[:, :, None, 1] * stack_axes[:, None, :, 1]
+        )
+        stack_lo, stack_hi = pp.min(axis=1), pp.max(axis=1)  # (P, A)
+        m = st.shape[1]
         ja, jd, jl = st.reshape(-1, 2), pd_all.reshape(-1, 2), ln.reshape(-1)
         jw = ja
+        e_jaw = w_jaw = np.repeat(piece_jaw, m)
         pieces: tuple[Array, ...] = tuple(st)
         axes: tuple[Array, ...] = tuple(stack_axes)
     else:
         piece_list: list[Array] = []
         axis_list: list[Array] = []
-        starts, dirs, lens = [], [], []
-        for j, piece in enumerate(jaw_pieces):
-            pc = _check_polygon(piece, f"jaw piece {j}")
+        starts, dirs, lens, ej, wj = [], [], [], [], []
+        for k, piece in enumerate(flat):
+            pc = _check_polygon(piece, f"jaw piece {k}")
             if _signed_area2(pc) < 0.0:
                 pc = pc[::-1].copy()
             pe = _nxt(pc) - pc
@@ -179,10 +209,11 @@ def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -
             starts.append(pc[keep])
             dirs.append(pd)
             lens.append(ln[keep])
-        if not piece_list:
-            raise GeometryError("a jaw needs at least one polygon")
+            ej.append(np.full(int(keep.sum()), piece_jaw[k], dtype=np.intp))
+            wj.append(np.full(len(pc), piece_jaw[k], dtype=np.intp))
         jw = np.concatenate(piece_list)  # shared corners repeat: duplicate events merge later
         ja, jd, jl = np.concatenate(starts), np.concatenate(dirs), np.concatenate(lens)
+        e_jaw, w_jaw = np.concatenate(ej), np.concatenate(wj)
         pieces, axes = tuple(piece_list), tuple(axis_list)
     je_end = ja + jd * jl[:, None]
     return _Scene(
@@ -194,6 +225,9 @@ def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -
         jl=jl,
         je_min=np.minimum(ja, je_end),
         je_max=np.maximum(ja, je_end),
+        e_jaw=e_jaw,
+        w_jaw=w_jaw,
+        piece_jaw=piece_jaw,
         body_u=u,
         body_len=body_len,
         body_lo=body_lo,
@@ -202,6 +236,8 @@ def _scene(part_vertices: Array, jaw_pieces: Sequence[Points2D], delta: float) -
         piece_axes=axes,
         stack=stack,
         stack_axes=stack_axes,
+        stack_lo=stack_lo,
+        stack_hi=stack_hi,
     )
 
 
@@ -236,51 +272,55 @@ _PRUNE_MIN = 0  # vertex/edge pairs at or below which every pair is evaluated (n
 def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
     """(k, pieces) True where the eroded part at (theta, t) meets jaw piece p (SAT).
 
+    ``t`` is the translation in the frame of the jaw being probed; the test is done against
+    every piece (callers keep the columns of that jaw, ``sc.piece_jaw``).
+
     Axes: the piece's edge normals (fixed) and the part's edge normals n_i(theta). On its own
     axis the part projects to [n_i . v_i + t n_i,x, + width_i] (width is invariant under the
     rigid motion), so no (k, n, n) array is needed. Probes are processed in chunks.
     """
     hit = np.zeros((len(theta), len(sc.pieces)), dtype=bool)
+    n = len(sc.body)
+    bn = np.concatenate([sc.body, sc.body_n])  # (2n, 2): vertices, then normals
     for lo_i in range(0, len(theta), _PROBE_CHUNK):
         sl = slice(lo_i, lo_i + _PROBE_CHUNK)
         th, tt = theta[sl], t[sl]
-        q = _pose(sc.body, th, tt)  # (k, n, 2)
-        c, s = _rot(th)
-        nx = c[:, None] * sc.body_n[None, :, 0] - s[:, None] * sc.body_n[None, :, 1]
-        nz = s[:, None] * sc.body_n[None, :, 0] + c[:, None] * sc.body_n[None, :, 1]
-        part_lo = sc.body_lo[None, :] + tt[:, None] * nx  # (k, n)
+        k = len(th)
+        c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+        rq = np.empty((k, 2 * n, 2))  # R(theta) [body; normals], then + (t, 0) on the body
+        rq[..., 0] = c * bn[None, :, 0] - s * bn[None, :, 1]
+        rq[..., 1] = s * bn[None, :, 0] + c * bn[None, :, 1]
+        rq[:, :n, 0] += tt[:, None]
+        q, nrm = rq[:, :n], rq[:, n:]  # (k, n, 2) part vertices, rotated normals
+        part_lo = sc.body_lo[None, :] + tt[:, None] * nrm[..., 0]  # (k, n)
         part_hi = part_lo + sc.body_width[None, :]
-        if sc.stack is not None and sc.stack_axes is not None:  # all pieces at once
-            st, ax = sc.stack, sc.stack_axes  # (P, m, 2)
-            # explicit 2-term dot products (same values as einsum, less call overhead)
-            pp = st[:, :, None, 0] * ax[:, None, :, 0] + st[:, :, None, 1] * ax[:, None, :, 1]
-            qp = (
-                q[:, None, :, None, 0] * ax[None, :, None, :, 0]
-                + q[:, None, :, None, 1] * ax[None, :, None, :, 1]
-            )  # (k, P, n, A)
-            sep1 = np.any(
-                (qp.max(axis=2) <= pp.min(axis=1)[None]) | (pp.max(axis=1)[None] <= qp.min(axis=2)),
-                axis=2,
-            )  # (k, P)
-            pj = (
-                nx[:, None, :, None] * st[None, :, None, :, 0]
-                + nz[:, None, :, None] * st[None, :, None, :, 1]
-            )  # (k, P, n, m)
-            sep2 = np.any(
-                (part_hi[:, None, :] <= pj.min(axis=3)) | (pj.max(axis=3) <= part_lo[:, None, :]),
-                axis=2,
-            )
-            hit[sl] = ~(sep1 | sep2)
+        if (
+            sc.stack is not None
+            and sc.stack_axes is not None
+            and sc.stack_lo is not None
+            and sc.stack_hi is not None
+        ):  # all pieces at once
+            n_p, m = sc.stack.shape[:2]
+            # part vertices on the pieces' axes: (k, n, P*A) -> extent over the vertices
+            qp = q @ sc.stack_axes.reshape(-1, 2).T
+            sep1 = (
+                (qp.max(axis=1) <= sc.stack_lo.reshape(-1))
+                | (sc.stack_hi.reshape(-1) <= qp.min(axis=1))
+            ).reshape(k, n_p, m)
+            # piece vertices on the part's axes: (k, n, P, m) -> extent over the piece vertices
+            pj = (nrm @ sc.stack.reshape(-1, 2).T).reshape(k, n, n_p, m)
+            sep2 = (part_hi[:, :, None] <= pj.min(axis=3)) | (pj.max(axis=3) <= part_lo[:, :, None])
+            hit[sl] = ~(sep1.any(axis=2) | sep2.any(axis=1))
             continue
         for p_idx, (piece, ax) in enumerate(zip(sc.pieces, sc.piece_axes, strict=True)):
             pp = piece @ ax.T  # (m, A)
-            qp = np.einsum("knd,ad->kna", q, ax)  # (k, n, A)
-            sep1 = np.any(
-                (qp.max(axis=1) <= pp.min(axis=0)) | (pp.max(axis=0) <= qp.min(axis=1)), axis=1
+            qpp = q @ ax.T  # (k, n, A)
+            sep1p = np.any(
+                (qpp.max(axis=1) <= pp.min(axis=0)) | (pp.max(axis=0) <= qpp.min(axis=1)), axis=1
             )
-            pj = nx[:, :, None] * piece[None, None, :, 0] + nz[:, :, None] * piece[None, None, :, 1]
-            sep2 = np.any((part_hi <= pj.min(axis=2)) | (pj.max(axis=2) <= part_lo), axis=1)
-            hit[sl, p_idx] = ~(sep1 | sep2)
+            pjp = nrm @ piece.T  # (k, n, m)
+            sep2p = np.any((part_hi <= pjp.min(axis=2)) | (pjp.max(axis=2) <= part_lo), axis=1)
+            hit[sl, p_idx] = ~(sep1p | sep2p)
     return hit
 
 
@@ -296,29 +336,26 @@ def _foot(
 
     kind 1: (q_i - a_j) . d_j with q_i = R v_i + (t, 0) (jaw frame); kind 2:
     (w_i - q_j) . u_j(theta) = (R^T (w_i - (t, 0)) - v_j) . u_j (body frame).
+    Both kinds are evaluated for every entry and the right one is picked (fewer calls than
+    masking on these small arrays).
     """
     c, s = _rot(theta)
     m1 = kind == 1
-    m2 = ~m1
-    foot = np.empty(len(kind))
-    ln = np.empty(len(kind))
-    if m1.any():
-        v = sc.body[i[m1]]
-        qx = c[m1] * v[:, 0] - s[m1] * v[:, 1] + t[m1]
-        qz = s[m1] * v[:, 0] + c[m1] * v[:, 1]
-        a, d = sc.ja[j[m1]], sc.jd[j[m1]]
-        foot[m1] = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
-        ln[m1] = sc.jl[j[m1]]
-    if m2.any():
-        v, ub = sc.body[j[m2]], sc.body_u[j[m2]]
-        cc, ss = c[m2], s[m2]
-        w = sc.jw[i[m2]]
-        wx = w[:, 0] - t[m2]
-        bx = cc * wx + ss * w[:, 1] - v[:, 0]
-        bz = -ss * wx + cc * w[:, 1] - v[:, 1]
-        foot[m2] = bx * ub[:, 0] + bz * ub[:, 1]
-        ln[m2] = sc.body_len[j[m2]]
-    return foot, ln
+    # kind 1 (i = part vertex, j = jaw edge); indices clipped for the other kind's entries
+    v = sc.body[np.where(m1, i, 0)]
+    a, d = sc.ja[np.where(m1, j, 0)], sc.jd[np.where(m1, j, 0)]
+    qx = c * v[:, 0] - s * v[:, 1] + t
+    qz = s * v[:, 0] + c * v[:, 1]
+    f1 = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
+    # kind 2 (i = jaw vertex, j = part edge)
+    j2 = np.where(m1, 0, j)
+    vb, ub = sc.body[j2], sc.body_u[j2]
+    w = sc.jw[np.where(m1, 0, i)]
+    wx = w[:, 0] - t
+    bx = c * wx + s * w[:, 1] - vb[:, 0]
+    bz = -s * wx + c * w[:, 1] - vb[:, 1]
+    f2 = bx * ub[:, 0] + bz * ub[:, 1]
+    return np.where(m1, f1, f2), np.where(m1, sc.jl[np.where(m1, j, 0)], sc.body_len[j2])
 
 
 def _foot_inside(
@@ -339,25 +376,29 @@ def _foot_inside(
 def _pair_inflation(
     sc: _Scene,
     kind: NDArray[np.intp],
+    r: NDArray[np.intp],
     i: NDArray[np.intp],
-    grid: Array,
-    tg: Array,
+    theta: Array,
+    t: Array,
     step: Array,
     slack: float,
 ) -> Array:
     """Per pair, 2 * (largest grid step of the moving point) + slack, the inflation of the
-    bounding boxes of ``_candidate_pairs``: the part vertex in the jaw frame (type 1, ``step``)
-    or the jaw vertex in the body frame, R^T (w - (t, 0)) (type 2)."""
-    c, s = _rot(grid)
-    wx = sc.jw[None, :, 0] - tg[:, None]
-    bx = c[:, None] * wx + s[:, None] * sc.jw[None, :, 1]
-    bz = -s[:, None] * wx + c[:, None] * sc.jw[None, :, 1]
-    step_w = np.sqrt(np.max(np.diff(bx, axis=0) ** 2 + np.diff(bz, axis=0) ** 2, axis=0))  # (W,)
-    out: Array = (
-        2.0
-        * np.where(kind == 1, step[np.where(kind == 1, i, 0)], step_w[np.where(kind == 1, 0, i)])
-        + slack
-    )
+    bounding boxes of ``_candidate_pairs``: the part vertex in the jaw frame (type 1, ``step``
+    (R, n)) or the jaw vertex in the body frame, R^T (w - (t, 0)) (type 2), over the grid
+    ``theta``/``t`` (R, G) of the pair's regime ``r``."""
+    m1 = kind == 1
+    out = 2.0 * step[r, np.where(m1, i, 0)] + slack
+    if not m1.all():
+        m2 = ~m1
+        th, tt = theta[r[m2]], t[r[m2]]  # (P2, G)
+        w = sc.jw[i[m2]]
+        c, s = _rot(th)
+        wx = w[:, None, 0] - tt
+        bx = c * wx + s * w[:, None, 1]
+        bz = -s * wx + c * w[:, None, 1]
+        dx, dz = np.diff(bx, axis=1), np.diff(bz, axis=1)
+        out[m2] = 2.0 * np.sqrt(np.max(dx * dx + dz * dz, axis=1)) + slack
     return out
 
 
@@ -374,28 +415,37 @@ def _may_meet_edge(
 ) -> NDArray[np.bool_]:
     """Can a root in [lo, hi] of pair (kind, i, j) lie on the edge itself (not beyond it)?
 
-    Used to skip the golden-section dip search (40 iterations) for dips beyond the edge; plain
-    sign-change brackets are refined regardless (their Illinois refinement is cheaper than this
-    test on small scenes).
-
-    The foot of the moving point (``_foot``) at the bracket ends, widened by ``infl`` (the
-    bounding-box inflation of ``_candidate_pairs``: twice the largest grid step of the moving
-    point in the edge's frame, plus the slack) for the path between the ends. A bracket whose
-    foot range stays beyond one end of the edge cannot contain an event that changes the overlap
-    (§8.2: a line crossing beyond the edge changes nothing), so its root is not refined.
+    Used to skip the root refinement (Illinois, or the golden-section dip search) of brackets
+    whose crossing lies beyond the edge: the foot of the moving point (``_foot``) at the bracket
+    ends, widened by ``infl`` (the bounding-box inflation of ``_candidate_pairs``: twice the
+    largest grid step of the moving point in the edge's frame, plus the slack) for the path
+    between the ends. A bracket whose foot range stays beyond one end of the edge cannot contain
+    an event that changes the overlap (§8.2: a line crossing beyond the edge changes nothing).
     """
-    f_lo, ln = _foot(sc, kind, i, j, lo, t_lo)
-    f_hi, _ = _foot(sc, kind, i, j, hi, t_hi)
+    k2 = np.concatenate([kind, kind])
+    f, ln = _foot(
+        sc,
+        k2,
+        np.concatenate([i, i]),
+        np.concatenate([j, j]),
+        np.concatenate([lo, hi]),
+        np.concatenate([t_lo, t_hi]),
+    )
+    m = len(kind)
+    f_lo, f_hi = f[:m], f[m:]
     out: NDArray[np.bool_] = (np.maximum(f_lo, f_hi) + infl >= 0.0) & (
-        np.minimum(f_lo, f_hi) - infl <= ln
+        np.minimum(f_lo, f_hi) - infl <= ln[:m]
     )
     return out
 
 
 def _candidate_pairs(
-    sc: _Scene, grid: Array, tg: Array, slack: float
-) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], Array]:
-    """(kind, i, j) of the vertex/edge pairs that can meet on this regime (bounding boxes).
+    sc: _Scene, theta: Array, t: Array, rjaw: NDArray[np.intp], slack: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], Array]:
+    """(kind, r, i, j) of the vertex/edge pairs that can meet on regime r (bounding boxes).
+
+    ``theta``/``t`` are the (R, G) sample grids of the R regimes (of all jaws; regime r belongs
+    to jaw ``rjaw[r]`` and is only paired with that jaw's edges and vertices).
 
     Over the grid each part vertex moves within the box of its samples inflated by twice the
     largest step between samples (the path between two samples is shorter than that), and a
@@ -404,55 +454,51 @@ def _candidate_pairs(
     that edge (type 2): those pairs have no event and are skipped, which makes the sweep cost
     proportional to the pairs that are actually near each other.
 
-    The fourth array is the largest grid step of each part vertex in the jaw frame (n,), for
+    The fifth array is the largest grid step of each part vertex in the jaw frame (R, n), for
     ``_pair_inflation``.
     """
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
-    q = _pose(sc.body, grid, tg)  # (G, n, 2)
-    step = np.sqrt(np.max(np.sum(np.diff(q, axis=0) ** 2, axis=2), axis=0))  # (n,)
+    n_r, g = theta.shape
+    q = _pose(sc.body, theta.reshape(-1), t.reshape(-1)).reshape(n_r, g, n, 2)
+    dq = q[:, 1:] - q[:, :-1]
+    step = np.sqrt(np.max(dq[..., 0] ** 2 + dq[..., 1] ** 2, axis=1))  # (R, n)
+    same_e = sc.e_jaw[None, :] == rjaw[:, None]  # (R, E)
+    same_w = sc.w_jaw[None, :] == rjaw[:, None]  # (R, W)
     if n * (n_e + n_w) <= _PRUNE_MIN:  # every pair (a switch kept for the equivalence test)
-        k1, e1 = np.divmod(np.arange(n * n_e, dtype=np.intp), n_e)
-        w2, j2 = np.divmod(np.arange(n_w * n, dtype=np.intp), n)
-        kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
-        return kind, np.concatenate([k1, w2]), np.concatenate([e1, j2]), step
-    infl = (2.0 * step + slack)[:, None]
-    pmin, pmax = q.min(axis=0) - infl, q.max(axis=0) + infl  # (n, 2)
-    jmin, jmax = sc.je_min, sc.je_max
-    c1 = (
-        (pmin[:, None, 0] <= jmax[None, :, 0])
-        & (pmin[:, None, 1] <= jmax[None, :, 1])
-        & (jmin[None, :, 0] <= pmax[:, None, 0])
-        & (jmin[None, :, 1] <= pmax[:, None, 1])
-    )  # (n, E) box overlap
-    k1, e1 = np.nonzero(c1)
-    emin, emax = np.minimum(pmin, _nxt(pmin)), np.maximum(pmax, _nxt(pmax))  # part edge boxes
-    jw = sc.jw
-    c2 = (
-        (jw[:, None, 0] >= emin[None, :, 0])
-        & (jw[:, None, 1] >= emin[None, :, 1])
-        & (jw[:, None, 0] <= emax[None, :, 0])
-        & (jw[:, None, 1] <= emax[None, :, 1])
-    )  # (W, n)
-    w2, j2 = np.nonzero(c2)
+        c1 = np.broadcast_to(same_e[:, None, :], (n_r, n, n_e))
+        c2 = np.broadcast_to(same_w[:, :, None], (n_r, n_w, n))
+    else:
+        infl = (2.0 * step + slack)[..., None]
+        pmin, pmax = q.min(axis=1) - infl, q.max(axis=1) + infl  # (R, n, 2)
+        jmin, jmax = sc.je_min, sc.je_max
+        c1 = (
+            (pmin[:, :, None, 0] <= jmax[None, None, :, 0])
+            & (pmin[:, :, None, 1] <= jmax[None, None, :, 1])
+            & (jmin[None, None, :, 0] <= pmax[:, :, None, 0])
+            & (jmin[None, None, :, 1] <= pmax[:, :, None, 1])
+            & same_e[:, None, :]
+        )  # (R, n, E) box overlap
+        nxt_min = np.concatenate([pmin[:, 1:], pmin[:, :1]], axis=1)
+        nxt_max = np.concatenate([pmax[:, 1:], pmax[:, :1]], axis=1)
+        emin, emax = np.minimum(pmin, nxt_min), np.maximum(pmax, nxt_max)  # part edge boxes
+        jw = sc.jw
+        c2 = (
+            (jw[None, :, None, 0] >= emin[:, None, :, 0])
+            & (jw[None, :, None, 1] >= emin[:, None, :, 1])
+            & (jw[None, :, None, 0] <= emax[:, None, :, 0])
+            & (jw[None, :, None, 1] <= emax[:, None, :, 1])
+            & same_w[:, :, None]
+        )  # (R, W, n)
+    r1, k1, e1 = np.nonzero(c1)
+    r2, w2, j2 = np.nonzero(c2)
     kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
     return (
         kind,
+        np.concatenate([r1, r2]).astype(np.intp, copy=False),
         np.concatenate([k1, w2]).astype(np.intp, copy=False),
         np.concatenate([e1, j2]).astype(np.intp, copy=False),
         step,
     )
-
-
-def _picker(
-    sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]
-) -> Callable[[Array, Array], Array]:
-    """Selected event functions f(theta, t) (``_coeffs`` bound to ``_event_values``)."""
-    cf = _coeffs(sc, kind, i, j)
-
-    def f(theta: Array, t: Array) -> Array:
-        return _event_values(cf, theta, t)
-
-    return f
 
 
 def _event_values(cf: Array, theta: Array, t: Array) -> Array:
@@ -468,29 +514,38 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     kind 1: eroded part vertex i against jaw edge line j; kind 2: jaw vertex i
     against eroded part edge line j. Both are written as
     f = A cos(theta) + B sin(theta) + C t + D with per-bracket constants.
+    Pairs are expected with the kind-1 pairs first (as ``_candidate_pairs`` returns them);
+    other orders are sorted first.
     """
-    m1 = kind == 1
+    n1 = int(np.count_nonzero(kind == 1))
+    if n1 and not (kind[:n1] == 1).all():
+        order = np.argsort(kind, kind="stable")
+        out_sorted = _coeffs(sc, kind[order], i[order], j[order])
+        out_any = np.empty_like(out_sorted)
+        out_any[:, order] = out_sorted
+        return out_any
     # kind 1: d x (q - a), q = R v + (t, 0)
     #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
     # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
     #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
     out = np.zeros((6, len(kind)))  # rows A, B, C, D, E, F; C = 0 for kind 2, E = F = 0 for 1
-    i1, j1 = i[m1], j[m1]
-    v = sc.body[i1]
-    a, d = sc.ja[j1], sc.jd[j1]
-    out[0, m1] = d[:, 0] * v[:, 1] - d[:, 1] * v[:, 0]
-    out[1, m1] = d[:, 0] * v[:, 0] + d[:, 1] * v[:, 1]
-    out[2, m1] = -d[:, 1]
-    out[3, m1] = -d[:, 0] * a[:, 1] + d[:, 1] * a[:, 0]
-    m2 = ~m1
-    i2, j2 = i[m2], j[m2]
-    w, nb, vb = sc.jw[i2], sc.body_n[j2], sc.body[j2]
+    v = sc.body[i[:n1]]
+    a, d = sc.ja[j[:n1]], sc.jd[j[:n1]]
+    vx, vz, dx, dz = v[:, 0], v[:, 1], d[:, 0], d[:, 1]
+    o1 = out[:, :n1]
+    o1[0] = dx * vz - dz * vx
+    o1[1] = dx * vx + dz * vz
+    o1[2] = -dz
+    o1[3] = dz * a[:, 0] - dx * a[:, 1]
+    w, nb, vb = sc.jw[i[n1:]], sc.body_n[j[n1:]], sc.body[j[n1:]]
+    nx, nz = nb[:, 0], nb[:, 1]
     # R^T w = (c w_x + s w_z, -s w_x + c w_z)
-    out[0, m2] = w[:, 0] * nb[:, 0] + w[:, 1] * nb[:, 1]
-    out[1, m2] = w[:, 1] * nb[:, 0] - w[:, 0] * nb[:, 1]
-    out[3, m2] = -(vb[:, 0] * nb[:, 0] + vb[:, 1] * nb[:, 1])
-    out[4, m2] = -nb[:, 0]
-    out[5, m2] = nb[:, 1]
+    o2 = out[:, n1:]
+    o2[0] = w[:, 0] * nx + w[:, 1] * nz
+    o2[1] = w[:, 1] * nx - w[:, 0] * nz
+    o2[3] = -(vb[:, 0] * nx + vb[:, 1] * nz)
+    o2[4] = -nx
+    o2[5] = nz
     return out
 
 
@@ -500,22 +555,26 @@ def _illinois(
     """Vectorised Illinois (modified regula falsi) on brackets with a sign change.
 
     The bracket updates are done in place (``np.copyto`` with a mask): the same iterates as the
-    ``np.where`` form, with fewer temporaries (this runs on the admissible seed).
+    ``np.where`` form, with fewer temporaries. A bracket end may be an exact zero; the two ends
+    never have the same sign, so f_hi - f_lo != 0 (a bisection step covers underflow).
     """
     lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
     x = lo.copy()
     # which end the previous iterate replaced (neither before the first step)
     prev_left = np.zeros(len(lo), dtype=bool)
-    prev_right = np.zeros(len(lo), dtype=bool)
+    prev_right = prev_left
     for _ in range(_BISECT_MAX):
         den = f_hi - f_lo
-        nz = den != 0.0
-        x_new = np.where(nz, hi - f_hi * (hi - lo) / np.where(nz, den, 1.0), 0.5 * (lo + hi))
+        if den.all():
+            x_new = hi - f_hi * (hi - lo) / den
+        else:  # pragma: no cover - only after underflow of a halved end value
+            nz = den != 0.0
+            x_new = np.where(nz, hi - f_hi * (hi - lo) / np.where(nz, den, 1.0), 0.5 * (lo + hi))
         np.minimum(np.maximum(x_new, lo, out=x_new), hi, out=x_new)  # = np.clip, cheaper
         fx = f(x_new)
-        done = float(np.abs(x_new - x).max(initial=0.0)) <= xtol
+        step = np.abs(x_new - x)
         x = x_new
-        if done:
+        if step.max(initial=0.0) <= xtol:
             break
         left = np.sign(fx) == np.sign(f_lo)
         right = ~left
@@ -527,42 +586,63 @@ def _illinois(
         np.copyto(hi, x, where=right)
         np.copyto(f_hi, fx, where=right)
         prev_left, prev_right = left, right
-        if ((fx == 0.0) | (hi - lo <= xtol)).all():
+        if (hi - lo).max(initial=0.0) <= xtol:
             break
     return x
 
 
-def _brackets(f: Array, zero: float) -> tuple[NDArray[np.intp], ...]:
+def _live(f: Array, zero: float) -> NDArray[np.bool_]:
+    """(P,) True for the event functions that are not identically zero on the grid (§8.2)."""
+    out: NDArray[np.bool_] = np.abs(f).max(axis=0) > zero
+    return out
+
+
+def _brackets(
+    f: Array, zero: float, live: NDArray[np.bool_] | None = None
+) -> tuple[NDArray[np.intp], ...]:
     """Grid cells (cell, *index) with a sign change of a not-identically-zero function."""
-    live = np.max(np.abs(f), axis=0) > zero
+    if live is None:
+        live = _live(f, zero)
     sg = np.sign(f)
     change = (sg[:-1] != sg[1:]) & live[None, ...]
     return tuple(np.nonzero(change))
 
 
-def _dips(f: Array, zero: float) -> tuple[NDArray[np.intp], ...]:
+def _dips(
+    f: Array, zero: float, live: NDArray[np.bool_] | None = None
+) -> tuple[NDArray[np.intp], ...]:
     """Interior grid points (j, *index) where f may touch zero without a sign change on the grid.
 
     A discrete extremum of f toward zero at grid point j (same sign at j - 1, j, j + 1, |f_j|
     within one grid step's change) may hide two roots in [theta_{j-1}, theta_{j+1}]: a vertex
     that dips into a jaw and leaves again between two samples.
+
+    The closeness test |f_j| <= max(|f_j - f_{j-1}|, |f_{j+1} - f_j|) is applied first (it
+    rejects almost every point); the sign and extremum conditions only on what passes.
     """
-    live = np.max(np.abs(f), axis=0) > zero
+    if live is None:
+        live = _live(f, zero)
+    d = np.diff(f, axis=0)
+    ad = np.abs(d)
     mid = f[1:-1]
-    d_prev = mid - f[:-2]
-    d_next = f[2:] - mid
-    sg = np.sign(mid)
-    cand = (
-        (d_prev * d_next < 0.0)
-        & (np.sign(d_next) == sg)
+    near = np.abs(mid) <= np.maximum(ad[:-1], ad[1:])
+    j, *rest = np.nonzero(near)
+    if len(j) == 0:
+        return (j, *rest)
+    idx = (j, *rest)
+    m = mid[idx]
+    dp, dn = d[:-1][idx], d[1:][idx]
+    lo_v, hi_v = f[:-2][idx], f[2:][idx]
+    sg = np.sign(m)
+    keep = (
+        (dp * dn < 0.0)
+        & (np.sign(dn) == sg)
         & (sg != 0.0)
-        & (np.sign(f[:-2]) == sg)
-        & (np.sign(f[2:]) == sg)
-        & (np.abs(mid) <= np.maximum(np.abs(d_prev), np.abs(d_next)))
-        & live[None, ...]
+        & (np.sign(lo_v) == sg)
+        & (np.sign(hi_v) == sg)
+        & live[tuple(rest)]
     )
-    j, *rest = np.nonzero(cand)
-    return (j + 1, *rest)
+    return (j[keep] + 1, *(r[keep] for r in rest))
 
 
 def _golden_extremum(

@@ -59,6 +59,7 @@ from core.sweep import (
     _foot_inside,
     _golden_extremum,
     _illinois,
+    _live,
     _may_meet_edge,
     _overlap,
     _pair_inflation,
@@ -71,12 +72,14 @@ from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Side
 
 __all__ = [
+    "JawMotion",
     "JawTrajectory",
     "TrajectoryResult",
     "Translation",
     "combine_trajectories",
     "erode_convex",
     "trajectory_clearance",
+    "trajectory_clearances",
 ]
 
 #: t_X(theta): (k,) theta in radians -> (k,) jaw-frame translation in mm (MECHANICS §3).
@@ -168,15 +171,45 @@ def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> floa
     q = _pose(part_vertices, np.array([theta]), np.array([t]))[0]
     poly = shapely.Polygon(q)
     inter = poly.intersection(jaw_union)
-    if inter.is_empty or inter.area <= 0.0:
+    # keep the areal parts: where the part touches a piece along an edge or at a corner the
+    # intersection is a GeometryCollection with lines/points, whose boundary GEOS cannot take
+    polys = [g for g in shapely.get_parts(inter) if isinstance(g, shapely.Polygon) and g.area > 0]
+    if not polys:
         return 0.0
-    pts = shapely.get_coordinates(inter.boundary)
-    if len(pts) == 0:
-        return 0.0
+    pts = shapely.get_coordinates(polys)
     mp = shapely.points(pts)
     d1 = shapely.distance(mp, poly.exterior)
     d2 = shapely.distance(mp, jaw_union.boundary)
     return float(np.max(np.maximum(d1, d2)))
+
+
+@dataclass(frozen=True, slots=True)
+class JawMotion:
+    """One jaw and the part's motion in its frame, the input of :func:`trajectory_clearances`.
+
+    Attributes
+    ----------
+    side : "right" | "left"
+        Label of the jaw (reported only).
+    pieces : sequence of (k, 2) float, mm
+        Convex pieces of J_X in the jaw frame (= W at the final grasp), e.g.
+        ``core.design.module_polygons``; orientation is normalised to CCW.
+    translation : callable
+        t_X(theta): (k,) theta in **radians** -> (k,) translation in mm of the part in jaw X's
+        frame (MECHANICS §3, ``core.kinematics``); must accept arrays.
+    breakpoints_deg : sequence of float, degrees
+        Regime boundaries in (0, theta_f) where dt/dtheta jumps (contact-edge switches of this
+        jaw's contact); values outside are ignored.
+    piece_labels : sequence of str, optional
+        One name per piece (e.g. "R1", "R2", "plate") for ``blocking``/``features``; default
+        "piece k".
+    """
+
+    side: Side
+    pieces: Sequence[Points2D]
+    translation: Translation
+    breakpoints_deg: Sequence[float] = ()
+    piece_labels: Sequence[str] | None = None
 
 
 def trajectory_clearance(
@@ -197,25 +230,12 @@ def trajectory_clearance(
     ----------
     part_vertices : (n, 2) float, mm
         Part polygon in the body frame (initial pose), convex, CCW, v_1 = P = 0.
-    jaw_pieces : sequence of (k, 2) float, mm
-        Convex pieces of J_X in the jaw frame (= W at the final grasp), e.g.
-        ``core.design.module_polygons``; orientation is normalised to CCW.
-    translation : callable
-        t_X(theta): (k,) theta in **radians** -> (k,) translation in mm of the part
-        in jaw X's frame (MECHANICS §3, ``core.kinematics``); must accept arrays.
+    jaw_pieces, translation, side, breakpoints_deg, piece_labels
+        The jaw, as the fields of :class:`JawMotion`.
     theta_f_deg : float, degrees
         Final orientation.
-    side : "right" | "left"
-        Label of the jaw (reported only).
-    breakpoints_deg : sequence of float, degrees
-        Regime boundaries in (0, theta_f) where dt/dtheta jumps (contact-edge
-        switches of this jaw's contact); values outside are ignored.
     depth_samples : int
-        Poses per colliding inter-event interval at which the depth proxy is
-        evaluated.
-    piece_labels : sequence of str, optional
-        One name per jaw piece (e.g. "R1", "R2", "plate") for ``blocking``/``features``;
-        default "piece k".
+        Poses per colliding inter-event interval at which the depth proxy is evaluated.
     tol : Tolerances
         ``tol_pen`` (erosion), ``grid_per_regime``, ``root_xtol_deg``,
         ``min_segment_length`` (identically-zero event functions).
@@ -224,13 +244,14 @@ def trajectory_clearance(
     -------
     JawTrajectory
     """
-    if not (math.isfinite(theta_f_deg) and theta_f_deg > 0.0):
-        raise GeometryError(f"theta_f_deg must be positive, got {theta_f_deg!r}")
-    part = _check_polygon(part_vertices, "part")
-    sc = _scene(part, jaw_pieces, tol.tol_pen)
-    theta_f = math.radians(theta_f_deg)
-    xtol = math.radians(tol.root_xtol_deg)
-    g = max(int(tol.grid_per_regime), 2)
+    jaw = JawMotion(side, jaw_pieces, translation, breakpoints_deg, piece_labels)
+    return trajectory_clearances(
+        part_vertices, [jaw], theta_f_deg, depth_samples=depth_samples, tol=tol
+    )[0]
+
+
+def _checked(translation: Translation) -> Translation:
+    """t_X with its output checked: same shape as theta, finite (a lost contact is an error)."""
 
     def tr(theta: Array) -> Array:
         out = np.asarray(translation(theta), dtype=np.float64)
@@ -241,119 +262,247 @@ def trajectory_clearance(
             raise GeometryError(f"t_X is undefined at theta = {bad:.4f} deg (contact lost?)")
         return out
 
-    regimes = _regimes(theta_f, breakpoints_deg)
-    grids = [_linspace(a, b, g + 1) for a, b in regimes]
-    all_theta = np.concatenate(grids)
-    all_t = tr(all_theta)
-    events: list[Array] = []
-    offset = 0
+    return tr
+
+
+def _grouped(translations: Sequence[Translation], jaw_of: NDArray[np.intp]) -> Translation:
+    """th (k,) -> translations in the frames ``jaw_of`` (k,), sorted by jaw: one call per jaw on
+    a contiguous slice (the iterations of the root refinement; outputs are not re-checked)."""
+    cuts = np.searchsorted(jaw_of, np.arange(len(translations) + 1)).tolist()
+    parts = [(s, cuts[s], cuts[s + 1]) for s in range(len(translations)) if cuts[s + 1] > cuts[s]]
+    if len(parts) == 1:
+        return translations[parts[0][0]]
+
+    def t(th: Array) -> Array:
+        return np.concatenate([translations[s](th[a:b]) for s, a, b in parts])
+
+    return t
+
+
+def trajectory_clearances(
+    part_vertices: Points2D,
+    jaws: Sequence[JawMotion],
+    theta_f_deg: float,
+    *,
+    depth_samples: int = 3,
+    tol: Tolerances = DEFAULT_TOL,
+) -> tuple[JawTrajectory, ...]:
+    """Trajectory clearance of several jaws at once (MECHANICS.md §8.1 by the §8.2 event method).
+
+    The same computation as :func:`trajectory_clearance` for each jaw, with the regimes of all
+    jaws sampled, bracketed and refined by the same vectorised calls (the pairs of different
+    jaws never mix: every vertex/edge pair belongs to one jaw and one of its regimes).
+
+    Parameters
+    ----------
+    part_vertices : (n, 2) float, mm
+        Part polygon in the body frame (initial pose), convex, CCW, v_1 = P = 0.
+    jaws : sequence of JawMotion
+        The jaws (for a check: right, then left).
+    theta_f_deg : float, degrees
+        Final orientation.
+    depth_samples : int
+        Poses per colliding inter-event interval at which the depth proxy is evaluated.
+    tol : Tolerances
+        ``tol_pen``, ``grid_per_regime``, ``root_xtol_deg``, ``min_segment_length``.
+
+    Returns
+    -------
+    tuple of JawTrajectory, in the order of ``jaws``.
+
+    Raises
+    ------
+    GeometryError
+        Bad theta_f, malformed polygons, label count mismatch, or a translation that is
+        undefined (contact lost) on the sampled motion.
+    """
+    if not (math.isfinite(theta_f_deg) and theta_f_deg > 0.0):
+        raise GeometryError(f"theta_f_deg must be positive, got {theta_f_deg!r}")
+    part = _check_polygon(part_vertices, "part")
+    sc = _scene(part, [j.pieces for j in jaws], tol.tol_pen)
+    labels_all = []
+    for s, jaw in enumerate(jaws):
+        n_p = int(np.count_nonzero(sc.piece_jaw == s))
+        labels = (
+            [str(x) for x in jaw.piece_labels]
+            if jaw.piece_labels is not None
+            else [f"piece {k}" for k in range(n_p)]
+        )
+        if len(labels) != n_p:
+            raise GeometryError(f"{len(labels)} piece labels for {n_p} jaw pieces")
+        labels_all.append(labels)
+    theta_f = math.radians(theta_f_deg)
+    xtol = math.radians(tol.root_xtol_deg)
+    g = max(int(tol.grid_per_regime), 2)
+    trs = [_checked(j.translation) for j in jaws]
+    n_jaws = len(jaws)
+
+    def t_of(th: Array, jaw_of: NDArray[np.intp]) -> Array:
+        """Translations at th (k,) in the frames of the jaws jaw_of (k,)."""
+        if n_jaws == 1:
+            return trs[0](th)
+        out = np.empty_like(th)
+        for s in range(n_jaws):
+            m = jaw_of == s
+            if m.any():
+                out[m] = trs[s](th[m])
+        return out
+
+    # the (R, G) sample grids of all regimes of all jaws, and the translations on them
+    regs = [(s, a, b) for s, j in enumerate(jaws) for a, b in _regimes(theta_f, j.breakpoints_deg)]
+    rjaw = np.array([s for s, _, _ in regs], dtype=np.intp)
+    theta = np.array([_linspace(a, b, g + 1) for _, a, b in regs])
+    t = t_of(theta.reshape(-1), np.repeat(rjaw, g + 1)).reshape(theta.shape)
     slack = max(tol.tol_pen, tol.min_segment_length)
-    for grid in grids:
-        k = len(grid)
-        tg = all_t[offset : offset + k]
-        offset += k
-        kind_p, i_p, j_p, step_p = _candidate_pairs(sc, grid, tg, slack)
-        if len(kind_p) == 0:
-            continue
+    ev_theta, ev_jaw = np.empty(0), np.empty(0, dtype=np.intp)
+    kind_p, r_p, i_p, j_p, step = _candidate_pairs(sc, theta, t, rjaw, slack)
+    if len(kind_p):
         cf = _coeffs(sc, kind_p, i_p, j_p)
-        f = _event_values(cf, grid[:, None], tg[:, None])  # (G, P)
-        cell, pb = _brackets(f, tol.min_segment_length)
-        lo_l, hi_l, flo_l, fhi_l, idx_l = [], [], [], [], []
-        if len(cell):
-            lo_l.append(grid[cell])
-            hi_l.append(grid[cell + 1])
-            flo_l.append(f[cell, pb])
-            fhi_l.append(f[cell + 1, pb])
-            idx_l.append(pb)
-        pt, pd = _dips(f, tol.min_segment_length)
-        if len(pt):  # a dip whose crossing cannot lie on the edge needs no extremum search
+        th_p, t_p = theta[r_p].T, t[r_p].T  # (G, P) grid of each pair's regime
+        f = _event_values(cf, th_p, t_p)  # (G, P)
+        live = _live(f, tol.min_segment_length)
+        cell, pb = _brackets(f, tol.min_segment_length, live)
+        pt, pd = _dips(f, tol.min_segment_length, live)
+        # brackets and dips whose crossing cannot lie on the edge need no refinement
+        cand = np.concatenate([pb, pd])
+        lo_i = np.concatenate([cell, pt - 1])
+        hi_i = np.concatenate([cell + 1, pt + 1])
+        lo, hi = th_p[lo_i, cand], th_p[hi_i, cand]
+        flo, fhi = f[lo_i, cand], f[hi_i, cand]
+        if len(cand):
+            infl = _pair_inflation(sc, kind_p[cand], r_p[cand], i_p[cand], theta, t, step, slack)
             on_edge = _may_meet_edge(
                 sc,
-                kind_p[pd],
-                i_p[pd],
-                j_p[pd],
-                grid[pt - 1],
-                grid[pt + 1],
-                tg[pt - 1],
-                tg[pt + 1],
-                _pair_inflation(sc, kind_p[pd], i_p[pd], grid, tg, step_p, slack),
+                kind_p[cand],
+                i_p[cand],
+                j_p[cand],
+                lo,
+                hi,
+                t_p[lo_i, cand],
+                t_p[hi_i, cand],
+                infl,
             )
-            pt, pd = pt[on_edge], pd[on_edge]
-        if len(pt):  # a possible dip through zero between grid points: find the extremum
-            cf_d = cf[:, pd]
-            lo, hi = grid[pt - 1], grid[pt + 1]
-            sign = np.sign(f[pt, pd])
+        else:
+            on_edge = np.zeros(0, dtype=bool)
+        nb = len(pb)
+        keep_b, keep_d = on_edge[:nb], on_edge[nb:]
+        lo_l, hi_l = [lo[:nb][keep_b]], [hi[:nb][keep_b]]
+        flo_l, fhi_l, idx_l = [flo[:nb][keep_b]], [fhi[:nb][keep_b]], [pb[keep_b]]
+        if keep_d.any():  # a possible dip through zero between grid points: find the extremum
+            pd_k, pt_k = pd[keep_d], pt[keep_d]
+            cf_d, jaw_d = cf[:, pd_k], rjaw[r_p[pd_k]]
+            lo_d, hi_d = lo[nb:][keep_d], hi[nb:][keep_d]
+            sign = np.sign(f[pt_k, pd_k])
 
-            def fdip(th: Array, cf_d: Array = cf_d) -> Array:
-                return _event_values(cf_d, th, tr(th))
+            def fdip(th: Array, cf_d: Array = cf_d, jaw_d: NDArray[np.intp] = jaw_d) -> Array:
+                return _event_values(cf_d, th, t_of(th, jaw_d))
 
-            x, fx = _golden_extremum(fdip, lo, hi, sign, _GOLDEN_ITERS)
-            crossed = np.sign(fx) != sign
-            if crossed.any():
-                c = crossed
-                lo_l += [lo[c], x[c]]
-                hi_l += [x[c], hi[c]]
-                flo_l += [f[pt - 1, pd][c], fx[c]]
-                fhi_l += [fx[c], f[pt + 1, pd][c]]
-                idx_l += [pd[c], pd[c]]
-        if not lo_l:
-            continue
+            x, fx = _golden_extremum(fdip, lo_d, hi_d, sign, _GOLDEN_ITERS)
+            c = np.sign(fx) != sign
+            if c.any():
+                lo_l += [lo_d[c], x[c]]
+                hi_l += [x[c], hi_d[c]]
+                flo_l += [flo[nb:][keep_d][c], fx[c]]
+                fhi_l += [fx[c], fhi[nb:][keep_d][c]]
+                idx_l += [pd_k[c], pd_k[c]]
         sel = np.concatenate(idx_l)
-        cf_s = cf[:, sel]
+        if len(sel):
+            # brackets grouped by jaw: each translation evaluates one contiguous slice
+            order = np.argsort(rjaw[r_p[sel]], kind="stable")
+            sel = sel[order]
+            jaw_s = rjaw[r_p[sel]]
+            cf_s = cf[:, sel]
+            t_grp = _grouped([j.translation for j in jaws], jaw_s)
 
-        def fsel(th: Array, cf_s: Array = cf_s) -> Array:
-            return _event_values(cf_s, th, tr(th))
+            def fsel(th: Array) -> Array:
+                return _event_values(cf_s, th, t_grp(th))
 
-        roots = _illinois(
-            fsel,
-            np.concatenate(lo_l),
-            np.concatenate(hi_l),
-            np.concatenate(flo_l),
-            np.concatenate(fhi_l),
-            xtol,
+            roots = _illinois(
+                fsel,
+                np.concatenate(lo_l)[order],
+                np.concatenate(hi_l)[order],
+                np.concatenate(flo_l)[order],
+                np.concatenate(fhi_l)[order],
+                xtol,
+            )
+            # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
+            inside = _foot_inside(sc, kind_p[sel], i_p[sel], j_p[sel], roots, t_grp(roots), slack)
+            ev_theta, ev_jaw = roots[inside], jaw_s[inside]
+    # per jaw: cells between events, probed at theta = 0, the midpoints and theta_f
+    bounds_l, probes_l, n_ev = [], [], []
+    for s in range(n_jaws):
+        ev = _sorted_unique(ev_theta[ev_jaw == s])
+        ev = ev[(ev > 0.0) & (ev < theta_f)]
+        n_ev.append(len(ev))
+        bounds = np.concatenate([[0.0], ev, [theta_f]])
+        if len(bounds) > 2:  # merge events closer than the root tolerance
+            keep = np.concatenate([[True], np.diff(bounds) > xtol])
+            keep[-1] = True
+            bounds = bounds[keep]
+        bounds_l.append(bounds)
+        probes_l.append(np.concatenate([[0.0], 0.5 * (bounds[:-1] + bounds[1:]), [theta_f]]))
+    probe_jaw = np.repeat(np.arange(n_jaws, dtype=np.intp), [len(p) for p in probes_l])
+    probe = np.concatenate(probes_l)
+    hit_all = _overlap(sc, probe, t_of(probe, probe_jaw))
+    out = []
+    for s, jaw in enumerate(jaws):
+        hit_pieces = hit_all[probe_jaw == s][:, sc.piece_jaw == s]
+        out.append(
+            _classify(
+                part,
+                sc.pieces,
+                sc.piece_jaw == s,
+                jaw.side,
+                bounds_l[s],
+                hit_pieces,
+                labels_all[s],
+                trs[s],
+                n_ev[s],
+                depth_samples,
+            )
         )
-        # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
-        inside = _foot_inside(sc, kind_p[sel], i_p[sel], j_p[sel], roots, tr(roots), slack)
-        events.append(roots[inside])
-    ev = _sorted_unique(np.concatenate(events)) if events else np.empty(0)
-    ev = ev[(ev > 0.0) & (ev < theta_f)]
-    bounds = np.concatenate([[0.0], ev, [theta_f]])
-    if len(bounds) > 2:  # merge events closer than the root tolerance
-        keep = np.concatenate([[True], np.diff(bounds) > xtol])
-        keep[-1] = True
-        bounds = bounds[keep]
-    mids = 0.5 * (bounds[:-1] + bounds[1:])
-    probe = np.concatenate([[0.0], mids, [theta_f]])
-    hit_pieces = _overlap(sc, probe, tr(probe))
+    return tuple(out)
+
+
+def _classify(
+    part: Array,
+    pieces: Sequence[Array],
+    mine: NDArray[np.bool_],
+    side: Side,
+    bounds: Array,
+    hit_pieces: NDArray[np.bool_],
+    labels: list[str],
+    tr: Translation,
+    n_events: int,
+    depth_samples: int,
+) -> JawTrajectory:
+    """One jaw's result from its cells (``bounds``) and the probe overlaps (rows: theta = 0,
+    each cell's midpoint, theta_f; columns: this jaw's pieces)."""
+    theta_f = float(bounds[-1])
     hit: NDArray[np.bool_] = np.asarray(hit_pieces.any(axis=1), dtype=bool)
     hit_mid = hit[1:-1]
-    labels = (
-        [str(x) for x in piece_labels]
-        if piece_labels is not None
-        else [f"piece {k}" for k in range(len(sc.pieces))]
-    )
-    if len(labels) != len(sc.pieces):
-        raise GeometryError(f"{len(labels)} piece labels for {len(sc.pieces)} jaw pieces")
     rows = np.nonzero(hit)[0]
     first = [labels[k] for k in np.nonzero(hit_pieces[rows[0]])[0]] if len(rows) else []
     every = [labels[k] for k in np.nonzero(hit_pieces.any(axis=0))[0]]
     intervals: list[tuple[float, float]] = []
     cells_hit: list[tuple[float, float]] = []
-    for a, b, h in zip(bounds[:-1], bounds[1:], hit_mid, strict=True):
+    for a, b, h in zip(bounds[:-1].tolist(), bounds[1:].tolist(), hit_mid.tolist(), strict=True):
         if not h:
             continue
-        cells_hit.append((float(a), float(b)))
+        cells_hit.append((a, b))
         if intervals and intervals[-1][1] == a:
-            intervals[-1] = (intervals[-1][0], float(b))
+            intervals[-1] = (intervals[-1][0], b)
         else:
-            intervals.append((float(a), float(b)))
+            intervals.append((a, b))
     if hit[0] and not (intervals and intervals[0][0] == 0.0):
         intervals.insert(0, (0.0, 0.0))
     if hit[-1] and not (intervals and intervals[-1][1] == theta_f):
         intervals.append((theta_f, theta_f))
     depth = 0.0
     if intervals:
-        union = shapely.union_all([shapely.Polygon(p) for p in sc.pieces])
+        union = shapely.union_all(
+            [shapely.Polygon(p) for p, m in zip(pieces, mine, strict=True) if m]
+        )
         samples: list[float] = [0.0] if hit[0] else []
         for a, b in cells_hit:
             samples.extend(np.linspace(a, b, max(depth_samples, 1) + 2)[1:-1].tolist())
@@ -373,7 +522,7 @@ def trajectory_clearance(
         fail_theta_deg=ivs[0][0] if ivs else None,
         intervals_deg=ivs,
         max_depth_mm=depth,
-        events=len(ev),
+        events=n_events,
         blocking=tuple(first),
         features=tuple(every),
     )

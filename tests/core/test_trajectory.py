@@ -426,3 +426,18 @@ def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -
             np.array(a.intervals_deg).reshape(-1), np.array(b.intervals_deg).reshape(-1), atol=1e-9
         )
     assert any(not r.ok for r in pruned) and any(r.ok for r in pruned)
+
+
+def test_depth_proxy_ignores_touching_pieces() -> None:
+    """The §8.1 depth proxy of a pose where the part overlaps one jaw piece and only touches
+    another (GEOS returns a GeometryCollection with a point) equals the depth into the first."""
+    from core.trajectory import _depth
+
+    box = shapely.Polygon([(0, 0), (10, 0), (10, 10), (0, 10)])
+    touched = shapely.Polygon([(-5, 5), (-1, 5), (-1, 9), (-5, 9)])
+    part = np.array([[0.0, 0.0], [9.0, 0.0], [9.0, 5.0], [0.0, 5.0]])  # at t = -1: x in [-1, 8]
+    union = shapely.union_all([box, touched])
+    assert shapely.Polygon(part + [-1.0, 0.0]).intersection(union).geom_type == "GeometryCollection"
+    alone = _depth(part, box, 0.0, -1.0)
+    assert alone == pytest.approx(2.0)  # corner (8, 5) is 2 mm from the piece's side x = 10
+    assert _depth(part, union, 0.0, -1.0) == pytest.approx(alone)
