@@ -358,17 +358,12 @@ def _foot(
     return np.where(m1, f1, f2), np.where(m1, sc.jl[np.where(m1, j, 0)], sc.body_len[j2])
 
 
-def _foot_inside(
-    sc: _Scene,
-    kind: NDArray[np.intp],
-    i: NDArray[np.intp],
-    j: NDArray[np.intp],
-    theta: Array,
-    t: Array,
-    slack: float,
-) -> NDArray[np.bool_]:
-    """At each root: does the crossing point lie on the edge (not only on its line)?"""
-    foot, ln = _foot(sc, kind, i, j, theta, t)
+def _foot_inside(cf: Array, theta: Array, t: Array, slack: float) -> NDArray[np.bool_]:
+    """At each root: does the crossing point lie on the edge (not only on its line)?
+
+    ``cf``: the ``_coeffs`` columns of the pairs (13, k); ``theta``/``t``: their roots.
+    """
+    foot, ln = _foot_values(cf, theta, t)
     out: NDArray[np.bool_] = (foot >= -slack) & (foot <= ln + slack)
     return out
 
@@ -403,38 +398,21 @@ def _pair_inflation(
 
 
 def _may_meet_edge(
-    sc: _Scene,
-    kind: NDArray[np.intp],
-    i: NDArray[np.intp],
-    j: NDArray[np.intp],
-    lo: Array,
-    hi: Array,
-    t_lo: Array,
-    t_hi: Array,
-    infl: Array,
+    cf: Array, lo: Array, hi: Array, t_lo: Array, t_hi: Array, infl: Array
 ) -> NDArray[np.bool_]:
-    """Can a root in [lo, hi] of pair (kind, i, j) lie on the edge itself (not beyond it)?
+    """Can a root in [lo, hi] of a pair (``_coeffs`` columns ``cf``) lie on the edge itself?
 
-    Used to skip the root refinement (Illinois, or the golden-section dip search) of brackets
-    whose crossing lies beyond the edge: the foot of the moving point (``_foot``) at the bracket
-    ends, widened by ``infl`` (the bounding-box inflation of ``_candidate_pairs``: twice the
-    largest grid step of the moving point in the edge's frame, plus the slack) for the path
-    between the ends. A bracket whose foot range stays beyond one end of the edge cannot contain
-    an event that changes the overlap (§8.2: a line crossing beyond the edge changes nothing).
+    Used to skip the golden-section dip search of dips whose crossing lies beyond the edge: the
+    foot of the moving point (``_foot``) at the bracket ends, widened by ``infl`` (the
+    bounding-box inflation of ``_candidate_pairs``: twice the largest grid step of the moving
+    point in the edge's frame, plus the slack) for the path between the ends. A bracket whose
+    foot range stays beyond one end of the edge cannot contain an event that changes the overlap
+    (§8.2: a line crossing beyond the edge changes nothing).
     """
-    k2 = np.concatenate([kind, kind])
-    f, ln = _foot(
-        sc,
-        k2,
-        np.concatenate([i, i]),
-        np.concatenate([j, j]),
-        np.concatenate([lo, hi]),
-        np.concatenate([t_lo, t_hi]),
-    )
-    m = len(kind)
-    f_lo, f_hi = f[:m], f[m:]
+    f_lo, ln = _foot_values(cf, lo, t_lo)
+    f_hi, _ = _foot_values(cf, hi, t_hi)
     out: NDArray[np.bool_] = (np.maximum(f_lo, f_hi) + infl >= 0.0) & (
-        np.minimum(f_lo, f_hi) - infl <= ln[:m]
+        np.minimum(f_lo, f_hi) - infl <= ln
     )
     return out
 
@@ -502,14 +480,19 @@ def _candidate_pairs(
 
 
 def _event_values(cf: Array, theta: Array, t: Array) -> Array:
-    """f = A cos + B sin + (C + E cos + F sin) t + D for coefficient rows ``cf`` (6, P)."""
+    """f = A cos + B sin + (C + E cos + F sin) t + D for coefficient rows ``cf[:6]`` (6, P)."""
     c, s = np.cos(theta), np.sin(theta)
     out: Array = cf[0] * c + cf[1] * s + (cf[2] + cf[4] * c + cf[5] * s) * t + cf[3]
     return out
 
 
+def _foot_values(cf: Array, theta: Array, t: Array) -> tuple[Array, Array]:
+    """(foot, edge length) of the selected pairs from their ``_coeffs`` rows 6-12 (``_foot``)."""
+    return _event_values(cf[6:12], theta, t), cf[12]
+
+
 def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]) -> Array:
-    """(6, P) coefficients of the selected event functions (see ``_event_values``).
+    """(13, P) coefficients of the selected event functions (see ``_event_values``).
 
     kind 1: eroded part vertex i against jaw edge line j; kind 2: jaw vertex i
     against eroded part edge line j. Both are written as
@@ -528,7 +511,9 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
     # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
     #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
-    out = np.zeros((6, len(kind)))  # rows A, B, C, D, E, F; C = 0 for kind 2, E = F = 0 for 1
+    # rows 0-5: the event function; rows 6-11: the foot (``_foot``) in the same form; row 12:
+    # the crossed edge's length. C = 0 for kind 2, E = F = 0 for kind 1.
+    out = np.zeros((13, len(kind)))
     v = sc.body[i[:n1]]
     a, d = sc.ja[j[:n1]], sc.jd[j[:n1]]
     vx, vz, dx, dz = v[:, 0], v[:, 1], d[:, 0], d[:, 1]
@@ -537,15 +522,31 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     o1[1] = dx * vx + dz * vz
     o1[2] = -dz
     o1[3] = dz * a[:, 0] - dx * a[:, 1]
+    # foot (q - a) . d = c (v . d) + s (v_x d_z - v_z d_x) + t d_x - a . d
+    o1[6] = o1[1]
+    o1[7] = vx * dz - vz * dx
+    o1[8] = dx
+    o1[9] = -(a[:, 0] * dx + a[:, 1] * dz)
+    o1[12] = sc.jl[j[:n1]]
     w, nb, vb = sc.jw[i[n1:]], sc.body_n[j[n1:]], sc.body[j[n1:]]
+    ub = sc.body_u[j[n1:]]
     nx, nz = nb[:, 0], nb[:, 1]
+    wx, wz, ux, uz = w[:, 0], w[:, 1], ub[:, 0], ub[:, 1]
     # R^T w = (c w_x + s w_z, -s w_x + c w_z)
     o2 = out[:, n1:]
-    o2[0] = w[:, 0] * nx + w[:, 1] * nz
-    o2[1] = w[:, 1] * nx - w[:, 0] * nz
+    o2[0] = wx * nx + wz * nz
+    o2[1] = wz * nx - wx * nz
     o2[3] = -(vb[:, 0] * nx + vb[:, 1] * nz)
     o2[4] = -nx
     o2[5] = nz
+    # foot (R^T (w - (t, 0)) - v_j) . u_j = c (w . u) + s (w_z u_x - w_x u_z)
+    #   - t (c u_x - s u_z) - v_j . u_j
+    o2[6] = wx * ux + wz * uz
+    o2[7] = wz * ux - wx * uz
+    o2[9] = -(vb[:, 0] * ux + vb[:, 1] * uz)
+    o2[10] = -ux
+    o2[11] = uz
+    o2[12] = sc.body_len[j[n1:]]
     return out
 
 

@@ -363,35 +363,20 @@ def trajectory_clearances(
         live = _live(f, tol.min_segment_length)
         cell, pb = _brackets(f, tol.min_segment_length, live)
         pt, pd = _dips(f, tol.min_segment_length, live)
-        # brackets and dips whose crossing cannot lie on the edge need no refinement
-        cand = np.concatenate([pb, pd])
-        lo_i = np.concatenate([cell, pt - 1])
-        hi_i = np.concatenate([cell + 1, pt + 1])
-        lo, hi = th_p[lo_i, cand], th_p[hi_i, cand]
-        flo, fhi = f[lo_i, cand], f[hi_i, cand]
-        if len(cand):
-            infl = _pair_inflation(sc, kind_p[cand], r_p[cand], i_p[cand], theta, t, step, slack)
-            on_edge = _may_meet_edge(
-                sc,
-                kind_p[cand],
-                i_p[cand],
-                j_p[cand],
-                lo,
-                hi,
-                t_p[lo_i, cand],
-                t_p[hi_i, cand],
-                infl,
-            )
+        # sign changes on the grid are refined whatever the edge (on small scenes the Illinois
+        # iterations cost less than a foot test that would drop some of them)
+        lo_l, hi_l = [th_p[cell, pb]], [th_p[cell + 1, pb]]
+        flo_l, fhi_l, idx_l = [f[cell, pb]], [f[cell + 1, pb]], [pb]
+        if len(pd):  # dips whose crossing cannot lie on the edge need no extremum search
+            infl = _pair_inflation(sc, kind_p[pd], r_p[pd], i_p[pd], theta, t, step, slack)
+            lo_d, hi_d = th_p[pt - 1, pd], th_p[pt + 1, pd]
+            on_edge = _may_meet_edge(cf[:, pd], lo_d, hi_d, t_p[pt - 1, pd], t_p[pt + 1, pd], infl)
+            pd_k, pt_k = pd[on_edge], pt[on_edge]
+            lo_d, hi_d = lo_d[on_edge], hi_d[on_edge]
         else:
-            on_edge = np.zeros(0, dtype=bool)
-        nb = len(pb)
-        keep_b, keep_d = on_edge[:nb], on_edge[nb:]
-        lo_l, hi_l = [lo[:nb][keep_b]], [hi[:nb][keep_b]]
-        flo_l, fhi_l, idx_l = [flo[:nb][keep_b]], [fhi[:nb][keep_b]], [pb[keep_b]]
-        if keep_d.any():  # a possible dip through zero between grid points: find the extremum
-            pd_k, pt_k = pd[keep_d], pt[keep_d]
+            pd_k = pd
+        if len(pd_k):  # a possible dip through zero between grid points: find the extremum
             cf_d, jaw_d = cf[:, pd_k], rjaw[r_p[pd_k]]
-            lo_d, hi_d = lo[nb:][keep_d], hi[nb:][keep_d]
             sign = np.sign(f[pt_k, pd_k])
 
             def fdip(th: Array, cf_d: Array = cf_d, jaw_d: NDArray[np.intp] = jaw_d) -> Array:
@@ -402,8 +387,8 @@ def trajectory_clearances(
             if c.any():
                 lo_l += [lo_d[c], x[c]]
                 hi_l += [x[c], hi_d[c]]
-                flo_l += [flo[nb:][keep_d][c], fx[c]]
-                fhi_l += [fx[c], fhi[nb:][keep_d][c]]
+                flo_l += [f[pt_k - 1, pd_k][c], fx[c]]
+                fhi_l += [fx[c], f[pt_k + 1, pd_k][c]]
                 idx_l += [pd_k[c], pd_k[c]]
         sel = np.concatenate(idx_l)
         if len(sel):
@@ -426,7 +411,7 @@ def trajectory_clearances(
                 xtol,
             )
             # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
-            inside = _foot_inside(sc, kind_p[sel], i_p[sel], j_p[sel], roots, t_grp(roots), slack)
+            inside = _foot_inside(cf_s, roots, t_grp(roots), slack)
             ev_theta, ev_jaw = roots[inside], jaw_s[inside]
     # per jaw: cells between events, probed at theta = 0, the midpoints and theta_f
     bounds_l, probes_l, n_ev = [], [], []

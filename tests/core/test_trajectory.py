@@ -441,3 +441,43 @@ def test_depth_proxy_ignores_touching_pieces() -> None:
     alone = _depth(part, box, 0.0, -1.0)
     assert alone == pytest.approx(2.0)  # corner (8, 5) is 2 mm from the piece's side x = 10
     assert _depth(part, union, 0.0, -1.0) == pytest.approx(alone)
+
+
+def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
+    """The closed-form rows of ``_coeffs`` (event function and foot) equal the direct
+    evaluation (signed distance to the edge line, projection along the edge) at random poses."""
+    from core.sweep import _coeffs, _event_values, _foot, _foot_values, _pose, _scene
+
+    rng = np.random.default_rng(11)
+    seed = _design("design.json")
+    part = np.asarray(seed.part.vertices, dtype=np.float64)
+    pieces = module_polygons(seed.right.segments, resolve_plate(seed, "right"), "right")
+    sc = _scene(part, [pieces], 1e-3)
+    n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
+    k1, e1 = np.divmod(np.arange(n * n_e), n_e)
+    w2, j2 = np.divmod(np.arange(n_w * n), n)
+    kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
+    i, j = np.concatenate([k1, w2]), np.concatenate([e1, j2])
+    theta = rng.uniform(0.0, 0.5, len(kind))
+    t = rng.uniform(-30.0, 30.0, len(kind))
+    cf = _coeffs(sc, kind, i, j)
+    q = _pose(sc.body, theta, t)  # (P, n, 2): every pair's part pose
+    c, s = np.cos(theta), np.sin(theta)
+    direct = np.empty(len(kind))
+    m1 = kind == 1
+    a, d = sc.ja[j[m1]], sc.jd[j[m1]]
+    rel = q[m1, i[m1]] - a
+    direct[m1] = d[:, 0] * rel[:, 1] - d[:, 1] * rel[:, 0]  # d x (q - a)
+    m2 = ~m1
+    qj = q[m2, j[m2]]
+    nb = sc.body_n[j[m2]]
+    rn = np.column_stack([c[m2] * nb[:, 0] - s[m2] * nb[:, 1], s[m2] * nb[:, 0] + c[m2] * nb[:, 1]])
+    direct[m2] = np.einsum("ij,ij->i", sc.jw[i[m2]] - qj, rn)  # (w - q_j) . R n_j
+    np.testing.assert_allclose(_event_values(cf, theta, t), direct, atol=1e-9)
+    foot, ln = _foot_values(cf, theta, t)
+    foot_ref, ln_ref = _foot(sc, kind, i, j, theta, t)
+    np.testing.assert_allclose(foot, foot_ref, atol=1e-9)
+    np.testing.assert_array_equal(ln, ln_ref)
+    # shuffled pairs give the same columns
+    perm = rng.permutation(len(kind))
+    np.testing.assert_allclose(_coeffs(sc, kind[perm], i[perm], j[perm]), cf[:, perm])
