@@ -100,9 +100,14 @@ def _rot(theta: Array) -> tuple[Array, Array]:
 
 def _pose(body: Array, theta: Array, t: Array) -> Array:
     """(k, n, 2) positions R(theta) v + (t, 0) in the jaw frame."""
-    c, s = np.cos(theta)[:, None], np.sin(theta)[:, None]
+    return _pose_cs(body, np.cos(theta), np.sin(theta), t)
+
+
+def _pose_cs(body: Array, cos_t: Array, sin_t: Array, t: Array) -> Array:
+    """``_pose`` from cos/sin of theta (k,)."""
+    c, s = cos_t[:, None], sin_t[:, None]
     bx, bz = body[None, :, 0], body[None, :, 1]
-    out = np.empty((len(theta), len(body), 2))
+    out = np.empty((len(cos_t), len(body), 2))
     out[..., 0] = c * bx - s * bz + t[:, None]
     out[..., 1] = s * bx + c * bz
     return out
@@ -180,11 +185,10 @@ def _scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: floa
         st, pe, ln = fast
         pd_all = pe / ln[..., None]
         stack = st
-        stack_axes = np.stack([-pd_all[..., 1], pd_all[..., 0]], axis=-1)
-        pp = (
-            st[:, :, None, 0] * stack_axes[:, None, :, 0]
-            + st[:, :, None, 1] * stack_axes[:, None, :, 1]
-        )
+        stack_axes = np.empty_like(pd_all)
+        stack_axes[..., 0] = -pd_all[..., 1]
+        stack_axes[..., 1] = pd_all[..., 0]
+        pp = st @ stack_axes.transpose(0, 2, 1)  # (P, m vertices, A axes)
         stack_lo, stack_hi = pp.min(axis=1), pp.max(axis=1)  # (P, A)
         m = st.shape[1]
         ja, jd, jl = st.reshape(-1, 2), pd_all.reshape(-1, 2), ln.reshape(-1)
@@ -259,7 +263,7 @@ def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array
         st[cw] = st[cw, ::-1]
         nxt = np.concatenate([st[:, 1:], st[:, :1]], axis=1)
     pe = nxt - st
-    ln = np.sqrt(pe[..., 0] ** 2 + pe[..., 1] ** 2)
+    ln = np.hypot(pe[..., 0], pe[..., 1])
     if not (ln > 0.0).all():
         return None
     return st, pe, ln
@@ -358,12 +362,13 @@ def _foot(
     return np.where(m1, f1, f2), np.where(m1, sc.jl[np.where(m1, j, 0)], sc.body_len[j2])
 
 
-def _foot_inside(cf: Array, theta: Array, t: Array, slack: float) -> NDArray[np.bool_]:
+def _foot_inside(cf: Array, c: Array, s: Array, t: Array, slack: float) -> NDArray[np.bool_]:
     """At each root: does the crossing point lie on the edge (not only on its line)?
 
-    ``cf``: the ``_coeffs`` columns of the pairs (13, k); ``theta``/``t``: their roots.
+    ``cf``: the ``_coeffs`` columns of the pairs (13, k); ``c``/``s``/``t``: cos, sin and
+    translation at their roots.
     """
-    foot, ln = _foot_values(cf, theta, t)
+    foot, ln = _event_cs(cf[6:12], c, s, t), cf[12]
     out: NDArray[np.bool_] = (foot >= -slack) & (foot <= ln + slack)
     return out
 
@@ -418,7 +423,13 @@ def _may_meet_edge(
 
 
 def _candidate_pairs(
-    sc: _Scene, theta: Array, t: Array, rjaw: NDArray[np.intp], slack: float
+    sc: _Scene,
+    theta: Array,
+    t: Array,
+    rjaw: NDArray[np.intp],
+    slack: float,
+    c: Array | None = None,
+    s: Array | None = None,
 ) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], Array]:
     """(kind, r, i, j) of the vertex/edge pairs that can meet on regime r (bounding boxes).
 
@@ -437,7 +448,9 @@ def _candidate_pairs(
     """
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
     n_r, g = theta.shape
-    q = _pose(sc.body, theta.reshape(-1), t.reshape(-1)).reshape(n_r, g, n, 2)
+    if c is None or s is None:
+        c, s = np.cos(theta), np.sin(theta)
+    q = _pose_cs(sc.body, c.reshape(-1), s.reshape(-1), t.reshape(-1)).reshape(n_r, g, n, 2)
     dq = q[:, 1:] - q[:, :-1]
     step = np.sqrt(np.max(dq[..., 0] ** 2 + dq[..., 1] ** 2, axis=1))  # (R, n)
     same_e = sc.e_jaw[None, :] == rjaw[:, None]  # (R, E)
@@ -481,7 +494,11 @@ def _candidate_pairs(
 
 def _event_values(cf: Array, theta: Array, t: Array) -> Array:
     """f = A cos + B sin + (C + E cos + F sin) t + D for coefficient rows ``cf[:6]`` (6, P)."""
-    c, s = np.cos(theta), np.sin(theta)
+    return _event_cs(cf, np.cos(theta), np.sin(theta), t)
+
+
+def _event_cs(cf: Array, c: Array, s: Array, t: Array) -> Array:
+    """``_event_values`` from c = cos theta, s = sin theta."""
     out: Array = cf[0] * c + cf[1] * s + (cf[2] + cf[4] * c + cf[5] * s) * t + cf[3]
     return out
 

@@ -55,7 +55,7 @@ from core.sweep import (
     _check_polygon,
     _coeffs,
     _dips,
-    _event_values,
+    _event_cs,
     _foot_inside,
     _golden_extremum,
     _illinois,
@@ -69,6 +69,7 @@ from core.sweep import (
     erode_convex,
 )
 from core.tolerances import DEFAULT_TOL, Tolerances
+from core.translation import EdgeTranslation, translation_at
 from core.typed import Array, Points2D, Side
 
 __all__ = [
@@ -265,18 +266,62 @@ def _checked(translation: Translation) -> Translation:
     return tr
 
 
-def _grouped(translations: Sequence[Translation], jaw_of: NDArray[np.intp]) -> Translation:
-    """th (k,) -> translations in the frames ``jaw_of`` (k,), sorted by jaw: one call per jaw on
-    a contiguous slice (the iterations of the root refinement; outputs are not re-checked)."""
-    cuts = np.searchsorted(jaw_of, np.arange(len(translations) + 1)).tolist()
-    parts = [(s, cuts[s], cuts[s + 1]) for s in range(len(translations)) if cuts[s + 1] > cuts[s]]
-    if len(parts) == 1:
-        return translations[parts[0][0]]
+#: (theta, cos theta, sin theta) -> t, for a fixed selection of brackets
+_TrigTranslation = Callable[[Array, Array, Array], Array]
 
-    def t(th: Array) -> Array:
-        return np.concatenate([translations[s](th[a:b]) for s, a, b in parts])
 
-    return t
+class _Motion:
+    """Translations of the part on the regimes of all jaws of one sweep.
+
+    When every jaw's translation is a :class:`core.translation.EdgeTranslation` (as
+    ``core.kinematics`` returns), t is evaluated in closed form from the cos/sin of theta that
+    the event functions compute anyway, for any mix of jaws in one call; other callables are
+    called per jaw (``t_of``).
+    """
+
+    def __init__(
+        self,
+        translations: Sequence[Translation],
+        regs: Sequence[tuple[int, float, float]],
+        t_of: Callable[[Array, NDArray[np.intp]], Array],
+    ) -> None:
+        self.rjaw = np.array([s for s, _, _ in regs], dtype=np.intp)
+        self.t_of = t_of
+        self.coef: Array | None = None
+        if all(isinstance(tr, EdgeTranslation) for tr in translations):
+            cols = []
+            for s, tr in enumerate(translations):
+                assert isinstance(tr, EdgeTranslation)
+                mids = np.array([0.5 * (a + b) for r, a, b in regs if r == s])
+                cols.append(tr.coefficients(tr.regime(mids)))
+            self.coef = np.concatenate(cols, axis=1)  # (5, R): regs are ordered by jaw
+
+    def grid(self, theta: Array, c: Array, s: Array) -> Array:
+        """(R, G) translations on the regime grids (checked finite)."""
+        if self.coef is None:
+            jaw_of = np.repeat(self.rjaw, theta.shape[1])
+            return self.t_of(theta.reshape(-1), jaw_of).reshape(theta.shape)
+        t = translation_at(self.coef[:, :, None], c, s)
+        if not np.isfinite(t).all():
+            bad = float(np.degrees(theta[~np.isfinite(t)][0]))
+            raise GeometryError(f"t_X is undefined at theta = {bad:.4f} deg (contact lost?)")
+        return t
+
+    def for_regimes(self, r: NDArray[np.intp]) -> _TrigTranslation:
+        """(theta, c, s) -> t for brackets on regimes ``r`` (k,), not re-checked."""
+        if self.coef is None:
+            jaw_of = self.rjaw[r]
+
+            def t_cb(th: Array, c: Array, s: Array) -> Array:
+                return self.t_of(th, jaw_of)
+
+            return t_cb
+        coef = self.coef[:, r]
+
+        def t_cf(th: Array, c: Array, s: Array) -> Array:
+            return translation_at(coef, c, s)
+
+        return t_cf
 
 
 def trajectory_clearances(
@@ -338,7 +383,7 @@ def trajectory_clearances(
     n_jaws = len(jaws)
 
     def t_of(th: Array, jaw_of: NDArray[np.intp]) -> Array:
-        """Translations at th (k,) in the frames of the jaws jaw_of (k,)."""
+        """Translations at th (k,) in the frames of the jaws jaw_of (k,), checked."""
         if n_jaws == 1:
             return trs[0](th)
         out = np.empty_like(th)
@@ -352,14 +397,16 @@ def trajectory_clearances(
     regs = [(s, a, b) for s, j in enumerate(jaws) for a, b in _regimes(theta_f, j.breakpoints_deg)]
     rjaw = np.array([s for s, _, _ in regs], dtype=np.intp)
     theta = np.array([_linspace(a, b, g + 1) for _, a, b in regs])
-    t = t_of(theta.reshape(-1), np.repeat(rjaw, g + 1)).reshape(theta.shape)
+    cos_g, sin_g = np.cos(theta), np.sin(theta)
+    motion = _Motion([j.translation for j in jaws], regs, t_of)
+    t = motion.grid(theta, cos_g, sin_g)
     slack = max(tol.tol_pen, tol.min_segment_length)
     ev_theta, ev_jaw = np.empty(0), np.empty(0, dtype=np.intp)
-    kind_p, r_p, i_p, j_p, step = _candidate_pairs(sc, theta, t, rjaw, slack)
+    kind_p, r_p, i_p, j_p, step = _candidate_pairs(sc, theta, t, rjaw, slack, cos_g, sin_g)
     if len(kind_p):
         cf = _coeffs(sc, kind_p, i_p, j_p)
         th_p, t_p = theta[r_p].T, t[r_p].T  # (G, P) grid of each pair's regime
-        f = _event_values(cf, th_p, t_p)  # (G, P)
+        f = _event_cs(cf, cos_g[r_p].T, sin_g[r_p].T, t_p)  # (G, P)
         live = _live(f, tol.min_segment_length)
         cell, pb = _brackets(f, tol.min_segment_length, live)
         pt, pd = _dips(f, tol.min_segment_length, live)
@@ -376,11 +423,12 @@ def trajectory_clearances(
         else:
             pd_k = pd
         if len(pd_k):  # a possible dip through zero between grid points: find the extremum
-            cf_d, jaw_d = cf[:, pd_k], rjaw[r_p[pd_k]]
+            cf_d, t_d = cf[:, pd_k], motion.for_regimes(r_p[pd_k])
             sign = np.sign(f[pt_k, pd_k])
 
-            def fdip(th: Array, cf_d: Array = cf_d, jaw_d: NDArray[np.intp] = jaw_d) -> Array:
-                return _event_values(cf_d, th, t_of(th, jaw_d))
+            def fdip(th: Array, cf_d: Array = cf_d, t_d: _TrigTranslation = t_d) -> Array:
+                c, s = np.cos(th), np.sin(th)
+                return _event_cs(cf_d, c, s, t_d(th, c, s))
 
             x, fx = _golden_extremum(fdip, lo_d, hi_d, sign, _GOLDEN_ITERS)
             c = np.sign(fx) != sign
@@ -392,26 +440,23 @@ def trajectory_clearances(
                 idx_l += [pd_k[c], pd_k[c]]
         sel = np.concatenate(idx_l)
         if len(sel):
-            # brackets grouped by jaw: each translation evaluates one contiguous slice
-            order = np.argsort(rjaw[r_p[sel]], kind="stable")
-            sel = sel[order]
-            jaw_s = rjaw[r_p[sel]]
-            cf_s = cf[:, sel]
-            t_grp = _grouped([j.translation for j in jaws], jaw_s)
+            jaw_s, cf_s, t_s = rjaw[r_p[sel]], cf[:, sel], motion.for_regimes(r_p[sel])
 
             def fsel(th: Array) -> Array:
-                return _event_values(cf_s, th, t_grp(th))
+                c, s = np.cos(th), np.sin(th)
+                return _event_cs(cf_s, c, s, t_s(th, c, s))
 
             roots = _illinois(
                 fsel,
-                np.concatenate(lo_l)[order],
-                np.concatenate(hi_l)[order],
-                np.concatenate(flo_l)[order],
-                np.concatenate(fhi_l)[order],
+                np.concatenate(lo_l),
+                np.concatenate(hi_l),
+                np.concatenate(flo_l),
+                np.concatenate(fhi_l),
                 xtol,
             )
             # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
-            inside = _foot_inside(cf_s, roots, t_grp(roots), slack)
+            c_r, s_r = np.cos(roots), np.sin(roots)
+            inside = _foot_inside(cf_s, c_r, s_r, t_s(roots, c_r, s_r), slack)
             ev_theta, ev_jaw = roots[inside], jaw_s[inside]
     # per jaw: cells between events, probed at theta = 0, the midpoints and theta_f
     bounds_l, probes_l, n_ev = [], [], []

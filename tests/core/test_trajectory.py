@@ -437,7 +437,8 @@ def test_depth_proxy_ignores_touching_pieces() -> None:
     touched = shapely.Polygon([(-5, 5), (-1, 5), (-1, 9), (-5, 9)])
     part = np.array([[0.0, 0.0], [9.0, 0.0], [9.0, 5.0], [0.0, 5.0]])  # at t = -1: x in [-1, 8]
     union = shapely.union_all([box, touched])
-    assert shapely.Polygon(part + [-1.0, 0.0]).intersection(union).geom_type == "GeometryCollection"
+    moved = part + np.array([-1.0, 0.0])
+    assert shapely.Polygon(moved).intersection(union).geom_type == "GeometryCollection"
     alone = _depth(part, box, 0.0, -1.0)
     assert alone == pytest.approx(2.0)  # corner (8, 5) is 2 mm from the piece's side x = 10
     assert _depth(part, union, 0.0, -1.0) == pytest.approx(alone)
@@ -481,3 +482,49 @@ def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     # shuffled pairs give the same columns
     perm = rng.permutation(len(kind))
     np.testing.assert_allclose(_coeffs(sc, kind[perm], i[perm], j[perm]), cf[:, perm])
+
+
+def test_closed_form_translation_gives_the_same_clearance() -> None:
+    """The sweep with EdgeTranslation (closed-form t from the event functions' cos/sin) finds the
+    same collisions as with the same translation as a plain callable (per-jaw callbacks)."""
+    from core.trajectory import JawMotion, trajectory_clearances
+    from core.translation import EdgeTranslation
+
+    verdicts = []
+    for name, pair in (
+        ("design-paper-labels.json", (A_PAPER, AP_PAPER)),
+        ("design.json", (A_ID, AP_ID)),
+    ):
+        d = _design(name)
+        geom = part_geometry(d.part.vertices, d.part.com, math.radians(d.part.theta_f_deg))
+        kin = contact_kinematics(geom, *pair)
+        closed, plain = [], []
+        for side, pt in (("right", pair[0]), ("left", pair[1])):
+            los, eds = [], []
+            for r in kin.regimes:
+                e = r.i if side == "right" else r.k
+                if not eds or eds[-1] != e:
+                    los.append(r.lo)
+                    eds.append(e)
+            e_arr = np.array(eds, dtype=np.intp)
+            tr = EdgeTranslation(
+                float(pt[0]), float(pt[1]), np.array(los), e_arr, geom.d[e_arr], geom.psi[e_arr]
+            )
+            th = np.linspace(0.0, geom.theta_f, 301)
+            np.testing.assert_allclose(tr(th), kin.translation(side)(th), rtol=1e-12, atol=1e-9)
+            js = d.right if side == "right" else d.left
+            pieces = module_polygons(js.segments, resolve_plate(d, side), side)
+            bps = [math.degrees(x) for x in kin.switch_angles_for(side)]
+            closed.append(JawMotion(side, pieces, tr, bps))
+            plain.append(JawMotion(side, pieces, lambda th, tr=tr: tr(th), bps))
+        a = trajectory_clearances(d.part.vertices, closed, d.part.theta_f_deg)
+        b = trajectory_clearances(d.part.vertices, plain, d.part.theta_f_deg)
+        for x, y in zip(a, b, strict=True):
+            assert x.ok == y.ok and x.blocking == y.blocking and x.features == y.features
+            np.testing.assert_allclose(
+                np.array(x.intervals_deg).reshape(-1),
+                np.array(y.intervals_deg).reshape(-1),
+                atol=1e-7,
+            )
+        verdicts.append((a[0].ok, a[1].ok))
+    assert verdicts == [(False, False), (True, True)]  # paper labels collide on both jaws (§13)
