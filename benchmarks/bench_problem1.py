@@ -32,40 +32,19 @@ def main(argv: list[str] | None = None) -> int:
     )
     args = ap.parse_args(argv)
 
-    from core.admissibility import _final, _segment_arrays, check_admissible
-    from core.contacts import resolve_contacts
-    from core.design import module_polygons, parse_design
+    from profile_problem1 import STAGE_LABELS, breakdown
+
+    from core.admissibility import check_admissible
+    from core.design import parse_design
     from core.kinematics import contact_kinematics
-    from core.pushing import initiation_check, pushing_check
     from core.tolerances import DEFAULT_TOL
     from core.toppling import ToppleInputs, toppling_check
-    from core.trajectory import trajectory_clearance
     from core.validation import validate_design
 
     seed = parse_design((ROOT / "samples" / "seed" / "design.json").read_text())
     paper = parse_design((ROOT / "samples" / "seed" / "design-paper-labels.json").read_text())
-    vd = validate_design(seed)
-    cr = resolve_contacts(vd)
-    a, a2 = cr.used["right"], cr.used["left"]
-    assert vd.geometry is not None and a is not None and a2 is not None
-    geom = vd.geometry
-    kin = contact_kinematics(geom, a, a2)
-    p = seed.part
-    inp = ToppleInputs(
-        geom, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
-    )
-    r0 = kin.regimes[0]
-
-    def traj() -> None:
-        for side in ("right", "left"):
-            plate = vd.plates[side]
-            assert plate is not None
-            pieces = module_polygons(_segment_arrays(vd, side), plate, side)
-            trajectory_clearance(
-                geom.vertices, pieces, kin.translation(side), p.theta_f_deg, side=side
-            )
-
     res = check_admissible(seed)
+    n_regimes = len(res.kinematics.regimes) if res.kinematics is not None else 0
     rows = [
         (
             "check_admissible(seed) — Problem (1), target <= 2 ms",
@@ -75,38 +54,9 @@ def main(argv: list[str] | None = None) -> int:
             "check_admissible(paper labels) — 7 failing codes",
             time_calls(lambda: check_admissible(paper), args.repeat // 4),
         ),
-        (
-            "  validation §1 (steps 1-6, snapping, plates)",
-            time_calls(lambda: validate_design(seed), args.repeat),
-        ),
-        (
-            "  contacts §2.5 + §1.7 (identification, uniqueness)",
-            time_calls(lambda: resolve_contacts(vd), args.repeat),
-        ),
-        (
-            "  kinematics §2-§3 (regimes, switches)",
-            time_calls(lambda: contact_kinematics(geom, a, a2), args.repeat),
-        ),
-        (
-            "  toppling §5 (grid 64/regime, Brent, 16 corners, closed-form m_jam)",
-            time_calls(lambda: toppling_check(kin, inp), args.repeat),
-        ),
-        (
-            "  pushing §7 + initiation §5.5",
-            time_calls(
-                lambda: (
-                    pushing_check(geom, r0.k, float(a2[1]), p.mu_gripper, p.mu_surface),
-                    initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1])),
-                ),
-                args.repeat,
-            ),
-        ),
-        ("  trajectory §8 (both jaws, core.trajectory)", time_calls(traj, args.repeat)),
-        (
-            "  form closure + EPS_FINAL §9 (core.closure)",
-            time_calls(lambda: _final(vd, DEFAULT_TOL), args.repeat),
-        ),
     ]
+    per_stage, wrapped = breakdown(seed, args.repeat)
+    stage_rows = [(STAGE_LABELS[k], [1e3 * x for x in v]) for k, v in per_stage.items()]
     # toppling cost per theta sample vs n (MECHANICS §12: O(n) per sample)
     from core.design import parse_design as _parse
     from core.testing import build_jaws_for_part, random_convex_part
@@ -143,7 +93,7 @@ def main(argv: list[str] | None = None) -> int:
         "processes share the cores, so the min is the best estimate of the unloaded cost.",
         "",
         f"Seed verdict: admissible = {res.admissible}, failures = {list(res.failures)}, "
-        f"{len(kin.regimes)} regime(s), theta grid {DEFAULT_TOL.grid_per_regime} intervals per regime.",
+        f"{n_regimes} regime(s), theta grid {DEFAULT_TOL.grid_per_regime} intervals per regime.",
         "",
         "| operation | median | p90 | min | n |",
         "|---|---|---|---|---|",
@@ -151,11 +101,18 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"Target (median <= 2 ms, stretch 1 ms): "
         f"{'met' if statistics.median(rows[0][1]) <= 2.0 else 'not met'} on this shared machine "
-        f"(median {statistics.median(rows[0][1]):.2f} ms). Best case (min) of "
-        f"the whole check {min(rows[0][1]):.2f} ms; of it, validation + contacts + kinematics + "
-        f"toppling + pushing (core.validation/contacts/kinematics/toppling/pushing) "
-        f"{sum(min(ms) for _, ms in rows[2:7]):.2f} ms, trajectory {min(rows[7][1]):.2f} ms and form "
-        f"closure {min(rows[8][1]):.2f} ms (core.trajectory / core.closure).",
+        f"(median {statistics.median(rows[0][1]):.2f} ms, min {min(rows[0][1]):.2f} ms).",
+        "",
+        "Where the time goes inside one check on the seed (each stage function that "
+        "check_admissible calls wrapped with a timer, benchmarks/profile_problem1.py; stages timed "
+        "alone in a loop look faster than they are inside the check because their code and data "
+        f"stay in the CPU caches). Whole check with the timers: median "
+        f"{1e3 * statistics.median(wrapped):.3f} ms; the stages add up to "
+        f"{sum(statistics.median(ms) for _, ms in stage_rows):.3f} ms (medians).",
+        "",
+        "| stage (inside the check) | median | p90 | min | n |",
+        "|---|---|---|---|---|",
+        *[timing_row(n, ms) for n, ms in stage_rows],
         "",
         "Toppling cost vs part size (dome parts of core.testing with jaws per MECHANICS.md, A/A' "
         "declared as the highest jaw-R / lowest jaw-L endpoint; most fail somewhere, so roots are "

@@ -24,29 +24,26 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-STAGES = (
-    "validate_design",
-    "resolve_contacts",
-    "contact_kinematics",
-    "toppling_check",
-    "pushing_check",
-    "initiation_check",
-    "trajectory_clearances",
-    "_final",
-    "_length",
-)
+STAGE_LABELS = {
+    "validate_design": "validation §1 (steps 1-6, snapping, plates)",
+    "resolve_contacts": "contacts §2.5 + §1.7 (identification, uniqueness)",
+    "contact_kinematics": "kinematics §2-§3 (regimes, switches)",
+    "toppling_check": "toppling §5-§6 (grid 64/regime, friction corners, m_jam)",
+    "pushing_check": "pushing §7",
+    "initiation_check": "initiation §5.5",
+    "trajectory_clearances": "trajectory §8 (both jaws in one sweep)",
+    "_final": "form closure + EPS_FINAL §9",
+    "_length": "segment lengths §1",
+}
+STAGES = tuple(STAGE_LABELS)
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__)
-    ap.add_argument("--repeat", type=int, default=400)
-    ap.add_argument("--design", type=Path, default=ROOT / "samples" / "seed" / "design.json")
-    args = ap.parse_args(argv)
-
+def breakdown(design: Any, repeat: int) -> tuple[dict[str, list[float]], list[float]]:
+    """Per-check seconds of every stage in ``STAGES`` and of the whole check, ``repeat`` runs
+    after 20 warm-up runs. The stage functions of ``core.admissibility`` are wrapped with a timer
+    for the duration of the call and restored afterwards."""
     import core.admissibility as adm
-    from core.design import parse_design
 
-    design = parse_design(args.design.read_text())
     spent: dict[str, float] = defaultdict(float)
     per_check: dict[str, list[float]] = defaultdict(list)
 
@@ -60,23 +57,40 @@ def main(argv: list[str] | None = None) -> int:
 
         return wrapper
 
-    for name in STAGES:
-        if hasattr(adm, name):
-            setattr(adm, name, timed(name, getattr(adm, name)))
+    saved = {name: getattr(adm, name) for name in STAGES if hasattr(adm, name)}
     total: list[float] = []
-    for k in range(args.repeat + 20):
-        spent.clear()
-        t0 = time.perf_counter()
-        adm.check_admissible(design)
-        dt = time.perf_counter() - t0
-        if k >= 20:
-            total.append(dt)
-            for name in STAGES:
-                per_check[name].append(spent.get(name, 0.0))
+    try:
+        for name, fn in saved.items():
+            setattr(adm, name, timed(name, fn))
+        for k in range(repeat + 20):
+            spent.clear()
+            t0 = time.perf_counter()
+            adm.check_admissible(design)
+            dt = time.perf_counter() - t0
+            if k >= 20:
+                total.append(dt)
+                for name in saved:
+                    per_check[name].append(spent.get(name, 0.0))
+    finally:
+        for name, fn in saved.items():
+            setattr(adm, name, fn)
+    return dict(per_check), total
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--repeat", type=int, default=400)
+    ap.add_argument("--design", type=Path, default=ROOT / "samples" / "seed" / "design.json")
+    args = ap.parse_args(argv)
+
+    from core.design import parse_design
+
+    design = parse_design(args.design.read_text())
+    per_check, total = breakdown(design, args.repeat)
     print(f"{'stage (inside the check)':28s} median ms")
     acc = 0.0
-    for name in STAGES:
-        m = statistics.median(per_check[name]) * 1e3
+    for name, xs in per_check.items():
+        m = statistics.median(xs) * 1e3
         acc += m
         print(f"  {name:26s} {m:8.3f}")
     print(f"  {'sum of stages':26s} {acc:8.3f}")
