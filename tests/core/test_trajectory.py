@@ -528,3 +528,44 @@ def test_closed_form_translation_gives_the_same_clearance() -> None:
             )
         verdicts.append((a[0].ok, a[1].ok))
     assert verdicts == [(False, False), (True, True)]  # paper labels collide on both jaws (§13)
+
+
+def test_two_jaws_in_one_sweep_equal_two_single_sweeps() -> None:
+    """trajectory_clearances over both jaws (one vectorised sweep) gives each jaw exactly the
+    result of its own trajectory_clearance, collisions included (paper labels, §13)."""
+    from core.trajectory import JawMotion, trajectory_clearances
+
+    for name, pair in (
+        ("design-paper-labels.json", (A_PAPER, AP_PAPER)),
+        ("design.json", (A_ID, AP_ID)),
+    ):
+        d = _design(name)
+        jaws = []
+        for side in ("right", "left"):
+            js = d.right if side == "right" else d.left
+            pieces = module_polygons(js.segments, resolve_plate(d, side), side)
+            t, bps = kinematics_translation(d, *pair, side)
+            labels = [f"{side[0].upper()}{k + 1}" for k in range(len(pieces) - 1)] + ["plate"]
+            jaws.append(JawMotion(side, pieces, t, bps, labels))
+        both = trajectory_clearances(d.part.vertices, jaws, d.part.theta_f_deg)
+        for jaw, res in zip(jaws, both, strict=True):
+            one = trajectory_clearance(
+                d.part.vertices,
+                jaw.pieces,
+                jaw.translation,
+                d.part.theta_f_deg,
+                side=jaw.side,
+                breakpoints_deg=jaw.breakpoints_deg,
+                piece_labels=jaw.piece_labels,
+            )
+            assert res.side == one.side and res.ok == one.ok
+            assert res.blocking == one.blocking and res.features == one.features
+            assert res.events == one.events
+            np.testing.assert_allclose(
+                np.array(res.intervals_deg).reshape(-1),
+                np.array(one.intervals_deg).reshape(-1),
+                atol=1e-9,
+            )
+            assert res.max_depth_mm == pytest.approx(one.max_depth_mm, abs=1e-9)
+        if name == "design-paper-labels.json":
+            assert "R2" in both[0].blocking and "L2" in both[1].blocking  # §13's blocking modules
