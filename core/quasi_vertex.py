@@ -184,8 +184,18 @@ def quasi_vertex_test(
         for k0 in np.nonzero(np.abs(qz0) <= tol.tol_pen)[0].tolist():
             if not any(kk == k0 and abs(tr - th0) <= 10 * xtol for kk, tr in roots):
                 roots.append((int(k0), th0))
+    # by theta; crossings within 10 xtol of each other (e.g. both ends of e_i reaching its final
+    # line at theta_f) are one instant, listed by vertex so rounding never reorders them
+    ordered: list[tuple[int, float]] = []
+    for root in sorted(roots, key=lambda r: r[1]):
+        group_start = len(ordered)
+        while group_start > 0 and root[1] - ordered[group_start - 1][1] <= 10 * xtol:
+            group_start -= 1
+        ordered.insert(
+            group_start + sum(1 for kk, _ in ordered[group_start:] if kk < root[0]), root
+        )
     out: list[QuasiVertexCrossing] = []
-    for k, th0 in sorted(roots, key=lambda r: (r[1], r[0])):
+    for k, th0 in ordered:
         x, _ = q_of(np.array([th0]), np.array([k], dtype=np.intp))
         xv = float(x[0])
         inside = any(lo + tol.tol_pen < xv < hi - tol.tol_pen for lo, hi in modules)

@@ -570,11 +570,16 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
 def _illinois(
     f: Callable[[Array], Array], lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: float
 ) -> Array:
-    """Vectorised Illinois (modified regula falsi) on brackets with a sign change.
+    """Vectorised modified regula falsi (Anderson-Björck) on brackets with a sign change.
 
-    The bracket updates are done in place (``np.copyto`` with a mask): the same iterates as the
-    ``np.where`` form, with fewer temporaries. A bracket end may be an exact zero; the two ends
-    never have the same sign, so f_hi - f_lo != 0 (a bisection step covers underflow).
+    Each step takes the secant point of the bracket; when the same end is replaced twice in a
+    row the stale end's value is scaled by m = 1 - f(x) / f(replaced end) (0.5 if m <= 0: the
+    Illinois step), which keeps the convergence superlinear. Stops when every iterate moved by
+    at most ``xtol``, every bracket is narrower than ``xtol``, or every |f(x)| is below
+    0.01 xtol times the bracket's secant slope (the Newton estimate of the remaining error;
+    saves the confirming evaluation). Bracket updates are done in place. A bracket end may be an
+    exact zero; the two ends never have the same sign, so f_hi - f_lo != 0 (a bisection step
+    covers underflow).
     """
     lo, hi, f_lo, f_hi = lo.copy(), hi.copy(), f_lo.copy(), f_hi.copy()
     x = lo.copy()
@@ -585,7 +590,7 @@ def _illinois(
         den = f_hi - f_lo
         if den.all():
             x_new = hi - f_hi * (hi - lo) / den
-        else:  # pragma: no cover - only after underflow of a halved end value
+        else:  # pragma: no cover - only after underflow of a scaled end value
             nz = den != 0.0
             x_new = np.where(nz, hi - f_hi * (hi - lo) / np.where(nz, den, 1.0), 0.5 * (lo + hi))
         np.minimum(np.maximum(x_new, lo, out=x_new), hi, out=x_new)  # = np.clip, cheaper
@@ -594,11 +599,16 @@ def _illinois(
         x = x_new
         if step.max(initial=0.0) <= xtol:
             break
+        if (np.abs(fx) * (hi - lo) <= 0.01 * xtol * np.abs(den)).all():
+            break
         left = np.sign(fx) == np.sign(f_lo)
         right = ~left
-        # replace lo where fx has the sign of f_lo, else hi; halve the stale end (Illinois)
-        np.multiply(f_hi, 0.5, out=f_hi, where=left & prev_left)
-        np.multiply(f_lo, 0.5, out=f_lo, where=right & prev_right)
+        # replace lo where fx has the sign of f_lo, else hi; scale the stale end
+        stale_hi, stale_lo = left & prev_left, right & prev_right
+        if stale_hi.any():
+            f_hi[stale_hi] *= _ab_factor(fx[stale_hi], f_lo[stale_hi])
+        if stale_lo.any():
+            f_lo[stale_lo] *= _ab_factor(fx[stale_lo], f_hi[stale_lo])
         np.copyto(lo, x, where=left)
         np.copyto(f_lo, fx, where=left)
         np.copyto(hi, x, where=right)
@@ -607,6 +617,17 @@ def _illinois(
         if (hi - lo).max(initial=0.0) <= xtol:
             break
     return x
+
+
+def _ab_factor(f_new: Array, f_replaced: Array) -> Array:
+    """Anderson-Björck scaling 1 - f_new / f_replaced of the stale end, 0.5 where it is not
+    positive or undefined (an exact zero at the replaced end)."""
+    m = np.full(len(f_new), 0.5)
+    ok = f_replaced != 0.0
+    np.divide(f_new, f_replaced, out=m, where=ok)
+    np.subtract(1.0, m, out=m, where=ok)
+    out: Array = np.where(m > 0.0, m, 0.5)
+    return out
 
 
 def _live(f: Array, zero: float) -> NDArray[np.bool_]:

@@ -7,6 +7,7 @@ X_i = (d_i + z cos phi_i) / sin phi_i on the contact edge i(theta)) cross-checks
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -569,3 +570,25 @@ def test_two_jaws_in_one_sweep_equal_two_single_sweeps() -> None:
             assert res.max_depth_mm == pytest.approx(one.max_depth_mm, abs=1e-9)
         if name == "design-paper-labels.json":
             assert "R2" in both[0].blocking and "L2" in both[1].blocking  # §13's blocking modules
+
+
+def test_quasi_vertex_crossings_at_one_instant_are_listed_by_vertex() -> None:
+    """Both ends of a module edge reach its final line at theta_f: the two crossings are one
+    instant and come in vertex order whatever the rounding of their roots (stable reports)."""
+    from core.admissibility import check_admissible
+    from core.testing import jitter_seed_design
+
+    rng = np.random.default_rng(7)
+    seen = 0
+    for _ in range(6):
+        doc = jitter_seed_design(rng, scale=float(rng.uniform(0.5, 2.0)), jitter=2.0)
+        tree = check_admissible(parse_design(doc)).to_dict()
+        for per_edge in (tree.get("trajectory") or {}).get("quasi_vertex", {}).values():
+            for res in per_edge if isinstance(per_edge, list) else []:
+                cr = res["crossings"]
+                for a, b in itertools.pairwise(cr):
+                    assert a["theta_deg"] <= b["theta_deg"] + 1e-5
+                    if abs(a["theta_deg"] - b["theta_deg"]) <= 1e-5:
+                        seen += 1
+                        assert int(a["vertex"][1:]) < int(b["vertex"][1:])
+    assert seen  # the case occurs on these designs
