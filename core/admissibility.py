@@ -194,22 +194,30 @@ def _segment_arrays(vd: ValidatedDesign, side: Side) -> Array:
 
 
 def _final(vd: ValidatedDesign, tol: Tolerances) -> tuple[FormClosureResult, EpsFinalResult]:
+    """§9 at theta_f: form closure of all segment endpoints and EPS_FINAL.
+
+    Contacts (m, 2) mm in W: p, q of every segment (right jaw first), each pushing along the
+    inward normal n_i(theta_f) = (-sin, cos)(psi_i + theta_f) of its edge e_i; EPS_FINAL
+    measures each endpoint along e_i between the final-pose vertices v_i, v_{i+1}.
+    """
     geom = vd.geometry
     assert geom is not None
-    vf = geom.final_vertices()
     n = geom.n
-    pts, nrm, a, b = [], [], [], []
+    pts: list[Vec2] = []
+    nrm: list[tuple[float, float]] = []
+    ends: list[tuple[int, int]] = []  # (i, i + 1 mod n) per endpoint
     for side in SIDES:
         for s in vd.segments[side]:
             phi = float(geom.psi[s.edge]) + geom.theta_f
-            for p in (s.p, s.q):
-                pts.append(p)
-                nrm.append((-math.sin(phi), math.cos(phi)))
-                a.append(vf[s.edge])
-                b.append(vf[(s.edge + 1) % n])
+            u = (-math.sin(phi), math.cos(phi))
+            e = (s.edge, (s.edge + 1) % n)
+            pts += (s.p, s.q)
+            nrm += (u, u)
+            ends += (e, e)
     p_arr = np.array(pts)
     fc = form_closure(p_arr, np.array(nrm), geom.rho, tol)
-    ef = eps_final(p_arr, np.array(a), np.array(b), vd.design.part.vertex_clearance)
+    ab = geom.final_vertices()[ends]  # (m, 2, 2): v_i, v_{i+1} at theta_f
+    ef = eps_final(p_arr, ab[:, 0], ab[:, 1], vd.design.part.vertex_clearance)
     return fc, ef
 
 
@@ -306,7 +314,8 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
                 jaws.append(
                     JawMotion(
                         side,
-                        _jaw_pieces(_segment_arrays(vd, side), plate, side),
+                        cr.jaw_pieces.get(side)
+                        or _jaw_pieces(_segment_arrays(vd, side), plate, side),
                         kin.translation(side),
                         [math.degrees(t) for t in kin.switch_angles_for(side)],
                         [s.label for s in vd.segments[side]] + ["plate"],

@@ -5,50 +5,257 @@ At theta = 0 the part in its initial pose approaches each jaw horizontally (jaw 
 (R) or leftmost (L) part abscissa at height z_w in [0, z_top]; A = argmax over jaw R's endpoints,
 A' = argmin over jaw L's. Uniqueness (tau_id) is checked on f(z) = X(z) - x_J(z) at every vertex
 height of J_X and of the part: every near-extreme height must touch at one endpoint.
+
+Implementation: n, m ~ 10, so the identification runs on Python floats (numpy calls cost more
+than the arithmetic) with exactly the operations of ``core.geometry.extreme_abscissa`` /
+``jaw_extreme_abscissa`` and ``core.design.module_polygons`` (same values, same decisions).
+The jaw pieces J_X are built once per ``resolve_contacts`` call and returned in
+``ContactResult.jaw_pieces`` for the trajectory clearance (§8) of the same check; nothing is
+memoised across calls.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from bisect import bisect_left, bisect_right
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from core.design import Plate, module_polygons
-from core.geometry import _sorted_unique, extreme_abscissa, jaw_extreme_abscissa
+from core.design import Plate
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
 from core.validation import SIDES, ValidatedDesign, ValidationIssue
 
 __all__ = ["ContactResult", "Identification", "identify_contact", "resolve_contacts"]
 
-_PIECES_CACHE: dict[tuple[bytes, bytes, str], tuple[Array, ...]] = {}
-_PIECES_CACHE_MAX = 16
+#: (x_a, z_a, x_b, z_b) of one polygon edge a -> b, mm.
+_Edge = tuple[float, float, float, float]
+
+
+def _is_cw(poly: list[list[float]], bound: float) -> bool:
+    """Whether ``core.design._ccw`` reverses this 4-gon (its shoelace area2 < 0).
+
+    The sum is taken on floats. bound (mm^2) >= 1e-13 max|x| max|z| over the vertices exceeds
+    the rounding error of any summation order of the 8 products; within it (a degenerate piece,
+    e.g. a zero-thickness plate) the sign depends on that order, so the decision is then taken
+    with ``_ccw``'s own numpy expression.
+    """
+    (x0, z0), (x1, z1), (x2, z2), (x3, z3) = poly
+    area2 = (x0 * z1 + x1 * z2 + x2 * z3 + x3 * z0) - (z0 * x1 + z1 * x2 + z2 * x3 + z3 * x0)
+    if area2 > bound or area2 < -bound:
+        return area2 < 0
+    a = np.array(poly, dtype=np.float64)
+    x, z = a[:, 0], a[:, 1]
+    nz, nx = np.concatenate((z[1:], z[:1])), np.concatenate((x[1:], x[:1]))
+    return float(np.dot(x, nz) - np.dot(z, nx)) < 0
+
+
+def _pieces_xz(
+    segments: list[list[list[float]]],
+    plate: Plate,
+    side: Side,
+    reversed_out: list[bool] | None = None,
+) -> list[list[list[float]]]:
+    """``core.design.module_polygons`` on Python floats (the same vertices in the same order).
+
+    segments : m x [p, q] (mm, W at the final grasp). Returns m + 1 polygons of 4 [x, z] vertices,
+    CCW: the right trapezoid (p, q, (x_f, z_q), (x_f, z_p)) per segment, then the plate rectangle
+    (MECHANICS §1.6); a polygon with negative shoelace area is reversed (as ``_ccw``).
+    reversed_out : if given, receives per module whether its trapezoid was reversed.
+    """
+    x_f = plate.x_front
+    x0, x1 = (x_f, x_f + plate.thickness) if side == "right" else (x_f - plate.thickness, x_f)
+    big_x, big_z = abs(x0) + abs(x1), abs(plate.z_lo) + abs(plate.z_hi)
+    for (px, pz), (qx, qz) in segments:
+        big_x += abs(px) + abs(qx)
+        big_z += abs(pz) + abs(qz)
+    bound = 1e-13 * big_x * big_z  # sums >= maxima: one bound for every piece of this jaw
+    out: list[list[list[float]]] = []
+    for (px, pz), (qx, qz) in segments:
+        poly = [[px, pz], [qx, qz], [x_f, qz], [x_f, pz]]
+        rev = _is_cw(poly, bound)
+        if rev:
+            poly.reverse()
+        out.append(poly)
+        if reversed_out is not None:
+            reversed_out.append(rev)
+    rect = [[x0, plate.z_lo], [x1, plate.z_lo], [x1, plate.z_hi], [x0, plate.z_hi]]
+    if _is_cw(rect, bound):
+        rect.reverse()
+    out.append(rect)
+    return out
+
+
+def _pieces_arrays(*jaws: list[list[list[float]]]) -> list[tuple[Array, ...]]:
+    """Per jaw, (4, 2) float64 read-only arrays of its ``_pieces_xz`` polygons: views of one
+    (total, 4, 2) array built with a single ``np.array`` call from the flat coordinates."""
+    flat: list[float] = []
+    for pieces in jaws:
+        for poly in pieces:
+            for pt in poly:
+                flat += pt
+    arr = np.array(flat, dtype=np.float64).reshape(-1, 4, 2)
+    arr.setflags(write=False)
+    views = tuple(arr)
+    out: list[tuple[Array, ...]] = []
+    k = 0
+    for pieces in jaws:
+        out.append(views[k : k + len(pieces)])
+        k += len(pieces)
+    return out
 
 
 def _jaw_pieces(segments: Array, plate: Plate, side: Side) -> tuple[Array, ...]:
-    """``core.design.module_polygons`` memoised on the exact segment and plate bytes.
+    """Convex pieces of J_X (MECHANICS §1.6): the values of ``core.design.module_polygons``.
 
-    Contact identification (§2.5) and the trajectory clearance (§8) of one check build the
-    same pieces; the cached arrays are read-only (identical values to a fresh call).
+    segments : (m, 2, 2) mm, ``[p, q]`` per module (W, final grasp). Returns m + 1 read-only
+    (4, 2) arrays, CCW. Not memoised: ``resolve_contacts`` builds them once per check and exposes
+    them as ``ContactResult.jaw_pieces``.
     """
-    segs = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2)
-    key = (
-        segs.tobytes(),
-        np.array([plate.x_front, plate.thickness, plate.z_lo, plate.z_hi]).tobytes(),
-        side,
-    )
-    hit = _PIECES_CACHE.get(key)
-    if hit is not None:
-        return hit
-    out = tuple(module_polygons(segs, plate, side))
-    for a in out:
-        a.setflags(write=False)
-    if len(_PIECES_CACHE) >= _PIECES_CACHE_MAX:
-        _PIECES_CACHE.clear()
-    _PIECES_CACHE[key] = out
-    return out
+    segs = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2).tolist()
+    return _pieces_arrays(_pieces_xz(segs, plate, side))[0]
+
+
+def _signed_min(edges: list[_Edge], z: float) -> float:
+    """min x over the edges spanning height z (NaN if none), a flat edge at z giving its smaller
+    end: ``core.geometry._extreme_edges`` (side "left") on Python floats, same arithmetic."""
+    best = math.nan
+    for xa, za, xb, zb in edges:
+        if za <= zb:
+            if not za <= z <= zb:
+                continue
+        elif not zb <= z <= za:
+            continue
+        dz = zb - za
+        x = (xa if xa <= xb else xb) if dz == 0.0 else xa + (z - za) / dz * (xb - xa)
+        if best != best or x < best:
+            best = x
+    return best
+
+
+class _Body:
+    """X_R(z), X_L(z) (right-/leftmost abscissa of the part in its initial pose, P at the
+    origin, §2.5) with the arithmetic of ``core.geometry.extreme_abscissa``.
+
+    ``fill`` evaluates a sorted list of heights in one sweep (each edge updates the heights it
+    spans, found by bisection); ``table`` maps height -> (X_R, X_L) for one
+    ``resolve_contacts`` call (both jaws share the part's vertex heights).
+    """
+
+    __slots__ = ("flat", "slanted", "table", "z_top", "zs")
+
+    def __init__(self, body: list[list[float]]) -> None:
+        self.slanted: list[tuple[float, float, float, float, float, float]] = []
+        self.flat: list[tuple[float, float, float]] = []  # (z, larger x, smaller x)
+        for (xa, za), (xb, zb) in zip(body, body[1:] + body[:1], strict=True):
+            if za == zb:
+                self.flat.append((za, xa, xb) if xa >= xb else (za, xb, xa))
+            else:
+                lo, hi = (za, zb) if za <= zb else (zb, za)
+                self.slanted.append((lo, hi, xa, za, zb - za, xb - xa))
+        self.zs = [v[1] for v in body]
+        self.z_top = max(self.zs)
+        self.table: dict[float, tuple[float, float]] = {}
+
+    def fill(self, heights: list[float]) -> None:
+        """Add (X_R(z), X_L(z)) (mm, NaN where the line misses the part) for sorted distinct z."""
+        hs = [z for z in heights if z not in self.table]
+        n = len(hs)
+        xr = [math.nan] * n
+        xl = [math.nan] * n
+        for lo, hi, xa, za, dz, dx in self.slanted:
+            for i in range(bisect_left(hs, lo), bisect_right(hs, hi)):
+                x = xa + (hs[i] - za) / dz * dx
+                r, left = xr[i], xl[i]
+                if r != r or x > r:
+                    xr[i] = x
+                if left != left or x < left:
+                    xl[i] = x
+        for z, big, small in self.flat:
+            i = bisect_left(hs, z)
+            if i < n and hs[i] == z:
+                r, left = xr[i], xl[i]
+                if r != r or big > r:
+                    xr[i] = big
+                if left != left or small < left:
+                    xl[i] = small
+        self.table.update(zip(hs, zip(xr, xl, strict=True), strict=True))
+
+
+class _Jaw:
+    """J_X of one jaw for the §2.5 queries: pieces (``_pieces_xz``) and x_J(z) = min x (R) /
+    max x (L) over the pieces, with the values of ``core.geometry.jaw_extreme_abscissa``.
+
+    Work is done in signed abscissae k x (k = +1 for R, -1 for L) so both jaws take a minimum
+    (negation is exact). A module trapezoid spanning z contributes its segment edge at z and its
+    face x_f, and at z = z_p or z_q its flat edge's ends; the plate contributes its nearer face.
+    """
+
+    __slots__ = ("flat", "generic", "k", "pieces", "plate", "traps", "xf", "zs")
+
+    def __init__(self, segments: list[list[list[float]]], plate: Plate, side: Side) -> None:
+        rev: list[bool] = []
+        self.pieces = _pieces_xz(segments, plate, side, rev)
+        k = 1.0 if side == "right" else -1.0
+        self.k = k
+        self.xf = k * plate.x_front
+        self.traps: list[tuple[float, float, float, float, float, float]] = []
+        self.flat: dict[float, float] = {}  # z -> min k x over the flat-edge ends at height z
+        self.generic: list[tuple[float, float, list[_Edge]]] = []
+        self.zs: list[float] = []
+        for ((px, pz), (qx, qz)), poly, reverse in zip(segments, self.pieces, rev, strict=False):
+            self.zs += (pz, qz)
+            lo, hi = (pz, qz) if pz <= qz else (qz, pz)
+            if pz == qz:  # horizontal (rejected by validation): evaluate the edges as they are
+                edges = [
+                    (k * a[0], a[1], k * b[0], b[1])
+                    for a, b in zip(poly, poly[1:] + poly[:1], strict=True)
+                ]
+                self.generic.append((lo, hi, edges))
+                continue
+            # the segment edge runs p -> q, or q -> p in a reversed trapezoid (Fp, Fq, q, p)
+            (ax, az), (bx, bz) = ((qx, qz), (px, pz)) if reverse else ((px, pz), (qx, qz))
+            self.traps.append((lo, hi, k * ax, az, bz - az, k * (bx - ax)))
+            for z, x in ((pz, k * px), (qz, k * qx)):
+                cur = self.flat.get(z)
+                if cur is None or x < cur:
+                    self.flat[z] = x
+        (x0, z0), _, (x1, z1), _ = self.pieces[-1]
+        self.plate = (min(z0, z1), max(z0, z1), min(k * x0, k * x1))
+        self.zs += (plate.z_lo, plate.z_hi)
+
+    def signed_min(self, heights: list[float]) -> list[float]:
+        """k x_J(z) (mm) at sorted heights; NaN where no piece exists."""
+        out = [math.nan] * len(heights)
+        for lo, hi, ax, az, dz, dx in self.traps:  # segment edges
+            for i in range(bisect_left(heights, lo), bisect_right(heights, hi)):
+                v = ax + (heights[i] - az) / dz * dx
+                cur = out[i]
+                if cur != cur or v < cur:
+                    out[i] = v
+        xf, flat = self.xf, self.flat
+        for i, cur in enumerate(out):
+            if cur == cur:  # spanned by a module: its face at x_f and flat edges at this height
+                if xf < cur:
+                    cur = xf
+                fz = flat.get(heights[i])
+                if fz is not None and fz < cur:
+                    cur = fz
+                out[i] = cur
+        lo, hi, v = self.plate
+        for i in range(bisect_left(heights, lo), bisect_right(heights, hi)):
+            cur = out[i]
+            if cur != cur or v < cur:
+                out[i] = v
+        for lo, hi, edges in self.generic:
+            for i in range(bisect_left(heights, lo), bisect_right(heights, hi)):
+                v = _signed_min(edges, heights[i])
+                cur = out[i]
+                if cur != cur or v < cur:
+                    out[i] = v
+        return out
 
 
 ROLE = {"right": "toppling", "left": "pushing"}
@@ -93,11 +300,14 @@ class Identification:
         return out
 
 
-def _groups(names_pts: list[tuple[str, Vec2]], tol: float) -> list[list[int]]:
+def _groups(pts: list[list[float]], tol: float) -> list[list[int]]:
+    """Endpoints within ``tol`` of a group's first member are one vertex (e.g. a2 = a3)."""
     groups: list[list[int]] = []
-    for a, (_, p) in enumerate(names_pts):
+    for a, (x, z) in enumerate(pts):
         for g in groups:
-            if np.hypot(*(names_pts[g[0]][1] - p)) <= tol:
+            x0, z0 = pts[g[0]]
+            dx, dz = x0 - x, z0 - z
+            if -tol <= dx <= tol and -tol <= dz <= tol and math.hypot(dx, dz) <= tol:
                 g.append(a)
                 break
         else:
@@ -115,13 +325,41 @@ def identify_contact(
     geom = vd.geometry
     plate = vd.plates.get(side)
     assert geom is not None and plate is not None
-    body = geom.vertices
-    z_top = float(body[:, 1].max())
     ends = vd.endpoints(side)
-    pts = np.array([p for _, p in ends]).reshape(-1, 2)
-    zs = pts[:, 1]
-    in_range = (zs >= 0.0) & (zs <= z_top)
-    if not in_range.any():
+    pts = [p.tolist() for _, p in ends]
+    jaw = _Jaw([pts[k : k + 2] for k in range(0, len(pts), 2)], plate, side)
+    body = _Body(geom.vertices.tolist())
+    body.fill(_heights(body, jaw))
+    return _identify(side, body, ends, pts, jaw, tol)
+
+
+def _heights(body: _Body, *jaws: _Jaw) -> list[float]:
+    """Sorted distinct vertex heights of the part and of the jaws' J_X within [0, z_top] (every
+    height ``_identify`` looks up: candidates and in-range endpoint heights)."""
+    z_top = body.z_top
+    zs = body.zs + [z for jaw in jaws for z in jaw.zs]
+    return sorted({z for z in zs if 0.0 <= z <= z_top})
+
+
+def _identify(
+    side: Side,
+    body: _Body,
+    ends: list[tuple[str, Vec2]],
+    pts: list[list[float]],
+    jaw: _Jaw,
+    tol: Tolerances,
+) -> Identification:
+    """§2.5 for one jaw on Python floats (n, m ~ 10: cheaper than numpy calls).
+
+    body : the part in its initial pose. ends, pts : the jaw's snapped endpoints (name, point)
+    and the same as [x, z]. The approach gaps g_w = X(z_w) - x_w and f(z) = X(z) - x_J(z) at the
+    candidate heights have the values of ``core.geometry.extreme_abscissa`` /
+    ``jaw_extreme_abscissa``.
+    """
+    right = side == "right"
+    z_top = body.z_top
+    in_range = [0.0 <= z <= z_top for _, z in pts]
+    if not any(in_range):
         none_gaps = tuple((name, p, None) for name, p in ends)
         return Identification(
             side,
@@ -132,42 +370,56 @@ def identify_contact(
             None,
             None,
         )
-    segs = np.array([[s.p, s.q] for s in vd.segments[side]]).reshape(-1, 2, 2)
-    pieces = _jaw_pieces(segs, plate, side)
-    cand = np.concatenate([p[:, 1] for p in pieces] + [body[:, 1]])
-    zlo = min(float(p[:, 1].min()) for p in pieces)
-    zhi = max(float(p[:, 1].max()) for p in pieces)
-    cand = _sorted_unique(cand[(cand >= max(0.0, zlo)) & (cand <= min(z_top, zhi))])
-    # part abscissae at the endpoint heights and at the candidate heights in one call
-    x_all = extreme_abscissa(body, np.concatenate([zs, cand]), side)
-    xpart, xp = x_all[: len(zs)], x_all[len(zs) :]
-    gap = np.where(in_range, xpart - pts[:, 0], np.nan)
+    lo, hi = max(0.0, min(jaw.zs)), min(z_top, max(jaw.zs))
+    k = jaw.k
+    col = 0 if right else 1  # X_R or X_L
+    heights = sorted({z for z in jaw.zs + body.zs if lo <= z <= hi})
+    table = body.table  # filled by the caller at every vertex height of the part and of J_X
     gaps = tuple(
-        (name, p, None if not in_range[a] else float(gap[a])) for a, (name, p) in enumerate(ends)
+        (name, p, table[pt[1]][col] - pt[0] if ok else None)
+        for (name, p), pt, ok in zip(ends, pts, in_range, strict=True)
     )
-
-    def fail(
-        reason: str, f_star: float | None = None, ru: tuple[float, float, str] | None = None
-    ) -> Identification:
-        return Identification(side, None, None, reason, gaps, f_star, ru)
-
-    xj = jaw_extreme_abscissa(pieces, cand, side)
-    ok = ~(np.isnan(xj) | np.isnan(xp))
-    cand, xj, xp = cand[ok], xj[ok], xp[ok]
-    sgn = 1.0 if side == "right" else -1.0
-    f = sgn * (xp - xj)  # maximise in both cases
-    groups = _groups(ends, tol.tol_on_edge)
-    gid = np.empty(len(ends), dtype=np.intp)
+    sgn = k
+    groups = _groups(pts, tol.tol_on_edge)
+    gid = [0] * len(pts)
     for g_i, g in enumerate(groups):
-        gid[g] = g_i
-
-    dist = np.hypot(pts[None, :, 0] - xj[:, None], pts[None, :, 1] - cand[:, None])  # (K, m)
-    nearest = dist.argmin(axis=1)
-    hit = dist[np.arange(len(cand)), nearest] <= tol.tau_id
-    touches = np.where(hit, gid[nearest], -1).tolist()
-    f_star_s = float(f.max())
+        for a in g:
+            gid[a] = g_i
+    # touch at (x_J(z), z): the nearest endpoint (first of minimal distance) if within tau_id.
+    # hypot >= |dz|, so only endpoints with z within a 2 tau_id window (found by bisection on
+    # the sorted endpoint heights; the window is a superset) can touch
+    tau = tol.tau_id
+    zs_pts = [pt[1] for pt in pts]
+    by_z = sorted(range(len(pts)), key=zs_pts.__getitem__)
+    zs_sorted = [zs_pts[a] for a in by_z]
+    m = len(zs_sorted)
+    cand: list[float] = []  # heights where both X and x_J exist
+    xj: list[float] = []
+    f: list[float] = []  # sgn (X - x_J): maximised for both jaws
+    touches: list[int] = []
+    for z, x_jaw in zip(heights, jaw.signed_min(heights), strict=True):
+        x_part = table[z][col]
+        if x_jaw != x_jaw or x_part != x_part:  # either undefined
+            continue
+        x = k * x_jaw
+        cand.append(z)
+        xj.append(x)
+        f.append(sgn * (x_part - x))
+        t = -1
+        i0 = bisect_left(zs_sorted, z - 2 * tau)
+        if i0 < m and zs_sorted[i0] <= z + 2 * tau:
+            t_d = math.inf
+            for a in sorted(by_z[i0 : bisect_right(zs_sorted, z + 2 * tau)]):
+                px, pz = pts[a]
+                dx, dz = px - x, pz - z
+                if -tau <= dx <= tau and -tau <= dz <= tau:
+                    dist = math.hypot(dx, dz)
+                    if dist <= tau and dist < t_d:
+                        t, t_d = gid[a], dist
+        touches.append(t)
+    f_star_s = max(f)
     f_star = sgn * f_star_s
-    near = np.nonzero(np.abs(f - f_star_s) <= tol.tau_id)[0]
+    near = [a for a, fa in enumerate(f) if abs(fa - f_star_s) <= tau]
     winners = {touches[a] for a in near}
 
     def describe(a: int) -> str:
@@ -176,27 +428,26 @@ def identify_contact(
             return f"endpoint {ends[groups[t][0]][0]}"
         return f"jaw face at ({xj[a]:.3f}, {cand[a]:.3f})"
 
-    others = [a for a in range(len(cand)) if touches[a] not in winners or touches[a] < 0]
-    others = [a for a in others if a not in set(near.tolist())]
-    ru = None
-    if others:
-        b = max(others, key=lambda a: f[a])
-        ru = (float(sgn * f[b]), float(cand[b]), describe(b))
+    # runner-up: the first best f among the other heights (not near f*, not touching a winner)
+    near_set = set(near)
+    b = -1
+    for a, fa in enumerate(f):
+        if a in near_set or (touches[a] >= 0 and touches[a] in winners):
+            continue
+        if b < 0 or fa > f[b]:
+            b = a
+    ru = None if b < 0 else (sgn * f[b], cand[b], describe(b))
     if -1 in winners:
         a = next(a for a in near if touches[a] < 0)
-        return fail(
+        reason = (
             f"jaw {side} is first touched at ({xj[a]:.3f}, {cand[a]:.3f}), not at a segment endpoint "
-            "(a part vertex meets a slanted face, a horizontal/vertical face or the plate)",
-            f_star,
-            ru,
+            "(a part vertex meets a slanted face, a horizontal/vertical face or the plate)"
         )
+        return Identification(side, None, None, reason, gaps, f_star, ru)
     if len(winners) > 1:
         names = sorted(ends[groups[g][0]][0] for g in winners)
-        return fail(
-            f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm",
-            f_star,
-            ru,
-        )
+        reason = f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm"
+        return Identification(side, None, None, reason, gaps, f_star, ru)
     g0 = groups[winners.pop()]
     name, point = ends[g0[0]]
     return Identification(side, point, name, None, gaps, f_star, ru)
@@ -204,7 +455,13 @@ def identify_contact(
 
 @dataclass(frozen=True, slots=True, eq=False)
 class ContactResult:
-    """§1 step 7: identified, declared and used contacts, roles, codes."""
+    """§1 step 7: identified, declared and used contacts, roles, codes.
+
+    jaw_pieces : per side with a resolved plate, the convex pieces of J_X built once for the
+    identification (``_jaw_pieces(segments, plate, side)``: m + 1 read-only (4, 2) arrays, mm,
+    W at the final grasp, CCW; the m module trapezoids, then the plate), for reuse by the
+    trajectory clearance (§8) of the same check.
+    """
 
     identified: dict[Side, Identification]
     declared: dict[Side, Vec2 | None]
@@ -213,6 +470,7 @@ class ContactResult:
     issues: tuple[ValidationIssue, ...]
     stopped: bool
     roles: dict[str, str]
+    jaw_pieces: dict[Side, tuple[Array, ...]] = field(default_factory=dict)
 
     def to_dict(self) -> dict[str, Any]:
         """The §11 ``contacts`` node (issue 3 keys)."""
@@ -252,12 +510,30 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
     matched snapped endpoint), else identified.
     """
     d = vd.design
+    geom = vd.geometry
+    assert geom is not None
+    body = _Body(geom.vertices.tolist())
     issues: list[ValidationIssue] = []
     stop = False
-    ident = {s: identify_contact(vd, s, tol) for s in SIDES}
+    ends: dict[Side, list[tuple[str, Vec2]]] = {}
+    pts: dict[Side, list[list[float]]] = {}
+    ident: dict[Side, Identification] = {}
+    jaws: dict[Side, _Jaw] = {}
+    for side in SIDES:
+        ends[side] = vd.endpoints(side)
+        pts[side] = [p.tolist() for _, p in ends[side]]
+        plate = vd.plates.get(side)
+        assert plate is not None
+        jaws[side] = _Jaw([pts[side][k : k + 2] for k in range(0, len(pts[side]), 2)], plate, side)
+    # the part's abscissae at every vertex height of the part and of both J_X, in one sweep
+    body.fill(_heights(body, jaws["right"], jaws["left"]))
+    for side in SIDES:
+        ident[side] = _identify(side, body, ends[side], pts[side], jaws[side], tol)
+    pieces = dict(zip(SIDES, _pieces_arrays(*(jaws[s].pieces for s in SIDES)), strict=True))
     declared: dict[Side, Vec2 | None] = {"right": d.toppling_vertex, "left": d.pushing_vertex}
     match: dict[Side, str | None] = {"right": None, "left": None}
     used: dict[Side, Vec2 | None] = {}
+    tol_e = tol.tol_on_edge
     for side in SIDES:
         other: Side = "left" if side == "right" else "right"
         key = "toppling_vertex" if side == "right" else "pushing_vertex"
@@ -265,14 +541,21 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
         idf = ident[side]
         chosen: Vec2 | None = None
         if dec is not None:
-            own = [(n, p) for n, p in vd.endpoints(side) if np.hypot(*(p - dec)) <= tol.tol_on_edge]
+            dx, dz = dec.tolist()
+            own = [
+                (n, p)
+                for (n, p), (x, z) in zip(ends[side], pts[side], strict=True)
+                if math.hypot(x - dx, z - dz) <= tol_e
+            ]
             if own:
                 match[side] = own[0][0]
                 chosen = own[0][1]
             else:
                 stop = True
                 theirs = [
-                    n for n, p in vd.endpoints(other) if np.hypot(*(p - dec)) <= tol.tol_on_edge
+                    n
+                    for (n, _), (x, z) in zip(ends[other], pts[other], strict=True)
+                    if math.hypot(x - dx, z - dz) <= tol_e
                 ]
                 if theirs:
                     issues.append(
@@ -296,7 +579,7 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
             issues.append(ValidationIssue("INPUT_CONTACT_AMBIGUOUS", str(idf.reason), key))
             if dec is None:
                 stop = True
-        elif dec is not None and np.hypot(*(idf.point - dec)) > tol.tol_on_edge:
+        elif dec is not None and math.hypot(*(idf.point - dec).tolist()) > tol_e:
             issues.append(
                 ValidationIssue(
                     "CONTACT_MISMATCH",
@@ -309,7 +592,8 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
     roles: dict[str, str] = {}
     for side in SIDES:
         u = used.get(side)
-        for n, p in vd.endpoints(side):
-            fixed = u is not None and math.hypot(*(p - u)) <= tol.tol_on_edge
+        ux, uz = (math.nan, math.nan) if u is None else u.tolist()
+        for (n, _), (x, z) in zip(ends[side], pts[side], strict=True):
+            fixed = u is not None and math.hypot(x - ux, z - uz) <= tol_e
             roles[n] = ROLE[side] if fixed else "tip"
-    return ContactResult(ident, declared, match, used, tuple(issues), stop, roles)
+    return ContactResult(ident, declared, match, used, tuple(issues), stop, roles, pieces)

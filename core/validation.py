@@ -14,6 +14,12 @@ Decisions where §1 is silent (docs/mechanics.md §V):
   snapped length is <= ``tol.min_segment_length`` and horizontal when |z_q - z_p| is.
 * INPUT_COM is evaluated whenever the polygon has >= 3 vertices (point-in-polygon on the given
   polygon); INPUT_THETA whenever it has >= 2 vertices.
+
+Implementation: the per-vertex and per-segment scalar work runs on Python floats (n, m ~ 10,
+where each numpy call costs more than the arithmetic); quantities that later stages consume
+(PartGeometry arrays, final-pose vertices, edge directions at theta_f) keep their numpy
+evaluation so their values are unchanged. Plates are resolved here with the rules of
+``core.design.resolve_plate`` from the final-pose vertices already computed.
 """
 
 from __future__ import annotations
@@ -24,16 +30,19 @@ from typing import Any
 
 import numpy as np
 
-from core.design import Design, Plate, resolve_plate
-from core.geometry import PartGeometry, cross2, part_geometry
+from core.design import (
+    DEFAULT_PLATE_DEPTH,
+    DEFAULT_PLATE_MARGIN,
+    DEFAULT_PLATE_THICKNESS,
+    Design,
+    JawSpec,
+    Plate,
+    PlateSpec,
+)
+from core.errors import GeometryError
+from core.geometry import PartGeometry, part_geometry
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
-
-
-def _next(a: Array) -> Array:
-    """a shifted by one along axis 0 (a[1], ..., a[n-1], a[0]); cheaper than np.roll."""
-    return np.concatenate((a[1:], a[:1]))
-
 
 __all__ = [
     "SIDES",
@@ -145,9 +154,18 @@ def segment_label(side: Side, index: int) -> str:
     return f"{'R' if side == 'right' else 'L'}{index + 1}"
 
 
-def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> bool:
-    v = design.part.vertices
-    n = len(v)
+def _edges(xs: list[float], zs: list[float]) -> tuple[list[float], list[float]]:
+    """Edge vectors e_j = v_{j+1} - v_j (cyclic) of a polygon given as coordinate lists."""
+    ex = [b - a for a, b in zip(xs, xs[1:] + xs[:1], strict=True)]
+    ez = [b - a for a, b in zip(zs, zs[1:] + zs[:1], strict=True)]
+    return ex, ez
+
+
+def _check_part(
+    xs: list[float], zs: list[float], tol: Tolerances, out: list[ValidationIssue]
+) -> tuple[bool, tuple[list[float], list[float]] | None]:
+    """§1.1 on the vertex coordinates; returns (ok, edge vectors when computed)."""
+    n = len(xs)
     ok = True
 
     def bad(msg: str) -> None:
@@ -157,40 +175,43 @@ def _check_part(design: Design, tol: Tolerances, out: list[ValidationIssue]) -> 
 
     if n < 3:
         bad(f"the part needs at least 3 vertices, got {n}")
-        return False
-    if np.hypot(*v[0]) > tol.origin_tol:
-        bad(f"v1 must be the pivot P at (0, 0), got ({v[0, 0]:g}, {v[0, 1]:g})")
-    if abs(v[1, 1]) > tol.origin_tol or v[1, 0] <= 0:
-        bad(f"v2 must be (x2 > 0, 0) so that e1 lies on the table, got ({v[1, 0]:g}, {v[1, 1]:g})")
-    e = _next(v) - v
-    ln = np.hypot(e[:, 0], e[:, 1])
-    if (ln <= tol.min_segment_length).any():
-        j = int(np.argmin(ln))
+        return False, None
+    if math.hypot(xs[0], zs[0]) > tol.origin_tol:
+        bad(f"v1 must be the pivot P at (0, 0), got ({xs[0]:g}, {zs[0]:g})")
+    if abs(zs[1]) > tol.origin_tol or xs[1] <= 0:
+        bad(f"v2 must be (x2 > 0, 0) so that e1 lies on the table, got ({xs[1]:g}, {zs[1]:g})")
+    ex, ez = _edges(xs, zs)
+    ln = list(map(math.hypot, ex, ez))
+    ln_min = min(ln)
+    if ln_min <= tol.min_segment_length:
+        j = ln.index(ln_min)
         bad(f"repeated vertex: v{j + 1} and v{(j + 1) % n + 1} coincide")
-        return False
-    turn = cross2(e, _next(e))
-    if (turn <= tol.convex_tol).any():
-        j = int(np.argmin(turn))
+        return False, None
+    ex1, ez1 = ex[1:] + ex[:1], ez[1:] + ez[:1]
+    turn = [a * d - b * c for a, b, c, d in zip(ex, ez, ex1, ez1, strict=True)]
+    t_min = min(turn)
+    if t_min <= tol.convex_tol:
+        j = turn.index(t_min)
         kind = "collinear" if abs(turn[j]) <= tol.convex_tol else "a reflex (clockwise) turn"
         bad(f"the part must be strictly convex and counter-clockwise: {kind} at v{(j + 1) % n + 1}")
     else:
         # all left turns: CCW and convex iff the edge directions wind once
-        ang = np.arctan2(turn, np.einsum("ij,ij->i", e, _next(e)))
-        if abs(float(ang.sum()) - 2 * math.pi) > 1e-6:
+        dots = [a * c + b * d for a, b, c, d in zip(ex, ez, ex1, ez1, strict=True)]
+        if abs(sum(map(math.atan2, turn, dots)) - 2 * math.pi) > 1e-6:
             bad("the part polygon is self-intersecting (its edges wind more than once)")
-    if n >= 3 and (v[2:, 1] <= 0).any():
-        j = int(np.argmin(v[2:, 1])) + 3
-        bad(f"v{j} must lie above the table (z > 0), got z = {v[j - 1, 1]:g}")
-    return ok
+    z_rest = zs[2:]
+    if min(z_rest) <= 0:
+        j = z_rest.index(min(z_rest)) + 3
+        bad(f"v{j} must lie above the table (z > 0), got z = {zs[j - 1]:g}")
+    return ok, (ex, ez)
 
 
-def _point_in_polygon(pt: Vec2, poly: Any) -> bool:
-    x, z = float(pt[0]), float(pt[1])
+def _point_in_polygon(x: float, z: float, xs: list[float], zs: list[float]) -> bool:
     inside = False
-    n = len(poly)
+    n = len(xs)
     for a in range(n):
-        x1, z1 = poly[a]
-        x2, z2 = poly[(a + 1) % n]
+        x1, z1 = xs[a], zs[a]
+        x2, z2 = xs[(a + 1) % n], zs[(a + 1) % n]
         if (z1 > z) != (z2 > z):
             xi = x1 + (z - z1) * (x2 - x1) / (z2 - z1)
             if xi > x:
@@ -198,38 +219,49 @@ def _point_in_polygon(pt: Vec2, poly: Any) -> bool:
     return inside
 
 
-def _check_com(design: Design, part_ok: bool, out: list[ValidationIssue]) -> bool:
-    v, c = design.part.vertices, design.part.com
-    if len(v) < 3:
+def _check_com(
+    xs: list[float],
+    zs: list[float],
+    c: tuple[float, float],
+    edges: tuple[list[float], list[float]] | None,
+    out: list[ValidationIssue],
+) -> bool:
+    """§1.2; ``edges`` (from a part that passed §1.1) selects the half-plane test."""
+    if len(xs) < 3:
         return True  # undefined: skipped
     ok = True
-    if part_ok:
-        e = _next(v) - v
-        strictly = bool((cross2(e, c[None, :] - v) > 0).all())
+    cx, cz = c
+    if edges is not None:
+        ex, ez = edges
+        strictly = all(
+            a * (cz - z) - b * (cx - x) > 0 for a, b, x, z in zip(ex, ez, xs, zs, strict=True)
+        )
     else:
-        strictly = _point_in_polygon(c, v)
+        strictly = _point_in_polygon(cx, cz, xs, zs)
     if not strictly:
         ok = False
         out.append(
             ValidationIssue(
                 "INPUT_COM",
-                f"the COM ({c[0]:g}, {c[1]:g}) must lie strictly inside the part",
+                f"the COM ({cx:g}, {cz:g}) must lie strictly inside the part",
                 "part.com",
             )
         )
-    if not (0 < c[0] < v[1, 0]):
+    if not (0 < cx < xs[1]):
         ok = False
         out.append(
             ValidationIssue(
                 "INPUT_COM",
-                f"the initial pose is not stable on e1: need 0 < x_c < x2 = {v[1, 0]:g}, got x_c = {c[0]:g}",
+                f"the initial pose is not stable on e1: need 0 < x_c < x2 = {xs[1]:g}, got x_c = {cx:g}",
                 "part.com",
             )
         )
     return ok
 
 
-def _check_theta(design: Design, out: list[ValidationIssue]) -> bool:
+def _check_theta(
+    design: Design, xs: list[float], zs: list[float], out: list[ValidationIssue]
+) -> bool:
     v = design.part.vertices
     th = design.part.theta_f_deg
     if not 0 < th < 180:
@@ -243,7 +275,11 @@ def _check_theta(design: Design, out: list[ValidationIssue]) -> bool:
         return False
     if len(v) < 2:
         return True
-    land = 180.0 - math.degrees(float(np.max(np.arctan2(v[1:, 1], v[1:, 0]))))
+    # math.atan2 and numpy's vectorised arctan2 may differ in the last bit: decide with the
+    # former unless theta_f is within 1e-9 deg of it, then (and for the message) use the latter
+    land = 180.0 - math.degrees(max(map(math.atan2, zs[1:], xs[1:])))
+    if abs(th - land) <= 1e-9 or th >= land:
+        land = 180.0 - math.degrees(float(np.max(np.arctan2(v[1:, 1], v[1:, 0]))))
     if th >= land:
         out.append(
             ValidationIssue(
@@ -293,67 +329,101 @@ def _check_friction(design: Design, out: list[ValidationIssue]) -> bool:
     return ok
 
 
-def _assign(
-    geom: PartGeometry, side: Side, tol: Tolerances, out: list[ValidationIssue], design: Design
-) -> tuple[SegmentInfo, ...]:
-    segs = design.right.segments if side == "right" else design.left.segments
-    if len(segs) == 0:
-        out.append(ValidationIssue("INPUT_SEGMENT", f"jaw {side} has no segments", side))
-        return ()
+def _unassigned(
+    geom: PartGeometry, side: Side, idx: int, ends: Array, tol: Tolerances
+) -> tuple[SegmentInfo, ValidationIssue]:
+    """INPUT_SEGMENT for a segment on no edge: name the nearest edge by distance to the edge
+    segment (not the line). ends : (2, 2) the given p, q (mm, W). Rare path, vectorised."""
+    label = segment_label(side, idx)
     vf = geom.final_vertices()
     phi = geom.psi + geom.theta_f
     u = np.column_stack([np.cos(phi), np.sin(phi)])
-    res: list[SegmentInfo] = []
-    # every segment of the jaw at once: (S, n, 2) distances from / abscissae along each edge line
-    all_ends = np.asarray(segs, dtype=np.float64).reshape(-1, 2, 2)  # (S, 2, 2)
-    all_rel = all_ends[:, None, :, :] - vf[None, :, None, :]  # (S, n, 2, 2)
-    all_dist = np.abs(
-        u[None, :, None, 0] * all_rel[..., 1] - u[None, :, None, 1] * all_rel[..., 0]
-    )  # (S, n, 2), cross2(u, rel)
-    all_along = u[None, :, None, 0] * all_rel[..., 0] + u[None, :, None, 1] * all_rel[..., 1]
-    all_worst = all_dist.max(axis=2)  # (S, n)
-    all_inside = (
-        (all_along >= -tol.tol_on_edge)
-        & (all_along <= geom.length[None, :, None] + tol.tol_on_edge)
-    ).all(axis=2)
-    all_cand = np.where(all_inside, all_worst, np.inf)
-    best = all_cand.argmin(axis=1)
-    for idx, (p, q) in enumerate(segs):
-        label = segment_label(side, idx)
-        ends, along, worst = all_ends[idx], all_along[idx], all_worst[idx]
-        cand = all_cand[idx]
-        i = int(best[idx])
-        if not np.isfinite(cand[i]) or cand[i] > tol.tol_on_edge:
-            # report the nearest edge by distance to the edge segment
-            s = np.clip(along, 0, geom.length[:, None])
-            foot = vf[:, None, :] + s[..., None] * u[:, None, :]
-            dseg = np.hypot(*(ends[None] - foot).transpose(2, 0, 1)).max(axis=1)
-            j = int(np.argmin(dseg))
-            out.append(
-                ValidationIssue(
-                    "INPUT_SEGMENT",
-                    f"segment {label} does not lie on a part edge at theta_f: nearest is e{j + 1}, "
-                    f"max endpoint distance {dseg[j]:.4f} mm > tol_on_edge {tol.tol_on_edge:g} mm",
-                    label,
-                )
-            )
-            res.append(
-                SegmentInfo(
-                    label, side, idx, -1, p.copy(), q.copy(), (math.nan, math.nan), float(dseg[j])
-                )
-            )
+    rel = ends[None, :, :] - vf[:, None, :]  # (n, 2, 2)
+    along = u[:, None, 0] * rel[..., 0] + u[:, None, 1] * rel[..., 1]
+    s = np.clip(along, 0, geom.length[:, None])
+    foot = vf[:, None, :] + s[..., None] * u[:, None, :]
+    dseg = np.hypot(*(ends[None] - foot).transpose(2, 0, 1)).max(axis=1)
+    j = int(np.argmin(dseg))
+    issue = ValidationIssue(
+        "INPUT_SEGMENT",
+        f"segment {label} does not lie on a part edge at theta_f: nearest is e{j + 1}, "
+        f"max endpoint distance {dseg[j]:.4f} mm > tol_on_edge {tol.tol_on_edge:g} mm",
+        label,
+    )
+    info = SegmentInfo(
+        label, side, idx, -1, ends[0].copy(), ends[1].copy(), (math.nan, math.nan), float(dseg[j])
+    )
+    return info, issue
+
+
+def _assign(
+    geom: PartGeometry,
+    side: Side,
+    tol: Tolerances,
+    out: list[ValidationIssue],
+    segs: Array,
+    raw: list[list[list[float]]],
+    frame: list[tuple[float, float, float, float, float]],
+) -> tuple[SegmentInfo, ...]:
+    """§1 step 4 for one jaw: assign every segment to the closest edge line at theta_f, snap it.
+
+    frame : per edge i, (x, z) of R(theta_f) v_i, u_i(theta_f) = (cos, sin) phi_i(theta_f) and
+    the edge length (mm), as Python floats, shared by both jaws. Per segment and edge the distance
+    of p from the edge line is tested first: an edge where it exceeds tol_on_edge cannot be the
+    assigned one (its max endpoint distance does too), so only near edges are evaluated in full.
+    The first edge of minimal max endpoint distance among those with both endpoints within the
+    edge +- tol_on_edge wins (as ``argmin``); snapping clamps the projection to the edge.
+    segs, raw : the jaw's (m, 2, 2) segments as given (mm, W) and the same as nested lists.
+    """
+    if len(raw) == 0:
+        out.append(ValidationIssue("INPUT_SEGMENT", f"jaw {side} has no segments", side))
+        return ()
+    tol_e = tol.tol_on_edge
+    # per segment: (edge, max endpoint distance, snap of p, snap of q) or None (on no edge)
+    fits: list[tuple[int, float, float, float] | None] = []
+    snapped: list[tuple[float, float]] = []
+    for (px, pz), (qx, qz) in raw:
+        best, best_d, ap, aq = -1, math.inf, 0.0, 0.0
+        for i, (ax, az, ux, uz, ln) in enumerate(frame):
+            rpx, rpz = px - ax, pz - az
+            dp = abs(ux * rpz - uz * rpx)
+            if dp > tol_e:
+                continue
+            rqx, rqz = qx - ax, qz - az
+            worst = max(dp, abs(ux * rqz - uz * rqx))
+            if worst >= best_d:
+                continue
+            alp, alq = ux * rpx + uz * rpz, ux * rqx + uz * rqz
+            if -tol_e <= alp <= ln + tol_e and -tol_e <= alq <= ln + tol_e:
+                best, best_d, ap, aq = i, worst, alp, alq
+        if best < 0 or best_d > tol_e:
+            fits.append(None)
             continue
-        s = np.clip(along[i], 0.0, geom.length[i])
-        snapped = vf[i][None, :] + s[:, None] * u[i][None, :]
-        snap = np.hypot(*(snapped - ends).T)
-        sp, sq = snapped[0].copy(), snapped[1].copy()
-        sp.setflags(write=False)
-        sq.setflags(write=False)
+        ax, az, ux, uz, ln = frame[best]
+        sp, sq = min(max(ap, 0.0), ln), min(max(aq, 0.0), ln)  # np.clip
+        spx, spz, sqx, sqz = ax + sp * ux, az + sp * uz, ax + sq * ux, az + sq * uz
+        snapped.append((spx, spz))
+        snapped.append((sqx, sqz))
+        fits.append((best, best_d, math.hypot(spx - px, spz - pz), math.hypot(sqx - qx, sqz - qz)))
+    pts = np.array([c for pt in snapped for c in pt], dtype=np.float64).reshape(-1, 2)
+    pts.setflags(write=False)  # the snapped endpoints p, q are read-only views of it
+    res: list[SegmentInfo] = []
+    k = 0
+    for idx, fit in enumerate(fits):
+        if fit is None:
+            info, issue = _unassigned(geom, side, idx, segs[idx], tol)
+            res.append(info)
+            out.append(issue)
+            continue
+        label = segment_label(side, idx)
+        edge, worst, snap_p, snap_q = fit
+        (spx, spz), (sqx, sqz) = snapped[2 * k], snapped[2 * k + 1]
         info = SegmentInfo(
-            label, side, idx, i, sp, sq, (float(snap[0]), float(snap[1])), float(worst[i])
+            label, side, idx, edge, pts[2 * k], pts[2 * k + 1], (snap_p, snap_q), worst
         )
         res.append(info)
-        if info.length <= tol.min_segment_length:
+        k += 1
+        if math.hypot(sqx - spx, sqz - spz) <= tol.min_segment_length:
             out.append(
                 ValidationIssue(
                     "INPUT_SEGMENT",
@@ -361,7 +431,7 @@ def _assign(
                     label,
                 )
             )
-        elif abs(sq[1] - sp[1]) <= tol.min_segment_length:
+        elif abs(sqz - spz) <= tol.min_segment_length:
             out.append(
                 ValidationIssue(
                     "INPUT_SEGMENT",
@@ -373,12 +443,15 @@ def _assign(
 
 
 def _check_sides(
-    geom: PartGeometry, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]
+    segs: tuple[SegmentInfo, ...],
+    frame: list[tuple[float, float, float, float, float]],
+    out: list[ValidationIssue],
 ) -> None:
+    """§1.5: sin phi_i(theta_f) (``frame``, see ``_assign``) > 0 for jaw R, < 0 for jaw L."""
     for s in segs:
         if s.edge < 0:
             continue
-        sphi = math.sin(float(geom.psi[s.edge]) + geom.theta_f)
+        sphi = frame[s.edge][3]
         if (s.side == "right" and sphi <= 0) or (s.side == "left" and sphi >= 0):
             want = "+x (jaw R)" if sphi > 0 else "-x (jaw L)"
             out.append(
@@ -389,6 +462,41 @@ def _check_sides(
                     s.label,
                 )
             )
+
+
+def _plate(jaw: JawSpec, raw: list[list[list[float]]], xs_final: list[float]) -> Plate:
+    """``core.design.resolve_plate(design, jaw.side)`` (MECHANICS §1.6) with the final-pose vertex
+    abscissae (``xs_final``, x of R(theta_f) v_j, the same values as ``final_part_vertices``)
+    and the given endpoints (``raw``) already at hand as floats; same rules, same values.
+
+    Defaults: x_front = extreme x (max for R, min for L) over the jaw's endpoints and the
+    final-pose vertices, moved DEFAULT_PLATE_MARGIN outward; z_lo = z_min - min(margin, z_min/2),
+    z_hi = z_max + margin; thickness, depth defaults. Explicit fields override one by one.
+    """
+    spec = jaw.plate or PlateSpec()
+    if not raw and (spec.x_front is None or spec.z_lo is None or spec.z_hi is None):
+        raise GeometryError(f"jaw {jaw.side} has no segments: its plate defaults are undefined")
+    xs = [e[0] for seg in raw for e in seg]
+    zs = [e[1] for seg in raw for e in seg]
+    if spec.x_front is not None:
+        x_f = spec.x_front
+    elif jaw.side == "right":
+        x_f = max(max(xs), max(xs_final)) + DEFAULT_PLATE_MARGIN
+    else:
+        x_f = min(min(xs), min(xs_final)) - DEFAULT_PLATE_MARGIN
+    if spec.z_lo is not None:
+        z_lo = spec.z_lo
+    else:
+        z_min = min(zs)
+        z_lo = z_min - min(DEFAULT_PLATE_MARGIN, z_min / 2.0)
+    z_hi = spec.z_hi if spec.z_hi is not None else max(zs) + DEFAULT_PLATE_MARGIN
+    return Plate(
+        x_front=float(x_f),
+        thickness=DEFAULT_PLATE_THICKNESS if spec.thickness is None else spec.thickness,
+        z_lo=float(z_lo),
+        z_hi=float(z_hi),
+        depth=DEFAULT_PLATE_DEPTH if spec.depth is None else spec.depth,
+    )
 
 
 def _check_plate(
@@ -438,23 +546,35 @@ def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedD
         ``stopped`` is True when a stop rule fired; ``geometry`` is set once steps 1-3b passed.
     """
     issues: list[ValidationIssue] = []
-    part_ok = _check_part(design, tol, issues)
-    _check_com(design, part_ok, issues)
-    _check_theta(design, issues)
+    # steps 1-3 on Python floats (n ~ 10: per-vertex scalar work is cheaper than numpy calls)
+    v = design.part.vertices
+    xs, zs = v[:, 0].tolist(), v[:, 1].tolist()
+    cx, cz = design.part.com.tolist()
+    part_ok, edges = _check_part(xs, zs, tol, issues)
+    _check_com(xs, zs, (cx, cz), edges if part_ok else None, issues)
+    _check_theta(design, xs, zs, issues)
     _check_friction(design, issues)
     if issues:
         return ValidatedDesign(design, tuple(issues), True, None)
-    geom = part_geometry(
-        design.part.vertices, design.part.com, math.radians(design.part.theta_f_deg)
+    geom = part_geometry(v, design.part.com, math.radians(design.part.theta_f_deg))
+    vf = geom.final_vertices().T.tolist()
+    phi = geom.psi + geom.theta_f
+    frame = list(
+        zip(*vf, np.cos(phi).tolist(), np.sin(phi).tolist(), geom.length.tolist(), strict=True)
     )
-    segs = {side: _assign(geom, side, tol, issues, design) for side in SIDES}
+    jaws = {"right": design.right, "left": design.left}
+    raw = {side: jaws[side].segments.tolist() for side in SIDES}
+    segs = {
+        side: _assign(geom, side, tol, issues, jaws[side].segments, raw[side], frame)
+        for side in SIDES
+    }
     for side in SIDES:
-        _check_sides(geom, segs[side], issues)
+        _check_sides(segs[side], frame, issues)
     if issues:
         return ValidatedDesign(design, tuple(issues), True, geom, segs, {})
     plates: dict[Side, Plate | None] = {}
     for side in SIDES:
-        plate = resolve_plate(design, side)
+        plate = _plate(jaws[side], raw[side], vf[0])
         plates[side] = plate
         _check_plate(side, plate, segs[side], issues)
     return ValidatedDesign(design, tuple(issues), False, geom, segs, plates)

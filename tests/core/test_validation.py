@@ -146,3 +146,29 @@ def test_explicit_default_plate_is_valid(seed_doc: dict[str, Any]) -> None:
         "z_hi": 100.568,
     }
     assert _codes(d) == ()
+
+
+def test_resolved_plates_equal_core_design_resolve_plate(seed_doc: dict[str, Any]) -> None:
+    """Validation resolves the plates itself (reusing the final-pose vertices); every field equals
+    core.design.resolve_plate (DESIGN §2 defaults, explicit fields overriding one by one)."""
+    from core.design import resolve_plate
+    from core.testing import jitter_seed_design
+
+    rng = np.random.default_rng(5)
+    docs = [copy.deepcopy(seed_doc)]
+    docs += [
+        jitter_seed_design(rng, scale=float(rng.uniform(0.5, 2.0)), jitter=2.0) for _ in range(8)
+    ]
+    partial = copy.deepcopy(seed_doc)
+    partial["jaws"]["right"]["plate"] = {"thickness": 4.0, "z_hi": 130.0}
+    partial["jaws"]["left"]["plate"] = {"x_front": -70.0, "depth": 12.0}
+    docs.append(partial)
+    for doc in docs:
+        d = parse_design(doc)
+        vd = validate_design(d)
+        for side in ("right", "left"):
+            got, want = vd.plates[side], resolve_plate(d, side)
+            assert got is not None
+            for f in ("x_front", "thickness", "z_lo", "z_hi", "depth"):
+                assert getattr(got, f) == pytest.approx(getattr(want, f), abs=1e-12), (side, f)
+    assert vd.plates["right"].thickness == 4.0 and vd.plates["left"].x_front == -70.0
