@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import math
 from typing import Any
 
 import pytest
@@ -105,3 +106,28 @@ def test_no_endpoint_within_part_height(seed_doc: dict[str, Any]) -> None:
     res = check_admissible(parse_design(d))
     assert res.failures == ("INPUT_CONTACT_AMBIGUOUS",)
     assert "height range" in res.to_dict()["contacts"]["identified"]["pushing"]["reason"]
+
+
+def test_two_endpoints_tying_is_ambiguous(seed_doc: dict[str, Any]) -> None:
+    """§2.5 "two endpoints tying within tau_id": jaw R ends R1 at the height of v3 (57.2 mm) on e2
+    and R2 on e3 where its approach gap equals R1.q's (found by bisection, 25.445 mm): both touch
+    first, so A is not unique (INPUT_CONTACT_AMBIGUOUS naming both, and the check stops)."""
+    doc = copy.deepcopy(seed_doc)
+    r1 = [[46.402959, 21.638055], [38.655041, 57.2]]
+    r2 = [[33.920565, 78.930636], [16.966686, 88.998716]]
+    doc["jaws"]["right"]["segments"] = [r1, r2]
+    cr = resolve_contacts(validate_design(parse_design(doc)))
+    gaps = _gaps(cr, "right")
+    assert gaps["R1.q"] == pytest.approx(gaps["R2.q"], abs=1e-3)
+    res = check_admissible(parse_design(doc))
+    assert res.failures == ("INPUT_CONTACT_AMBIGUOUS",)
+    msg = [i.message for i in cr.issues if i.code == "INPUT_CONTACT_AMBIGUOUS"]
+    assert msg == ["endpoints R1.q, R2.q of jaw right touch first within tau_id = 0.001 mm"]
+    assert res.toppling is None and res.trajectory is None  # step 7 stops the check
+    # half a millimetre further along e3 R2.q leads by ~0.5 mm: identified, no ambiguity
+    (x0, z0), (x1, z1) = r2
+    k = 1.0 + 0.5 / math.hypot(x1 - x0, z1 - z0)  # extend R2 along e3 by 0.5 mm
+    doc["jaws"]["right"]["segments"] = [r1, [r2[0], [x0 + k * (x1 - x0), z0 + k * (z1 - z0)]]]
+    ok = resolve_contacts(validate_design(parse_design(doc)))
+    assert ok.identified["right"].name == "R2.q"
+    assert not [i for i in ok.issues if i.code == "INPUT_CONTACT_AMBIGUOUS"]
