@@ -21,6 +21,11 @@ rank M = 3 and some w > 0 has M w = 0 (the paper's test). Two robust measures:
 FC  <=>  rank 3 (relative SVD tolerance ``tol.fc_rank_tol``)
          and t* > ``tol.fc_lp_t`` and epsilon > ``tol.fc_eps``.
 
+Computation (docs/mechanics.md B1): for 4..16 contacts all three come from one
+batch of column-triple normals (support values give epsilon, a ray shot gives t*,
+a deep interior certifies the rank); SVD, basis enumeration, HiGHS and Qhull only
+run where that cannot decide, and under ``tol.strict`` as cross-checks.
+
 Examples
 --------
 A square held on all four sides at the edge midpoints and at the corners
@@ -119,6 +124,23 @@ def _check_contacts(points: Points2D, normals: Points2D, rho: float) -> tuple[Ar
     return p, n
 
 
+_ONES2 = np.ones(2)
+
+
+def _wrench_columns(points: Points2D, normals: Points2D, rho: float) -> Array:
+    """(3, m + 1): the wrench matrix M of :func:`wrench_matrix` and, last, s = M 1."""
+    p, n = _check_contacts(points, normals, rho)
+    k = p.shape[0]
+    me = np.empty((3, k + 1))
+    me[:2, :k] = n.T
+    pn = p * n[:, ::-1]  # (p_x n_z, p_z n_x)
+    torque = me[2, :k]
+    np.subtract(pn[:, 0], pn[:, 1], out=torque)
+    torque /= rho
+    np.sum(me[:, :k], axis=1, out=me[:, k])
+    return me
+
+
 def wrench_matrix(points: Points2D, normals: Points2D, rho: float) -> Array:
     """Wrench matrix M of MECHANICS.md §9.
 
@@ -136,9 +158,16 @@ def wrench_matrix(points: Points2D, normals: Points2D, rho: float) -> Array:
     (3, m) float
         Columns (n_x, n_z, (p x n)/rho).
     """
-    p, n = _check_contacts(points, normals, rho)
-    torque = (p[:, 0] * n[:, 1] - p[:, 1] * n[:, 0]) / rho
-    return np.vstack([n[:, 0], n[:, 1], torque])
+    return np.ascontiguousarray(_wrench_columns(points, normals, rho)[:, :-1])
+
+
+def _with_sum(m: Array) -> Array:
+    """(3, k + 1) = [M | M 1] for a (3, k) wrench matrix."""
+    k = m.shape[1]
+    me = np.empty((3, k + 1))
+    me[:, :k] = m
+    np.sum(m, axis=1, out=me[:, k])
+    return me
 
 
 def _lp_t_highs(m: Array) -> float:
@@ -161,44 +190,163 @@ def _lp_t_highs(m: Array) -> float:
     return float(max(-res.fun, 0.0))
 
 
-def _lp_t_bases(m: Array, tol: Tolerances) -> float | None:
-    """Exact LP value by enumerating the bases that contain t (small m only).
+# ------------------------------------------------------------------ triple terms (k <= 16)
+#
+# Every quantity of the fast path is a polynomial in the columns of a triple (a, b, c) of
+# wrench columns: the cross products b x c, c x a, a x b, their sum n = (b - a) x (c - a)
+# (normal of the plane through the three points), det[a, b, c] = n . a, and with s = M 1 the
+# LP terms s . (b x c), s . (c x a), s . (a x b) and D = k det - s . n. They are computed for
+# all T = C(k, 3) triples at once from one gather of [M | s] through index tables built at
+# import (constants of k only; no result is cached across calls). Every numpy call costs
+# ~1-2 us inside a check, so the code below is written to make few of them.
 
-    With w = t 1 + y, y >= 0 the LP reads max t s.t. M y + t M 1 = 0,
-    1'y + m t = 1. Its feasible set contains no line, so an optimum with t* > 0
-    sits at a vertex whose support is t plus at most three y's: solve the 4 x 4
-    system of every (t, y_a, y_b, y_c) basis and keep the best feasible one.
-    Returns None when the constraint matrix is rank deficient (caller falls
-    back to HiGHS).
+_MAX_ENUM = 16
+_ROLL1 = (1, 2, 0)  # rows (y, z, x) of the cross-product factors ...
+_ROLL2 = (2, 0, 1)  # ... and (z, x, y)
+
+
+def _gather_table(k: int) -> NDArray[np.intp]:
+    """(15, 3T) indices into [M | s].ravel() (row stride k + 1), T = C(k, 3).
+
+    Rows: U in both row rolls, V in both row rolls, W. With the triples (a, b, c) in
+    lexicographic order the column blocks are U = (b | c | a), V = (c | a | b),
+    W = (a | b | c), so U x V = (b x c | c x a | a x b).
     """
-    k = m.shape[1]
-    a = np.vstack([m, np.ones(k)])  # (4, k) columns of y
-    a_t = np.append(m.sum(axis=1), float(k))  # column of t
-    if np.linalg.matrix_rank(np.column_stack([a, a_t]), tol=tol.fc_rank_tol) < 4:
-        return None
-    idx = _triples(k)
-    basis = np.empty((len(idx), 4, 4))
-    basis[:, :, 0] = a_t
-    basis[:, :, 1:] = np.transpose(a[:, idx], (1, 0, 2))
-    det = np.linalg.det(basis)
-    keep = np.abs(det) > tol.fc_rank_tol
-    if not keep.any():
-        return 0.0
-    rhs = np.broadcast_to(np.array([0.0, 0.0, 0.0, 1.0]), (int(keep.sum()), 4))
-    sol = np.linalg.solve(basis[keep], rhs[..., None])[..., 0]
-    feasible = np.all(sol[:, 1:] >= -tol.fc_rank_tol, axis=1)
-    if not feasible.any():
-        return 0.0
-    return float(max(sol[feasible, 0].max(), 0.0))
+    tri = np.array(list(itertools.combinations(range(k), 3)), dtype=np.intp).reshape(-1, 3)
+    i, j, c = tri[:, 0], tri[:, 1], tri[:, 2]
+    u = np.concatenate([j, c, i])
+    v = np.concatenate([c, i, j])
+    w = np.concatenate([i, j, c])
+    st = k + 1
+    rows = [r * st + u for r in _ROLL1] + [r * st + u for r in _ROLL2]
+    rows += [r * st + v for r in _ROLL1] + [r * st + v for r in _ROLL2]
+    rows += [r * st + w for r in range(3)]
+    return np.ascontiguousarray(np.vstack(rows), dtype=np.intp)
 
 
-_TRIPLES: dict[int, NDArray[np.intp]] = {}
+def _pair_table(k: int) -> NDArray[np.intp]:
+    """(2, C(k, 2)) column pairs (the segments between wrench columns)."""
+    pairs = np.array(list(itertools.combinations(range(k), 2)), dtype=np.intp)
+    return np.ascontiguousarray(pairs.reshape(-1, 2).T)
 
 
-def _triples(k: int) -> NDArray[np.intp]:
-    if k not in _TRIPLES:
-        _TRIPLES[k] = np.array(list(itertools.combinations(range(k), 3)), dtype=np.intp)
-    return _TRIPLES[k]
+_GATHER: dict[int, NDArray[np.intp]] = {k: _gather_table(k) for k in range(3, _MAX_ENUM + 1)}
+_PAIRS: dict[int, NDArray[np.intp]] = {k: _pair_table(k) for k in range(3, _MAX_ENUM + 1)}
+
+# Decision thresholds of the fast path. They are numerics, not model tolerances: whatever
+# they cannot decide goes to the reference path (SVD, HiGHS, Qhull), so they never change
+# a result beyond rounding.
+_EPS = float(np.finfo(np.float64).eps)
+_SURE = 1e3  # a rank is certain when a lower bound on sigma_min exceeds _SURE x its SVD tolerance
+_NRM_WELL = 1e-3  # |n| / scale^2 below this: thin triple, plane recomputed (_thin_triples)
+_BAND = 1e-11  # x scale: slivers thinner than this may be ignored; plane error budget
+_DECIDE = 1e-8  # x scale: |epsilon| below this (0 near the boundary) -> Qhull decides
+_CERT = 1e-6  # x scale: epsilon above this certifies every rank test (see _closure_deep)
+
+
+class _Terms:
+    """Per-triple terms of a wrench matrix with 3 <= k <= 16 columns (see the comment above).
+
+    Attributes: me (3, k + 1) = [M | s]; m (3, k) view; k; t = C(k, 3); cross (3, 3T)
+    b x c | c x a | a x b; normal (3, T) (b - a) x (c - a); w (3, 3T) a | b | c. The LP terms
+    det (T,), zn (3, T) = s . (b x c | c x a | a x b), d4 (T,) = k det - s . n come from
+    :meth:`lp_terms` (computed on first use within this call only).
+    """
+
+    __slots__ = ("_lp", "cross", "k", "m", "me", "normal", "t", "w")
+
+    def __init__(self, me: Array) -> None:
+        k = me.shape[1] - 1
+        g = np.ravel(me)[_GATHER[k]]  # (15, 3T)
+        cross = g[0:3] * g[9:12] - g[3:6] * g[6:9]
+        t = cross.shape[1] // 3
+        self.me = me
+        self.m = me[:, :k]
+        self.k = k
+        self.t = t
+        self.cross = cross
+        self.w = g[12:15]
+        self.normal = cross.reshape(3, 3, t).sum(axis=1)
+        self._lp: tuple[Array, Array, Array] | None = None
+
+    def lp_terms(self) -> tuple[Array, Array, Array]:
+        """(det, zn, d4) of every triple."""
+        if self._lp is None:
+            t = self.t
+            det = (self.w[:, :t] * self.cross[:, :t]).sum(axis=0)  # (einsum is slow cold)
+            zn = (self.me[:, self.k] @ self.cross).reshape(3, t)
+            self._lp = (det, zn, self.k * det - zn.sum(axis=0))
+        return self._lp
+
+
+def _scale(terms: _Terms) -> float:
+    """max(1, |M|_F): the scale of the fast path's thresholds (bounds every |m_ij| and sigma_1)."""
+    return max(math.sqrt(float(np.vdot(terms.m, terms.m))), 1.0)
+
+
+def _fast_ranks(terms: _Terms, scale: float, tol: Tolerances) -> tuple[bool, bool, bool]:
+    """Cheap sufficient tests: (rank M = 3, affine rank of the columns = 3, rank [M; 1'] = 4).
+
+    Lower bounds on the smallest singular value: for PSD matrices lambda_3 >= det / (tr/2)^2
+    (3 x 3) and lambda_4 >= det / (tr/3)^3 (4 x 4). By Cauchy-Binet det(M M') = sum det^2 over
+    the triples, and the centred columns c_j = m_j - s/k have det[c_a, c_b, c_c] = det - (s/k) . n
+    = D / k, so det(C C') = sum D^2 / k^2 and det([M; 1'][M; 1']') = k det(C C'); tr(C C') <=
+    tr(M M') = |M|_F^2 = scale^2 (or less). Each True is certain for the SVD test of the
+    reference path (margin _SURE; scale >= max(1, max |m_ij|, sigma_1)); False only means
+    "not decided here".
+    """
+    thr = _SURE * tol.fc_rank_tol
+    k = terms.k
+    det, _, d4 = terms.lp_terms()
+    tr_g = scale * scale
+    det_g = float(det @ det)
+    det_a = float(d4 @ d4) / k  # det([M; 1'][M; 1']') = k det(C C')
+    rank3 = 2.0 * math.sqrt(det_g) / tr_g > thr * scale
+    affine3 = 2.0 * math.sqrt(det_a / k) / tr_g > thr * scale
+    lp4 = det_a / ((tr_g + k) / 3.0) ** 3 > thr * thr
+    return rank3, affine3, lp4
+
+
+def _lp_enum(terms: _Terms, tol: Tolerances) -> float:
+    """Exact LP value by enumerating the bases that contain t (Cramer's rule, all at once).
+
+    With w = t 1 + y, y >= 0 the LP reads max t s.t. M y + t M 1 = 0, 1'y + k t = 1. Its
+    feasible set contains no line, so an optimum with t* > 0 sits at a vertex whose support
+    is t plus at most three y's. For the basis (t, y_a, y_b, y_c) the 4 x 4 determinant is
+    -D and Cramer's rule gives t = det[a, b, c] / D, (y_a, y_b, y_c) = -(s . b x c,
+    s . c x a, s . a x b) / D. Bases with |D| <= fc_rank_tol are singular (they enter with
+    t = y = 0, harmless since the value is clipped at 0); the best feasible one
+    (y >= -fc_rank_tol) gives max(t*, 0). Requires rank [M; 1'] = 4 (checked by the caller).
+    """
+    det, zn, d4 = terms.lp_terms()
+    dsafe = np.where(np.abs(d4) > tol.fc_rank_tol, d4, np.inf)
+    feasible = (zn / dsafe <= tol.fc_rank_tol).all(axis=0)  # y = -zn / D >= -tol
+    return max(float(np.where(feasible, det / dsafe, 0.0).max()), 0.0)
+
+
+def _lp_rank4(terms: _Terms, sure: bool, tol: Tolerances) -> bool:
+    """rank [M | M 1; 1' | k] = 4 by the reference SVD test unless already certain."""
+    if sure:
+        return True
+    a = np.vstack([terms.m, np.ones(terms.k)])
+    a = np.column_stack([a, a.sum(axis=1)])
+    return bool(np.linalg.matrix_rank(a, tol=tol.fc_rank_tol) >= 4)
+
+
+def _lp_check(m: Array, value: float, tol: Tolerances) -> float:
+    """Under tol.strict: value against HiGHS (GeometryError if they differ)."""
+    if tol.strict:
+        ref = _lp_t_highs(m)
+        if abs(ref - value) > 1e3 * tol.fc_lp_t:
+            raise GeometryError(f"LP self-check failed: fast {value!r} vs HiGHS {ref!r}")
+    return value
+
+
+def _lp_value(terms: _Terms, rank4: bool, tol: Tolerances) -> float:
+    """lp_t from the triple terms (HiGHS when [M; 1'] is rank deficient); strict self-check."""
+    if not rank4:
+        return _lp_t_highs(terms.m)
+    return _lp_check(terms.m, _lp_enum(terms, tol), tol)
 
 
 def lp_t(m: Array, tol: Tolerances = DEFAULT_TOL) -> float:
@@ -216,18 +364,12 @@ def lp_t(m: Array, tol: Tolerances = DEFAULT_TOL) -> float:
         w >= 0 balances). Exact basis enumeration for k <= 16, HiGHS beyond
         (and as a fall-back for rank-deficient M).
     """
+    m = np.asarray(m, dtype=np.float64)
     if 3 <= m.shape[1] <= _MAX_ENUM:
-        value = _lp_t_bases(m, tol)
-        if value is not None:
-            if tol.strict:  # self-check of the enumeration against HiGHS
-                ref = _lp_t_highs(m)
-                if abs(ref - value) > 1e3 * tol.fc_lp_t:
-                    raise GeometryError(f"LP self-check failed: bases {value!r} vs HiGHS {ref!r}")
-            return value
+        terms = _Terms(_with_sum(m))
+        sure = _fast_ranks(terms, _scale(terms), tol)[2]
+        return _lp_value(terms, _lp_rank4(terms, sure, tol), tol)
     return _lp_t_highs(m)
-
-
-_MAX_ENUM = 16
 
 
 def _dist_point_segment(o: Array, a: Array, b: Array) -> float:
@@ -266,22 +408,156 @@ def _dist_origin_triangles(tri: Array) -> float:
     return best
 
 
-def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
-    """Signed distance from 0 to the boundary of conv(columns) (MECHANICS.md §9).
+def _dist_origin_hull(terms: _Terms, well: NDArray[np.bool_] | None) -> float:
+    """dist(0, conv(columns)) for 0 outside a full-dimensional hull (all triples at once).
 
-    Parameters
-    ----------
-    columns : (3, m) float
-        Wrench matrix M.
-    tol : Tolerances
-        ``fc_rank_tol`` decides whether the hull is flat (affine rank < 3).
-
-    Returns
-    -------
-    float
-        > 0: radius of the largest ball about 0 inside the hull; < 0: minus the
-        distance from 0 to the hull; 0: 0 on the boundary (or inside a flat hull).
+    The nearest hull point lies in a facet, hence in a triangle of columns, and every such
+    triangle lies in the hull: the distance is the minimum over all triangles, i.e. over the
+    plane distances |det| / |n| of the triples whose projection of 0 has barycentric
+    coordinates n . (b x c, c x a, a x b) / |n|^2 >= 0, and over all segments between two
+    columns (they cover the triangle edges and vertices). ``well``: the triples whose plane
+    is well conditioned (None: all); the others are slivers within the band of their
+    longest edge.
     """
+    nrm = terms.normal
+    bary = (nrm[:, None, :] * terms.cross.reshape(3, 3, terms.t)).sum(axis=0)
+    inside = (bary >= 0.0).all(axis=0)
+    if well is not None:
+        inside &= well
+    best = math.inf
+    if inside.any():
+        det = terms.lp_terms()[0]
+        nn = (nrm[:, inside] ** 2).sum(axis=0)
+        best = float((np.abs(det[inside]) / np.sqrt(nn)).min())
+    i, j = _PAIRS[terms.k]
+    a = terms.m[:, i]
+    d = terms.m[:, j] - a
+    dd = (d * d).sum(axis=0)
+    s = -(a * d).sum(axis=0) / np.where(dd > 0.0, dd, np.inf)
+    q = a + np.minimum(np.maximum(s, 0.0), 1.0) * d
+    return min(best, math.sqrt(float((q * q).sum(axis=0).min())))
+
+
+def _thin_triples(terms: _Terms, idx: NDArray[np.intp], scale: float) -> Array | None:
+    """Accurate unit normals (3, q') of the usable thin triples ``idx``; None if undecidable.
+
+    n = (b - a) x (c - a) is recomputed as the cross product of the two shorter rounded edge
+    vectors (all pairs give the same n), relative error ~ 4e-16 / sin(largest angle) whatever
+    the triangle's size. A sliver (height onto its longest edge <= _BAND * scale / 2) is
+    dropped: its points lie that close to the longest edge, so the neighbouring facet planes
+    through that edge support all columns within the band, and along that pencil of planes
+    the support value is concave, never smaller at the sliver than at both ends. Any other
+    triple must have its plane direction to within _BAND / (4 x diameter), else None.
+    """
+    t = terms.t
+    w = terms.w
+    a, b, c = w[:, idx], w[:, t + idx], w[:, 2 * t + idx]
+    e1, e2, e3 = b - a, c - a, c - b
+    l1 = np.sqrt((e1 * e1).sum(axis=0))
+    l2 = np.sqrt((e2 * e2).sum(axis=0))
+    l3 = np.sqrt((e3 * e3).sum(axis=0))
+    longest = np.maximum(np.maximum(l1, l2), l3)
+    n = np.where(
+        l3 >= longest,
+        np.cross(e1, e2, axis=0),
+        np.where(l2 >= longest, np.cross(e1, e3, axis=0), np.cross(e2, e3, axis=0)),
+    )
+    shorter = l1 * l2 * l3 / np.where(longest > 0.0, longest, 1.0)  # product of the two shorter
+    nn = np.sqrt((n * n).sum(axis=0))
+    band = _BAND * scale
+    sliver = nn <= 0.5 * band * longest  # also duplicate and collinear columns (n = 0)
+    conditioned = 4.0 * _EPS * shorter * 2.0 * math.sqrt(3.0) * scale <= 0.25 * band * nn
+    if not (sliver | conditioned).all():
+        return None
+    keep = ~sliver
+    unit: Array = n[:, keep] / nn[keep]
+    return unit
+
+
+def _directions(terms: _Terms, scale: float) -> tuple[Array, bool, NDArray[np.bool_] | None] | None:
+    """Unit triple normals (3, q) to probe the hull with; None if a thin triple is undecidable.
+
+    Returns (units, repaired, well): the cheap normals of all triples with n != 0 (any
+    direction is a valid probe), plus the recomputed normals of the usable thin triples
+    (``repaired``: there are some); ``well``: the triples that are not thin (None: all).
+    """
+    nrm = terms.normal
+    nn = (nrm * nrm).sum(axis=0)
+    thin_nn = (_NRM_WELL * scale * scale) ** 2
+    if float(nn.min()) >= thin_nn:
+        return nrm / np.sqrt(nn), False, None
+    thin = nn < thin_nn
+    fixed = _thin_triples(terms, np.flatnonzero(thin), scale)
+    if fixed is None:
+        return None
+    nonzero = nn > 0.0
+    units = nrm[:, nonzero] / np.sqrt(nn[nonzero])
+    repaired = fixed.shape[1] > 0
+    if repaired:
+        units = np.concatenate([units, fixed], axis=1)
+    if units.shape[1] == 0:
+        return None
+    return units, repaired, ~thin
+
+
+def _support(terms: _Terms, units: Array) -> tuple[Array, Array, Array]:
+    """(max_j u . m_j, min_j u . m_j, u . s) for every probe direction u (columns of units)."""
+    vals = terms.me.T @ units  # (k + 1, q): reductions over axis 0 are the fast ones
+    top = vals[: terms.k]
+    return top.max(axis=0), top.min(axis=0), vals[terms.k]
+
+
+def _ferrari_canny_fast(terms: _Terms, scale: float) -> float | None:
+    """Ferrari-Canny epsilon of a surely full-dimensional hull from the triple planes.
+
+    For 0 inside, epsilon is the inradius about 0, min over unit u of the support value
+    h(u) = max_j u . m_j: every direction gives h(u) >= epsilon and the facet normals, all
+    among the triple normals +-n, attain it. So epsilon = min over triples and both signs of
+    h(+-n/|n|), with no facet test; a direction error only raises a facet's value, and thin
+    triples get accurate planes or are dropped (:func:`_thin_triples`). A positive minimum
+    means 0 is strictly inside; a negative one that 0 is outside, where epsilon =
+    -dist(0, hull) (:func:`_dist_origin_hull`). None (Qhull decides) when a thin triple is
+    undecidable, or |epsilon| <= _DECIDE * scale (0 near the boundary).
+    """
+    probe = _directions(terms, scale)
+    if probe is None:
+        return None
+    units, repaired, well = probe
+    hi, lo, _ = _support(terms, units)
+    eps = min(float(hi.min()), -float(lo.max()))
+    if eps > _DECIDE * scale:
+        return eps
+    if eps >= -_DECIDE * scale or repaired:
+        return None
+    return 0.0 - _dist_origin_hull(terms, well)
+
+
+def _closure_deep(terms: _Terms, scale: float) -> tuple[float, float] | None:
+    """(epsilon, t*) when 0 is certainly deep inside the hull (epsilon > _CERT * scale).
+
+    epsilon as in :func:`_ferrari_canny_fast`. Then every reference rank test passes for
+    certain: the ball B(0, eps) in the hull gives every direction a spread >= 2 eps, so
+    sigma_3(centred columns) >= sqrt(2) eps, sigma_3(M) >= that, and sigma_4([M; 1']) >=
+    0.6 eps / max(1, |mean column|) > 1e-9. And the LP is a ray shot: with w = t 1 + y the
+    constraints say -lambda s in conv(columns), lambda = t / (1 - k t), so
+    t* = lambda* / (1 + k lambda*) with lambda* the exit parameter of the ray -lambda s; each
+    probe direction u with u . s < 0 bounds lambda <= h(u) / |u . s| (a facet normal
+    attains it), whence t* = 1 / (k + max over +-u of |u . s| / h(+-u)).
+    """
+    probe = _directions(terms, scale)
+    if probe is None:
+        return None
+    hi, lo, us = _support(terms, probe[0])
+    eps = min(float(hi.min()), -float(lo.max()))
+    if not eps > _CERT * scale:
+        return None
+    # u . s < 0: the +u bound |u . s| / h(u); u . s >= 0: the -u bound u . s / h(-u), h(-u) = -lo
+    q = float((us / np.where(us < 0.0, hi, lo)).min())  # = -max |u . s| / h
+    return eps, 1.0 / (terms.k - q)
+
+
+def _ferrari_canny_qhull(columns: Array, tol: Tolerances) -> float:
+    """Reference Ferrari-Canny epsilon: Qhull facets, flat hulls in their affine span."""
     pts = np.asarray(columns, dtype=np.float64).T
     centre = pts.mean(axis=0)
     centred = pts - centre
@@ -321,6 +597,60 @@ def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
     return 0.0 - math.hypot(h, d_in)
 
 
+def _ferrari_canny_terms(terms: _Terms, scale: float, affine3: bool, tol: Tolerances) -> float:
+    """Epsilon by the triple planes when decidable, else by Qhull; strict self-check."""
+    eps = _ferrari_canny_fast(terms, scale) if affine3 else None
+    if eps is None:
+        return _ferrari_canny_qhull(terms.m, tol)
+    return _fc_check(terms.m, eps, tol)
+
+
+def _fc_check(m: Array, eps: float, tol: Tolerances) -> float:
+    """Under tol.strict: eps against the Qhull reference (GeometryError if they differ)."""
+    if tol.strict:
+        ref = _ferrari_canny_qhull(m, tol)
+        if abs(ref - eps) > 1e3 * tol.fc_eps * max(1.0, abs(ref)):
+            raise GeometryError(f"hull self-check failed: triples {eps!r} vs Qhull {ref!r}")
+    return eps
+
+
+def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
+    """Signed distance from 0 to the boundary of conv(columns) (MECHANICS.md §9).
+
+    Parameters
+    ----------
+    columns : (3, m) float
+        Wrench matrix M.
+    tol : Tolerances
+        ``fc_rank_tol`` decides whether the hull is flat (affine rank < 3).
+
+    Returns
+    -------
+    float
+        > 0: radius of the largest ball about 0 inside the hull; < 0: minus the
+        distance from 0 to the hull; 0: 0 on the boundary (or inside a flat hull).
+
+    Notes
+    -----
+    For 4 <= m <= 16 columns of a clearly full-dimensional hull, epsilon comes from the
+    support values in the directions of all column-triple normals (batched numpy); Qhull
+    decides everything else (flat hulls, undecidable thin triples, 0 within 1e-8 of the
+    boundary, m > 16).
+    """
+    m = np.asarray(columns, dtype=np.float64)
+    if m.ndim == 2 and m.shape[0] == 3 and 4 <= m.shape[1] <= _MAX_ENUM:
+        terms = _Terms(_with_sum(m))
+        scale = _scale(terms)
+        affine3 = _fast_ranks(terms, scale, tol)[1]
+        return _ferrari_canny_terms(terms, scale, affine3, tol)
+    return _ferrari_canny_qhull(m, tol)
+
+
+def _rank_svd(m: Array, tol: Tolerances) -> int:
+    sv = np.linalg.svd(m, compute_uv=False)
+    return int(np.sum(sv > tol.fc_rank_tol * max(float(sv[0]), 1.0)))
+
+
 def form_closure(
     points: Points2D, normals: Points2D, rho: float, tol: Tolerances = DEFAULT_TOL
 ) -> FormClosureResult:
@@ -340,16 +670,45 @@ def form_closure(
     Returns
     -------
     FormClosureResult
+
+    Notes
+    -----
+    For 4 <= m <= 16 contacts with 0 deep inside the wrench hull (the usual grasp), one batch
+    of per-triple normals gives epsilon, t* (a ray shot) and certifies rank 3
+    (:func:`_closure_deep`). Otherwise the rank comes from cheap bounds or the SVD, t* from
+    the basis enumeration or HiGHS, epsilon from the triple planes or Qhull
+    (docs/mechanics.md B1).
     """
-    m = wrench_matrix(points, normals, rho)
-    if m.shape[1] == 0:
+    me = _wrench_columns(points, normals, rho)
+    k = me.shape[1] - 1
+    if k == 0:
         return FormClosureResult(ok=False, rank=0, lp_t=0.0, margin=-math.inf)
-    sv = np.linalg.svd(m, compute_uv=False)
-    rank = int(np.sum(sv > tol.fc_rank_tol * max(float(sv[0]), 1.0)))
-    t_star = lp_t(m, tol)
-    margin = ferrari_canny(m, tol)
+    m = me[:, :k]
+    if 3 <= k <= _MAX_ENUM:
+        terms = _Terms(me)
+        scale = _scale(terms)
+        deep = _closure_deep(terms, scale) if k >= 4 else None
+        if deep is not None:
+            margin = _fc_check(m, deep[0], tol)
+            t_star = _lp_check(m, deep[1], tol)
+            rank = 3
+        else:
+            rank3, affine3, lp4 = _fast_ranks(terms, scale, tol)
+            rank = 3 if rank3 else _rank_svd(m, tol)
+            t_star = _lp_value(terms, _lp_rank4(terms, lp4, tol), tol)
+            margin = _ferrari_canny_terms(terms, scale, affine3, tol)
+    else:
+        rank = _rank_svd(m, tol)
+        t_star = lp_t(m, tol)
+        margin = ferrari_canny(m, tol)
     ok = rank == 3 and t_star > tol.fc_lp_t and margin > tol.fc_eps
     return FormClosureResult(ok=ok, rank=rank, lp_t=t_star, margin=margin)
+
+
+def _rows2(x: Points2D) -> Array:
+    """float64 (m, 2) view of x (``reshape(-1, 2)`` only when it is not already (m, 2))."""
+    arr = np.asarray(x, dtype=np.float64)
+    return arr if arr.ndim == 2 and arr.shape[1] == 2 else arr.reshape(-1, 2)
 
 
 def eps_final(
@@ -371,19 +730,18 @@ def eps_final(
     EpsFinalResult
         ``ok`` iff every distance >= eps; ``margin`` = min distance - eps.
     """
-    p = np.asarray(points, dtype=np.float64).reshape(-1, 2)
-    a = np.asarray(edge_starts, dtype=np.float64).reshape(-1, 2)
-    b = np.asarray(edge_ends, dtype=np.float64).reshape(-1, 2)
+    p, a, b = _rows2(points), _rows2(edge_starts), _rows2(edge_ends)
     if not (p.shape == a.shape == b.shape):
         raise GeometryError(f"shape mismatch: points {p.shape}, edges {a.shape}/{b.shape}")
     ab = b - a
-    length = np.linalg.norm(ab, axis=1)
+    length = np.hypot(ab[:, 0], ab[:, 1])
     if (length <= 0.0).any():
         raise GeometryError("degenerate edge in eps_final")
-    s = np.clip(np.einsum("ij,ij->i", p - a, ab) / length, 0.0, length)
-    dist = np.minimum(s, length - s)
+    s = ((p - a) * ab) @ _ONES2 / length  # along-edge abscissa
+    # min(clamp(s, 0, L), L - clamp(s, 0, L)) == max(min(s, L - s), 0)
+    dist = np.maximum(np.minimum(s, length - s), 0.0)
     dist.setflags(write=False)
     if len(dist) == 0:
         return EpsFinalResult(ok=True, margin=math.inf, distances=dist)
-    margin = float(dist.min()) - eps
-    return EpsFinalResult(ok=bool((dist >= eps).all()), margin=margin, distances=dist)
+    d_min = float(dist.min())
+    return EpsFinalResult(ok=d_min >= eps, margin=d_min - eps, distances=dist)

@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from core.closure import (
     _lp_t_highs,
@@ -173,3 +175,102 @@ def test_verdict_and_margins_invariant_under_rotation_about_p() -> None:
         assert res.ok == ref.ok and res.rank == ref.rank
         assert res.lp_t == pytest.approx(ref.lp_t, abs=1e-9)
         assert res.margin == pytest.approx(ref.margin, abs=1e-9)
+
+
+# ----------------------------------------------------------------- fast path vs references
+
+
+def _reference_lp_t(m: np.ndarray) -> float:
+    """max(t*, 0) by scipy linprog (HiGHS), built here independently of core.closure."""
+    from scipy.optimize import linprog
+
+    k = m.shape[1]
+    c = np.zeros(k + 1)
+    c[-1] = -1.0  # maximise t
+    a_eq = np.vstack([np.hstack([m, np.zeros((3, 1))]), np.append(np.ones(k), 0.0)])
+    a_ub = np.hstack([-np.eye(k), np.ones((k, 1))])  # t - w_j <= 0
+    bounds = [(0.0, None)] * (k + 1)  # t >= 0: the reported value is max(t*, 0)
+    tight = {"primal_feasibility_tolerance": 1e-10, "dual_feasibility_tolerance": 1e-10}
+    res = None
+    for options in (tight, None):  # HiGHS' default 1e-7 tolerances move t* by ~1e-7 relative
+        res = linprog(
+            c,
+            A_ub=a_ub,
+            b_ub=np.zeros(k),
+            A_eq=a_eq,
+            b_eq=[0, 0, 0, 1],
+            bounds=bounds,
+            options=options,
+        )
+        if res.status in (0, 2):  # solved / infeasible (0 outside the hull)
+            break
+    assert res is not None
+    if res.status != 0:  # infeasible, or HiGHS "model status unknown, primal infeasible"
+        assert res.status == 2 or "primal_status is Infeasible" in res.message, res.message
+        return 0.0
+    return max(-float(res.fun), 0.0)
+
+
+def _reference_epsilon(m: np.ndarray) -> float:
+    """Ferrari-Canny epsilon from scipy ConvexHull facets; outside: brute-force distance."""
+    from scipy.spatial import ConvexHull
+
+    pts = m.T
+    hull = ConvexHull(pts)
+    offsets = hull.equations[:, 3]
+    if (offsets < 0.0).all():
+        return float(np.min(-offsets))
+    best = math.inf
+    for tri in pts[hull.simplices]:  # exact distance to each facet triangle, via a tiny QP
+        a, b, c = tri
+        e = np.column_stack([b - a, c - a])
+        best = min(best, *(float(np.linalg.norm(x)) for x in tri))
+        for p0, p1 in ((a, b), (b, c), (c, a)):
+            d = p1 - p0
+            s = float(np.clip(-(p0 @ d) / (d @ d), 0.0, 1.0))
+            best = min(best, float(np.linalg.norm(p0 + s * d)))
+        uv = np.linalg.lstsq(e, -a, rcond=None)[0]
+        if uv.min() >= 0.0 and uv.sum() <= 1.0:
+            best = min(best, float(np.linalg.norm(a + e @ uv)))
+    return -best
+
+
+def _random_contacts(seed: int, kind: str) -> tuple[np.ndarray, np.ndarray, float]:
+    """Jaw-like contact sets: segment endpoints sharing their edge normal (MECHANICS §9)."""
+    rng = np.random.default_rng(seed)
+    nseg = int(rng.integers(2, 9))
+    if kind == "polygon":  # segments on the edges of a random convex polygon, normals inward
+        ang = np.sort(rng.uniform(0.0, 2.0 * math.pi, int(rng.integers(3, 10))))
+        v = np.c_[np.cos(ang), np.sin(ang)] * rng.uniform(20.0, 100.0)
+        pts, nrm = [], []
+        for _ in range(nseg):
+            e = int(rng.integers(len(v)))
+            a, b = v[e], v[(e + 1) % len(v)]
+            u = (b - a) / np.linalg.norm(b - a)
+            s = np.sort(rng.uniform(0.0, 1.0, 2))
+            if rng.random() < 0.3:  # tiny segment: two nearly coincident wrench columns
+                s[1] = s[0] + 10.0 ** rng.uniform(-9.0, -4.0)
+            pts += [a + s[0] * (b - a), a + s[1] * (b - a)]
+            nrm += [np.array([-u[1], u[0]])] * 2
+        return np.array(pts), np.array(nrm), float(np.linalg.norm(v, axis=1).max())
+    th = rng.uniform(0.0, 2.0 * math.pi, nseg).repeat(2)
+    if kind == "axis":  # normals on the axes: many exactly coplanar wrench columns
+        th = np.round(th / (math.pi / 2.0)) * (math.pi / 2.0)
+    pts = rng.normal(size=(2 * nseg, 2)) * rng.uniform(1.0, 50.0)
+    return pts, np.c_[np.cos(th), np.sin(th)], float(rng.uniform(5.0, 60.0))
+
+
+@settings(max_examples=30, deadline=None, derandomize=True)
+@given(seed=st.integers(0, 2**32 - 1), kind=st.sampled_from(["polygon", "free", "axis"]))
+def test_fast_form_closure_equals_linprog_and_convex_hull(seed: int, kind: str) -> None:
+    """The batched triple-plane path gives the LP and hull values of the references (1e-9)."""
+    pts, nrm, rho = _random_contacts(seed, kind)
+    res = form_closure(pts, nrm, rho)
+    m = wrench_matrix(pts, nrm, rho)
+    assert res.lp_t == pytest.approx(_reference_lp_t(m), rel=1e-9, abs=1e-12)
+    assert lp_t(m) == pytest.approx(res.lp_t, rel=1e-9, abs=1e-12)
+    if np.linalg.svd(m.T - m.T.mean(axis=0), compute_uv=False)[-1] > 1e-6:  # full-dim hull
+        ref = _reference_epsilon(m)
+        assert res.margin == pytest.approx(ref, rel=1e-9, abs=1e-12)
+        assert ferrari_canny(m) == pytest.approx(ref, rel=1e-9, abs=1e-12)
+    assert res.ok == (res.rank == 3 and res.lp_t > 1e-9 and res.margin > 1e-9)
