@@ -70,6 +70,8 @@ class PartGeometry:
     psi : (n,) rad, body direction angle of edge e_i = v_i -> v_{i+1}.
     length : (n,) mm. d : (n,) mm, line offset d_i = v_i x u_i >= 0.
     rho : mm, max_j |v_j|. x2 : mm, abscissa of v_2. theta_land : rad.
+    vertices_final : (n, 2) mm, R(theta_f) v_j in W at the final grasp (read-only, computed once
+    by ``part_geometry``; None when built directly, then ``final_vertices`` computes it).
     """
 
     vertices: Points2D
@@ -83,6 +85,7 @@ class PartGeometry:
     rho: float
     x2: float
     theta_land: float
+    vertices_final: Points2D | None = None
 
     @property
     def n(self) -> int:
@@ -90,7 +93,9 @@ class PartGeometry:
         return int(self.vertices.shape[0])
 
     def final_vertices(self) -> Points2D:
-        """(n, 2) vertices at the final grasp in W, R(theta_f) v_j."""
+        """(n, 2) vertices at the final grasp in W, R(theta_f) v_j (read-only when precomputed)."""
+        if self.vertices_final is not None:
+            return self.vertices_final
         return rotate(self.vertices, self.theta_f)
 
     def edge_line(self, i: int, theta: float) -> tuple[Vec2, Vec2, Vec2]:
@@ -102,28 +107,40 @@ class PartGeometry:
 
 
 def part_geometry(vertices: Points2D, com: Vec2, theta_f: float) -> PartGeometry:
-    """Build PartGeometry from body-frame vertices (assumed valid, MECHANICS §1.1)."""
+    """Build PartGeometry from body-frame vertices (assumed valid, MECHANICS §1.1).
+
+    The edge vectors and the vertices share one (2n, 2) array so that one ``hypot`` and one
+    ``arctan2`` call give length, r and psi, alpha (numpy's vectorised results do not depend on
+    the position in the array, so the values equal separate calls).
+    """
     v = np.asarray(vertices, dtype=np.float64)
-    e = _next(v) - v
-    length = np.hypot(e[:, 0], e[:, 1])
-    psi = np.arctan2(e[:, 1], e[:, 0])
-    u = e / length[:, None]
-    d = cross2(v, u)
-    r = np.hypot(v[:, 0], v[:, 1])
-    alpha = np.arctan2(v[:, 1], v[:, 0])
-    theta_land = math.pi - float(np.max(alpha[1:])) if len(v) > 1 else math.nan
+    n = len(v)
+    ev = np.concatenate((v[1:], v[:1], v))
+    ev[:n] -= v  # rows e_i = v_{i+1} - v_i, then the vertices
+    evx, evz = ev.T
+    h = np.hypot(evx, evz)
+    ang = np.arctan2(evz, evx)
+    h.setflags(write=False)  # the views below inherit it
+    ang.setflags(write=False)
+    length, r, psi, alpha = h[:n], h[n:], ang[:n], ang[n:]
+    d = cross2(v, ev[:n] / length[:, None])
+    d.setflags(write=False)
+    theta_land = math.pi - max(alpha.tolist()[1:]) if n > 1 else math.nan
+    vf = v @ rotation(float(theta_f)).T  # = rotate(v, theta_f)
+    vf.setflags(write=False)
     return PartGeometry(
         vertices=_ro(v),
         com=_ro(np.asarray(com, dtype=np.float64)),
         theta_f=float(theta_f),
-        r=_ro(r),
-        alpha=_ro(alpha),
-        psi=_ro(psi),
-        length=_ro(length),
-        d=_ro(d),
+        r=r,
+        alpha=alpha,
+        psi=psi,
+        length=length,
+        d=d,
         rho=float(r.max()),
         x2=float(v[1, 0]),
         theta_land=theta_land,
+        vertices_final=vf,
     )
 
 
@@ -216,20 +233,23 @@ def jaw_extreme_abscissa(pieces: Sequence[Points2D], z: Array, side: str) -> Arr
 # piecewise-linear ||.||_1 over Q is attained at a vertex of Q cut by the coordinate planes:
 # a w_k, a point where a segment [w_a, w_b] crosses a plane x_j = 0, a point where a triangle
 # (w_a, w_b, w_c) meets an axis, or the origin when 0 is in Q (docs/mechanics.md §J). Every
-# candidate lies in Q, so the minimum over candidates is exact.
+# candidate lies in Q, so the minimum over candidates is exact. All three kinds are written with
+# the pair cross products C = w_a x w_b (docs/mechanics.md §J for the identities).
 _PAIRS = np.array(list(itertools.combinations(range(6), 2)))  # (15, 2)
 _TRIPLES = np.array(list(itertools.combinations(range(6), 3)))  # (20, 3)
-_TETRA = np.array(list(itertools.combinations(range(6), 4)))  # (15, 4)
-_TIDX = {tuple(t): a for a, t in enumerate(_TRIPLES.tolist())}
-# barycentric numerators of the origin in tetra (a, b, c, d): T[bcd], -T[acd], T[abd], -T[abc]
-_TET_TRI = np.array(
-    [
-        [_TIDX[(b, c, d)], _TIDX[(a, c, d)], _TIDX[(a, b, d)], _TIDX[(a, b, c)]]
-        for a, b, c, d in _TETRA
-    ]
+_PIDX = {tuple(q): a for a, q in enumerate(_PAIRS.tolist())}
+# pair ids of the edges (a, b), (b, c), (a, c) of every triangle a < b < c, concatenated (60,)
+_TRI_EDGES = np.array(
+    [_PIDX[(a, b)] for a, b, _ in _TRIPLES]
+    + [_PIDX[(b, c)] for _, b, c in _TRIPLES]
+    + [_PIDX[(a, c)] for a, _, c in _TRIPLES]
 )
-_TET_SGN = np.array([1.0, -1.0, 1.0, -1.0])
-_AX_OTHER = np.array([[1, 2], [0, 2], [0, 1]])
+_CYC = np.array([0, 1, 2, 0, 1, 2, 0])[:, None]  # coordinates 0, 1, 2 repeated cyclically
+_PA, _PB = _PAIRS[:, 0][None, :], _PAIRS[:, 1][None, :]
+_TRI_A = (np.array([1, 2, 0])[:, None], _TRIPLES[:, 0][None, :])  # coords (1, 2, 0) of vertex a
+# points per block: larger (3, 60, p) temporaries (> ~128 KB) are mmap-allocated and page-faulted
+# on every call (130 points in one block: 0.29 ms, in two blocks: 0.16 ms)
+_JAM_BLOCK = 65
 
 
 def jam_margin(w: Array) -> Array:
@@ -237,43 +257,66 @@ def jam_margin(w: Array) -> Array:
 
     Parameters
     ----------
-    w : (p, 6, 3) wrenches (f_x, f_z, (r x f)/rho), ||f||_2 = 1.
+    w : (p, 6, 3) wrenches (f_x, f_z, (r x f)/rho), ||f||_2 = 1. Evaluated in the layout
+        (3, 6, p); a (p, 6, 3) view of a C-contiguous (3, 6, p) array is used without a copy.
 
     Returns
     -------
     (p,) m_jam >= 0 (0 iff 0 is in conv{w}); equal to the LP value (tests compare with HiGHS).
+
+    Notes
+    -----
+    With C = w_a x w_b for the 15 pairs: the crossing of [w_a, w_b] with x_j = 0 (w_a,j w_b,j
+    < 0; a touching end is a vertex candidate) has ||x||_1 = (|C_j+1| + |C_j+2|) / |w_a,j -
+    w_b,j|. Axis j meets triangle (a, b, c) iff the j-components of C_ab, C_bc, C_ca are not of
+    mixed sign and not all zero (the projected triangle contains the origin), at x_j = T / N_j
+    with T = w_a . C_bc and N = C_ab + C_bc + C_ca = (w_b - w_a) x (w_c - w_a). The axis meets
+    Q in [min x_j, max x_j] over those triangles (Q's boundary facets are among them), so 0 is
+    in Q iff some axis has min x_j <= 0 <= max x_j, and otherwise the triangle candidates reduce
+    to min(|min x_j|, |max x_j|).
     """
-    # coordinate-major layout (3, p, 6): every step below works on contiguous (p, k) planes
-    wt = np.ascontiguousarray(np.asarray(w, dtype=np.float64).transpose(2, 0, 1))
-    best = np.abs(wt).sum(axis=0).min(axis=1)  # vertices
-    # segments crossing x_j = 0: s_j = a_j / (a_j - b_j), point a + s_j (b - a)
-    wa, wb = wt[:, :, _PAIRS[:, 0]], wt[:, :, _PAIRS[:, 1]]  # (3, p, 15)
-    dab = wb - wa
-    ok = (wa * wb) <= 0.0
-    sj = np.where(ok, wa / np.where(ok & (dab != 0.0), -dab, 1.0), 0.0)  # (3 planes, p, 15)
-    l1 = np.abs(wa[None, :, :, :] + sj[:, None, :, :] * dab[None, :, :, :]).sum(axis=1)
-    best = np.minimum(best, np.where(ok, l1, np.inf).min(axis=(0, 2)))
-    # triangles meeting axis j (the other two coordinates q, r vanish), all three axes at once
-    ta, tb, tc = wt[:, :, _TRIPLES[:, 0]], wt[:, :, _TRIPLES[:, 1]], wt[:, :, _TRIPLES[:, 2]]
-    e1, e2 = tb - ta, tc - ta  # (3, p, 20)
-    q, r = _AX_OTHER[:, 0], _AX_OTHER[:, 1]
-    e1q, e1r, e2q, e2r, taq, tar = e1[q], e1[r], e2[q], e2[r], ta[q], ta[r]  # (3 axes, p, 20)
-    det = e1q * e2r - e1r * e2q
-    nz = det != 0.0
-    dd = np.where(nz, det, 1.0)
-    beta = (tar * e2q - taq * e2r) / dd
-    gam = (e1r * taq - e1q * tar) / dd
-    inside = nz & (beta >= 0.0) & (gam >= 0.0) & (beta + gam <= 1.0)
-    xj = np.abs(ta + beta * e1 + gam * e2)  # component j of the crossing point on axis j
-    best = np.minimum(best, np.where(inside, xj, np.inf).min(axis=(0, 2)))
-    # origin inside a tetrahedron (Caratheodory): m_jam = 0
-    tri = (
-        ta[0] * (tb[1] * tc[2] - tb[2] * tc[1])
-        - ta[1] * (tb[0] * tc[2] - tb[2] * tc[0])
-        + ta[2] * (tb[0] * tc[1] - tb[1] * tc[0])
-    )  # (p, 20)
-    lam = tri[:, _TET_TRI] * _TET_SGN  # (p, 15, 4)
-    lmin, lmax = lam.min(axis=2), lam.max(axis=2)  # all >= 0 / all <= 0 / not all zero
-    inside0 = ((lmin >= 0.0) | (lmax <= 0.0)) & ((lmin != 0.0) | (lmax != 0.0))
-    out: Array = np.where(inside0.any(axis=1), 0.0, best)
-    return out
+    w = np.asarray(w, dtype=np.float64)
+    if w.shape[0] > _JAM_BLOCK + _JAM_BLOCK // 4:  # keep every temporary below ~100 KB
+        parts = [jam_margin(w[j : j + _JAM_BLOCK]) for j in range(0, w.shape[0], _JAM_BLOCK)]
+        return np.concatenate(parts)
+    wt = np.ascontiguousarray(w.transpose(2, 1, 0))  # (3, 6, p)
+    p = wt.shape[2]
+    best: Array = np.abs(wt).sum(axis=0).min(axis=0)  # vertices
+    wa, wb = wt[_CYC, _PA], wt[_CYC, _PB]  # (7, 15, p): coordinates 0, 1, 2, 0, 1, 2, 0
+    c = wa[2:6] * wb[3:7]
+    c -= wa[3:7] * wb[2:6]  # (4, 15, p): components 1, 2, 0, 1 of C = w_a x w_b
+    # segments crossing x_j = 0, j = 0, 1, 2 (rows of a3, b3 and of num)
+    a3, b3 = wa[:3], wb[:3]
+    cross = a3 * b3 < 0.0
+    ac = np.abs(c)
+    num = ac[0:3] + ac[1:4]  # |C_j+1| + |C_j+2|
+    den = a3 - b3
+    np.abs(den, out=den)
+    seg = np.empty((3, 15, p))
+    seg.fill(np.inf)
+    np.divide(num, den, out=seg, where=cross)
+    np.minimum(best, seg.reshape(-1, p).min(axis=0), out=best)
+    # triangles meeting the axes (rows: axes 1, 2, 0 with the components of c)
+    g = c[:3, _TRI_EDGES]  # (3, 60, p): C_ab | C_bc | C_ac per triangle
+    pos, neg = g > 0.0, g < 0.0
+    anyp = pos[:, :20] | pos[:, 20:40]
+    anyp |= neg[:, 40:]  # C_ca = -C_ac
+    anyn = neg[:, :20] | neg[:, 20:40]
+    anyn |= pos[:, 40:]
+    inside = anyp ^ anyn  # some nonzero orientation and no sign mix
+    y = g[:, 20:40]
+    n = g[:, :20] + y
+    n -= g[:, 40:]  # N = C_ab + C_bc + C_ca (nonzero where inside)
+    ta = wt[_TRI_A]  # (3, 20, p)
+    tt = (ta * y).sum(axis=0)  # T = w_a . (w_b x w_c)
+    tq = np.empty((3, 20, p))
+    tq.fill(np.nan)
+    np.divide(tt, n, out=tq, where=inside)  # x_j of the crossing; NaN where the axis misses
+    lo = np.fmin.reduce(tq, axis=1)
+    hi = np.fmax.reduce(tq, axis=1)
+    origin = ((lo <= 0.0) & (hi >= 0.0)).any(axis=0)
+    np.abs(lo, out=lo)
+    np.abs(hi, out=hi)
+    np.minimum(best, np.fmin.reduce(np.fmin(lo, hi), axis=0, initial=np.inf), out=best)
+    best[origin] = 0.0
+    return best

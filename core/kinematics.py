@@ -80,60 +80,89 @@ def contact_edges(geom: PartGeometry, z: float, theta: Array, side: Side) -> Arr
     return np.asarray(idx, dtype=np.intp)
 
 
-def _contact_edges_both(
-    geom: PartGeometry, za: float, za2: float, theta: Array
-) -> tuple[Array, Array]:
-    """``contact_edges`` of A (right, height za) and A' (left, za2) at the same angles, from one
-    evaluation of V and sin phi (row-wise identical to two ``contact_edges`` calls)."""
-    th = np.atleast_1d(np.asarray(theta, dtype=np.float64))
-    vv = vertex_functions(geom, th)
-    v0, v1 = vv, np.concatenate([vv[:, 1:], vv[:, :1]], axis=1)
-    sphi = np.sin(geom.psi[None, :] + th[:, None])
-    ok_r = (sphi > 0) & (v0 <= za) & (za <= v1)
-    ok_l = (sphi < 0) & (v1 <= za2) & (za2 <= v0)
-    i = np.where(ok_r.any(axis=1), ok_r.argmax(axis=1), -1)
-    k = np.where(ok_l.any(axis=1), ok_l.argmax(axis=1), -1)
-    return np.asarray(i, dtype=np.intp), np.asarray(k, dtype=np.intp)
+def _edges_at(
+    v: tuple[list[float], list[float], list[float]], za: float, za2: float, t: float
+) -> tuple[int, int]:
+    """(i, k): contact edges of A (right chain, height za) and A' (left chain, za2) at one theta.
+
+    Scalar twin of ``contact_edges`` (plain floats; n is small, one theta at a time): V_j and
+    sin phi_j are the same IEEE operations as the vectorised form (sin t * x_j + cos t * z_j;
+    numpy's float64 sin equals math.sin here, checked on 10^5 random angles), so the edges are
+    the same, including the lower-index tie rule at a switch.
+    """
+    xs, zs, psi = v
+    n = len(xs)
+    st, ct = math.sin(t), math.cos(t)
+    vv = [st * xj + ct * zj for xj, zj in zip(xs, zs, strict=True)]
+    i = k = -1
+    for j in range(n):
+        v0, v1 = vv[j], vv[j + 1 if j + 1 < n else 0]
+        if i < 0 or k < 0:
+            sp = math.sin(psi[j] + t)
+            if i < 0 and sp > 0 and v0 <= za <= v1:
+                i = j
+            if k < 0 and sp < 0 and v1 <= za2 <= v0:
+                k = j
+    return i, k
 
 
-def _in_range(th: Array, theta_f: float) -> Array:
-    th = np.mod(th, 2 * math.pi)
-    th = np.where(th > 2 * math.pi - 1e-13, th - 2 * math.pi, th)
-    return th[(th >= 0.0) & (th <= theta_f)]
+_TWO_PI = 2 * math.pi
+_WRAP = 2 * math.pi - 1e-13
+
+
+def _wrap(t: float) -> float:
+    """t mod 2 pi, with values within 1e-13 below 2 pi mapped to just below 0 (round-off)."""
+    t = t % _TWO_PI  # Python's float % equals np.mod (same fmod + sign rule)
+    return t - _TWO_PI if t > _WRAP else t
+
+
+def _switch_list(
+    r: list[float], alpha: list[float], z: float, theta_f: float
+) -> list[tuple[float, int]]:
+    """Sorted [(theta*, j)] of ``switch_angles`` as plain floats (§2.3)."""
+    rows: list[tuple[float, int]] = []
+    for j, (rj, aj) in enumerate(zip(r, alpha, strict=True)):
+        if rj <= 0.0 or z > rj:
+            continue
+        a = math.asin(min(1.0, z / rj))
+        for th in (a - aj, math.pi - a - aj):
+            th = _wrap(th)
+            if 0.0 <= th <= theta_f:
+                rows.append((th, j))
+    rows.sort()
+    return rows
 
 
 def switch_angles(geom: PartGeometry, z: float, theta_f: float) -> Array:
     """(s, 2) [theta*, j] with V_j(theta*) = z for every vertex j, theta* in [0, theta_f] (§2.3)."""
-    rows: list[tuple[float, int]] = []
-    for j in range(geom.n):
-        r = float(geom.r[j])
-        if r <= 0.0 or z > r:
-            continue
-        a = math.asin(min(1.0, z / r))
-        for th in _in_range(np.array([a - geom.alpha[j], math.pi - a - geom.alpha[j]]), theta_f):
-            rows.append((float(th), j))
-    return np.array(sorted(rows), dtype=np.float64).reshape(-1, 2)
+    rows = _switch_list(geom.r.tolist(), geom.alpha.tolist(), z, theta_f)
+    return np.array(rows, dtype=np.float64).reshape(-1, 2)
 
 
-def _edge_zeros(geom: PartGeometry, edge: int, z: float, lo: float, hi: float) -> list[float]:
-    """Angles in (lo, hi) where X_edge = 0 or h_edge = 0 at height z (regime boundaries, §3)."""
+def _edge_zeros(
+    psi: float, d: float, z: float, lo: float, hi: float, theta_f: float
+) -> list[float]:
+    """Angles in (lo, hi) where X = 0 or h = 0 of the edge (psi, d) at height z (§3)."""
     out: list[float] = []
-    d = float(geom.d[edge])
     for c in ((-d / z) if z > 0 else math.nan, (-z / d) if d > 0 else math.nan):
         if not (-1.0 <= c <= 1.0):
             continue
         a = math.acos(c)
-        th = _in_range(np.array([a, -a]) - geom.psi[edge], geom.theta_f)
-        out.extend(float(t) for t in th if lo + _MERGE < t < hi - _MERGE)
+        for t in (a - psi, -a - psi):
+            t = _wrap(t)
+            if 0.0 <= t <= theta_f and lo + _MERGE < t < hi - _MERGE:
+                out.append(t)
     return out
 
 
-def _clean(cuts: list[float], theta_f: float) -> Array:
-    inner = np.unique(np.array(cuts, dtype=np.float64))
-    inner = inner[(inner > _MERGE) & (inner < theta_f - _MERGE)]
-    if len(inner) > 1:
-        inner = inner[np.concatenate([[True], np.diff(inner) > _MERGE])]
-    return np.concatenate([[0.0], inner, [theta_f]])
+def _clean(cuts: list[float], theta_f: float) -> list[float]:
+    """[0, sorted distinct inner cuts, theta_f]: cuts within _MERGE of 0, theta_f or of the
+    previous cut are dropped (the same rule as np.unique + np.diff on the sorted cuts)."""
+    inner = [t for t in sorted(set(cuts)) if _MERGE < t < theta_f - _MERGE]
+    out = [0.0]
+    out.extend(t for j, t in enumerate(inner) if j == 0 or t - inner[j - 1] > _MERGE)
+    out.append(theta_f)
+    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -236,52 +265,58 @@ class ContactKinematics:
 
 
 def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinematics:
-    """Regimes and switches of the contact pair A (jaw R) and A' (jaw L), §2.2-§2.3, §3."""
+    """Regimes and switches of the contact pair A (jaw R) and A' (jaw L), §2.2-§2.3, §3.
+
+    Scalar work on plain floats (n vertices, a few breakpoints): the same operations as the
+    vectorised forms ``switch_angles`` / ``contact_edges`` / ``edge_abscissa`` /
+    ``normal_line_height``, hence the same regimes (docs/mechanics.md §K).
+    """
     theta_f = geom.theta_f
     za, za2 = float(a[1]), float(a2[1])
-    sw_a, sw_a2 = switch_angles(geom, za, theta_f), switch_angles(geom, za2, theta_f)
+    xs, zs = geom.vertices[:, 0].tolist(), geom.vertices[:, 1].tolist()
+    psi, dd = geom.psi.tolist(), geom.d.tolist()
+    r, alpha = geom.r.tolist(), geom.alpha.tolist()
+    v = (xs, zs, psi)
     # pass 1: switch angles (edges constant between them); pass 2: zeros of X and h of the
     # edges actually in contact on each piece (signs constant between them)
     # keep only the switch angles where the contact edge really changes (or contact is lost)
     keep: list[float] = []
-    probes: tuple[tuple[Array, float, Side], ...] = ((sw_a, za, "right"), (sw_a2, za2, "left"))
-    for sw, z, side in probes:
-        if len(sw):
-            th = sw[:, 0]
-            # one call for both one-sided probes (rows are independent)
-            probe = np.concatenate([np.maximum(th - _PROBE, 0.0), np.minimum(th + _PROBE, theta_f)])
-            ba = contact_edges(geom, z, probe, side)
-            keep += th[ba[: len(th)] != ba[len(th) :]].tolist()
+    for z, side in ((za, 0), (za2, 1)):
+        for th, _ in _switch_list(r, alpha, z, theta_f):
+            e0 = _edges_at(v, za, za2, max(th - _PROBE, 0.0))[side]
+            e1 = _edges_at(v, za, za2, min(th + _PROBE, theta_f))[side]
+            if e0 != e1:
+                keep.append(th)
     b0 = _clean(keep, theta_f)
-    m0 = 0.5 * (b0[:-1] + b0[1:])
-    i0, k0 = _contact_edges_both(geom, za, za2, m0)
-    cuts = list(b0[1:-1])
-    for lo, hi, i, k in zip(b0[:-1], b0[1:], i0, k0, strict=True):
+    cuts = b0[1:-1]
+    at: dict[float, tuple[int, int]] = {}  # edges at the piece midpoints (this call only)
+    for lo, hi in itertools.pairwise(b0):
+        m = 0.5 * (lo + hi)
+        i, k = at[m] = _edges_at(v, za, za2, m)
         if i >= 0:
-            cuts += _edge_zeros(geom, int(i), za, lo, hi)
+            cuts += _edge_zeros(psi[i], dd[i], za, lo, hi, theta_f)
         if k >= 0:
-            cuts += _edge_zeros(geom, int(k), za2, lo, hi)
+            cuts += _edge_zeros(psi[k], dd[k], za2, lo, hi, theta_f)
     b = _clean(cuts, theta_f)
-    mids = 0.5 * (b[:-1] + b[1:])
-    ii, kk = _contact_edges_both(geom, za, za2, mids)
     regs: list[Regime] = []
-    for lo, hi, m, i, k in zip(b[:-1], b[1:], mids, ii, kk, strict=True):
+    for lo, hi in itertools.pairwise(b):
+        m = 0.5 * (lo + hi)
+        i, k = at[m] if m in at else _edges_at(v, za, za2, m)
         if i < 0 or k < 0:
-            regs.append(Regime(float(lo), float(hi), int(i), int(k), 0.0, 0.0, 0.0, 0.0))
+            regs.append(Regime(lo, hi, i, k, 0.0, 0.0, 0.0, 0.0))
             continue
-        pi_, pk = geom.psi[i] + m, geom.psi[k] + m
-        xa = float(edge_abscissa(geom.d[i], pi_, za))
-        xa2 = float(edge_abscissa(geom.d[k], pk, za2))
-        ha = float(normal_line_height(geom.d[i], pi_, za))
-        ha2 = float(normal_line_height(geom.d[k], pk, za2))
-        regs.append(
-            Regime(float(lo), float(hi), int(i), int(k), _sgn(xa), -_sgn(xa2), _sgn(ha), _sgn(ha2))
-        )
+        pi_, pk = psi[i] + m, psi[k] + m
+        si, ci, sk, ck = math.sin(pi_), math.cos(pi_), math.sin(pk), math.cos(pk)
+        xa = (dd[i] + za * ci) / si  # edge_abscissa / normal_line_height of §3
+        xa2 = (dd[k] + za2 * ck) / sk
+        ha = (za + dd[i] * ci) / (si * si)
+        ha2 = (za2 + dd[k] * ck) / (sk * sk)
+        regs.append(Regime(lo, hi, i, k, _sgn(xa), -_sgn(xa2), _sgn(ha), _sgn(ha2)))
     switches: list[Switch] = []
+    n = geom.n
     for r0, r1 in itertools.pairwise(regs):
         for name, e0, e1 in (("toppling", r0.i, r1.i), ("pushing", r0.k, r1.k)):
             if e0 != e1 and e0 >= 0 and e1 >= 0:
-                n = geom.n
                 vert = e1 if e1 == (e0 + 1) % n else (e0 if e0 == (e1 + 1) % n else -1)
                 switches.append(Switch(name, vert, r0.hi, e0, e1))
     return ContactKinematics(

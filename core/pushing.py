@@ -17,11 +17,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from core.design import FrictionRange
 from core.geometry import PartGeometry
-from core.kinematics import edge_abscissa, normal_line_height
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = ["InitiationResult", "PushingResult", "initiation_check", "pushing_check"]
@@ -59,7 +56,7 @@ def pushing_check(
     """MECHANICS §7 with A' at height z_a2 on left-chain edge k (at theta = 0)."""
     _ = tol
     phi_k = float(geom.psi[k])
-    x_p = float(edge_abscissa(geom.d[k], np.array(phi_k), z_a2))
+    x_p = (float(geom.d[k]) + z_a2 * math.cos(phi_k)) / math.sin(phi_k)  # X' = X_k(0, z'), §3
     phi_n = phi_k + math.pi / 2.0
     x_c = float(geom.com[0])
     x2 = geom.x2
@@ -106,7 +103,8 @@ def initiation_check(
 ) -> InitiationResult:
     """MECHANICS §5.5 (CW tipping about v_2 must open the jaws) with A on edge i, A' on edge k."""
     phi_i, phi_k = float(geom.psi[i]), float(geom.psi[k])
-    ha = float(normal_line_height(geom.d[i], np.array(phi_i), z_a))
-    ha2 = float(normal_line_height(geom.d[k], np.array(phi_k), z_a2))
+    si, sk = math.sin(phi_i), math.sin(phi_k)
+    ha = (z_a + float(geom.d[i]) * math.cos(phi_i)) / (si * si)  # h = (z + d cos phi)/sin^2 phi
+    ha2 = (z_a2 + float(geom.d[k]) * math.cos(phi_k)) / (sk * sk)
     rate = (ha - ha2) - geom.x2 * (1.0 / math.tan(phi_i) - 1.0 / math.tan(phi_k))
     return InitiationResult(rate > 0, rate)

@@ -29,6 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 from scipy.optimize import brentq
 
 from core.design import FrictionRange
@@ -38,7 +39,6 @@ from core.kinematics import (
     ContactKinematics,
     Regime,
     edge_abscissa,
-    vertex_functions,
 )
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array
@@ -57,6 +57,7 @@ __all__ = [
 #: Codes of the toppling phase in the order of MECHANICS §5.6 (ties of fail_theta go first).
 TOPPLING_CODES = ("CONTACT_LOST", "EPS_MOVING", "TOPPLE_KIN", "SEPARATION", "LIFTOFF", "JAM")
 _STRICT = {"CONTACT_LOST": True, "EPS_MOVING": True}
+_STRICT_ROWS = np.array([[_STRICT.get(c, False)] for c in TOPPLING_CODES])  # (6, 1)
 ALL_PARTS = frozenset({"forces", "jam", "eps", "contact"})  # "corners": per-corner N on request
 #: parts of evaluate_conditions each condition function / margin needs
 _NEEDS = {
@@ -118,112 +119,226 @@ def evaluate_conditions(
         (the table slip sign sigma_P ranges over these, mode any).
     z_a : optional (p,) heights of A (toppling graph scans); default inp.z_a.
     need : parts to compute, a subset of ``ALL_PARTS`` = {"forces", "jam", "eps", "contact"}
-        (kinematics always); default all.
+        (kinematics always; "corners" adds the per-corner forces); default all.
 
     Returns
     -------
     dict of (p,) arrays: u_L, h_A, h_A', X_A, X_A', N_A, N_A', N_P (min over corners, W),
     m_jam, eps_dist (mm), contact (mm) and the condition functions g_<CODE>.
     """
-    geom = inp.geom
     th = np.asarray(theta, dtype=np.float64)
-    want = ALL_PARTS if need is None else need
-    za = np.full(th.shape, inp.z_a) if z_a is None else np.asarray(z_a, dtype=np.float64)
-    za2 = inp.z_a2
-    phi_i = geom.psi[i] + th
-    phi_k = geom.psi[k] + th
-    di, dk = geom.d[i], geom.d[k]
-    si, ci, sk, ck = np.sin(phi_i), np.cos(phi_i), np.sin(phi_k), np.cos(phi_k)
-    xa = (di + za * ci) / si
-    xa2 = (dk + za2 * ck) / sk
-    ha = (za + di * ci) / (si * si)
-    ha2 = (za2 + dk * ck) / (sk * sk)
-    u_l = ha - ha2
+    geom = inp.geom
+    ii, kk = np.asarray(i, dtype=np.intp), np.asarray(k, dtype=np.intp)
+    rows = (
+        np.array([geom.psi[ii], geom.psi[kk]]),
+        np.array([geom.d[ii], geom.d[kk]]),
+        np.array([np.asarray(s_a, dtype=np.float64), np.asarray(s_a2, dtype=np.float64)]),
+    )
+    sh1, sh2 = np.asarray(sh_a, dtype=np.float64), np.asarray(sh_a2, dtype=np.float64)
+    valid = (_SIGP4[:, None] == sh1[None, :]) | (_SIGP4[:, None] == sh2[None, :])  # (4, p)
+    za = inp.z_a if z_a is None else np.asarray(z_a, dtype=np.float64)
+    return _conditions(inp, th, rows, valid, za, tol, ALL_PARTS if need is None else need)
+
+
+def _eval_regime(
+    inp: ToppleInputs, reg: Regime, theta: Array, tol: Tolerances, need: frozenset[str]
+) -> dict[str, Array]:
+    """``evaluate_conditions`` on points of one live regime (edges and signs are scalars there).
+
+    Same values as ``evaluate_conditions(inp, *regime_points(reg, theta), ...)``: the per-point
+    rows become (2, 1) columns broadcast over theta, and the friction corners whose sigma_P is
+    not in {sign h_A, sign h_A'} are left out instead of being masked by +inf.
+    """
+    geom = inp.geom
+    psi, d = geom.psi, geom.d
+    rr = np.array([[[psi[reg.i]], [psi[reg.k]]], [[d[reg.i]], [d[reg.k]]], [[reg.s_a], [reg.s_a2]]])
+    rows = (rr[0], rr[1], rr[2])  # (2, 1) each
+    sel = _SEL.get((reg.sh_a, reg.sh_a2))
+    if sel is None:  # no applicable corner (not a live regime): every corner masked, as before
+        valid = np.zeros((4, len(theta)), dtype=bool)
+        return _conditions(inp, theta, rows, valid, inp.z_a, tol, need)
+    return _conditions(inp, theta, rows, None, inp.z_a, tol, need, sel)
+
+
+#: sigma_P of the (mu_s, sigma_P) corner pairs q = (lo, +1), (lo, -1), (hi, +1), (hi, -1)
+_SIGP4 = np.array([1.0, -1.0, 1.0, -1.0])
+_ALL4 = np.arange(4)
+#: applicable q for (sign h_A, sign h_A') of a live regime (sigma_P in {sign h_A, sign h_A'})
+_SEL = {
+    (a, b): np.array([j for j in range(4) if _SIGP4[j] in (a, b)], dtype=np.intp)
+    for a in (1.0, -1.0)
+    for b in (1.0, -1.0)
+}
+_TRIG_PARTS = frozenset({"forces", "jam", "eps", "contact"})
+
+
+def _conditions(
+    inp: ToppleInputs,
+    th: Array,
+    rows: tuple[Array, Array, Array],
+    valid: NDArray[np.bool_] | None,
+    za: float | Array,
+    tol: Tolerances,
+    want: frozenset[str],
+    sel: NDArray[np.intp] | None = None,
+) -> dict[str, Array]:
+    """Kernel of ``evaluate_conditions`` (MECHANICS §5, docs/mechanics.md §F, §J).
+
+    rows = (psi, d, sigma) of the two contacts, each (2, p) (row 0: A on edge i, row 1: A' on
+    edge k) or (2, 1) (one regime, broadcast over theta). Friction corners are indexed
+    (ia, ib, q): mu_A, mu_A' in (lo, hi) and q over (mu_s, sigma_P) = (lo, +1), (lo, -1),
+    (hi, +1), (hi, -1), i.e. corner 8 ia + 4 ib + q of ``_corners``. valid : (4, p)
+    applicability of q per point, or None with ``sel`` = the applicable q. Corners that repeat
+    another (mu range lo = hi) are evaluated once. Every value is produced by the same IEEE
+    operations as the per-corner formulas of §F, so mins, signs and margins equal those of
+    the 16-column evaluation.
+    """
+    geom = inp.geom
+    psi2, d2, sig2 = rows
+    p = th.shape[0]
+    if isinstance(za, float):
+        z2 = np.array([[za], [inp.z_a2]])
+    else:
+        z2 = np.array([za, np.full(p, inp.z_a2)])
+    full = not want.isdisjoint(_TRIG_PARTS)
+    if full:  # one sin/cos call for phi_i, phi_k and theta
+        ang = np.empty((3, p))
+        np.add(psi2, th, out=ang[:2])
+        ang[2] = th
+        sn, cs = np.sin(ang), np.cos(ang)
+        s, c, sth, cth = sn[:2], cs[:2], sn[2], cs[2]
+    else:
+        phi = psi2 + th  # (2, p): phi_i, phi_k
+        s, c = np.sin(phi), np.cos(phi)
+    xx = (d2 + z2 * c) / s  # X_A, X_A' (§3)
+    hh = (z2 + d2 * c) / (s * s)  # h_A, h_A'
+    u_l = hh[0] - hh[1]
     out: dict[str, Array] = {
         "u_L": u_l,
-        "h_A": ha,
-        "h_A'": ha2,
-        "X_A": xa,
-        "X_A'": xa2,
+        "h_A": hh[0],
+        "h_A'": hh[1],
+        "X_A": xx[0],
+        "X_A'": xx[1],
         "g_TOPPLE_KIN": u_l,
     }
-    tiny: Array | None = None
+    if not full:
+        return out
+    sh_ = s * hh  # sin phi * h = r x n (§K)
     if "forces" in want or "jam" in want:
-        # ---- intended-motion forces, 16 corners (§5.2, §6)
-        xc = geom.com[0] * np.cos(th) - geom.com[1] * np.sin(th)
-        m_a, m_a2, m_s, sig_p = _corners(inp)
-        sa, sa2 = s_a[:, None], s_a2[:, None]
-        a1x = -si[:, None] - sa * m_a * ci[:, None]
-        a1z = ci[:, None] - sa * m_a * si[:, None]
-        t1 = (si * ha)[:, None] - sa * m_a * di[:, None]
-        a2x = -sk[:, None] - sa2 * m_a2 * ck[:, None]
-        a2z = ck[:, None] - sa2 * m_a2 * sk[:, None]
-        t2 = (sk * ha2)[:, None] - sa2 * m_a2 * dk[:, None]
-        p = -sig_p * m_s  # (16,)
-        x = xc[:, None]
-        det = -a1x * t2 + a2x * t1 + p * (a1z * t2 - a2z * t1)
-        d_a = a2x * x + p * (t2 - a2z * x)
-        d_a2 = -a1x * x + p * (a1z * x - t1)
-        d_p = a1x * (a2z * x - t2) - a2x * (a1z * x - t1)
-        valid = (sig_p[None, :] == sh_a[:, None]) | (sig_p[None, :] == sh_a2[:, None])
-        big = np.inf
-        adet = np.abs(det)
-        tiny = np.where(valid, adet, big).min(axis=1) / geom.rho <= tol.det_rel
-        safe = np.where(adet > 0.0, det, 1.0)
-        g_cons = np.where(valid, det * det[:, :1], big).min(axis=1)
-        out["N_A"] = np.where(valid, d_a / safe, big).min(axis=1)
-        out["N_A'"] = np.where(valid, d_a2 / safe, big).min(axis=1)
-        out["N_P"] = np.where(valid, d_p / safe, big).min(axis=1)
-        out["g_SEPARATION"] = np.minimum(
-            np.where(valid, np.minimum(d_a * det, d_a2 * det), big).min(axis=1), g_cons
-        )
-        out["g_LIFTOFF"] = np.minimum(np.where(valid, d_p * det, big).min(axis=1), g_cons)
-        out["det_tiny"] = tiny.astype(np.float64)
-        if "corners" in want:
-            with np.errstate(divide="ignore", invalid="ignore"):
-                out["corner_N"] = np.stack(
-                    [d_a / safe, d_a2 / safe, d_p / safe], axis=2
-                )  # (p, 16, 3)
-            out["corner_valid"] = valid.astype(np.float64)
-    if "jam" in want:
-        # ---- wedge (§5.3) at (mu_g,max, mu_s,max)
-        mu, mus = inp.mu_g.hi, inp.mu_s.hi
-        ng = 1.0 / math.sqrt(1.0 + mu * mu)
-        w = np.empty((len(th), 6, 3))
-        sg = np.array([1.0, -1.0]) * mu
-        for col, (sn, cs, h_, d_) in enumerate(((si, ci, ha, di), (sk, ck, ha2, dk))):
-            sl = slice(2 * col, 2 * col + 2)
-            w[:, sl, 0] = (-sn[:, None] + sg * cs[:, None]) * ng
-            w[:, sl, 1] = (cs[:, None] + sg * sn[:, None]) * ng
-            w[:, sl, 2] = ((sn * h_)[:, None] + sg * np.broadcast_to(d_, sn.shape)[:, None]) * (
-                ng / geom.rho
-            )
-        nps = 1.0 / math.sqrt(1.0 + mus * mus)
-        w[:, 4, :] = (mus * nps, nps, 0.0)
-        w[:, 5, :] = (-mus * nps, nps, 0.0)
-        m_jam = jam_margin(w)
-        out["m_jam"] = m_jam
-        assert tiny is not None
-        out["g_JAM"] = np.where(tiny, -1.0, m_jam - tol.jam_margin)
+        g, ms = inp.mu_g, inp.mu_s
+        tiny = _forces(out, geom, g, ms, s, c, sh_, d2, sig2, sth, cth, valid, sel, tol, want)
+        if "jam" in want:
+            # ---- wedge (§5.3) at (mu_g,max, mu_s,max); wrenches built coordinate-major
+            mu, mus = g.hi, ms.hi
+            ng = 1.0 / math.sqrt(1.0 + mu * mu)
+            nps = 1.0 / math.sqrt(1.0 + mus * mus)
+            # at A, A': rows f_x, f_z, moment/rho = (base +- mu other) * (ng, ng, ng/rho), i.e.
+            # (-sin phi +- mu cos phi, cos phi +- mu sin phi, sin phi h +- mu d) / sqrt(1 + mu^2)
+            base = np.empty((3, 2, p))
+            np.negative(s, out=base[0])
+            base[1], base[2] = c, sh_
+            other = np.empty((3, 2, p))
+            other[0], other[1], other[2] = c, s, d2
+            w = np.empty((3, 6, p))
+            w[:, :4] = (
+                (base[:, :, None] + np.array([mu, -mu])[:, None] * other[:, :, None])
+                * np.array([ng, ng, ng / geom.rho])[:, None, None, None]
+            ).reshape(3, 4, p)
+            w[:, 4:] = np.array([[mus * nps, -mus * nps], [nps, nps], [0.0, 0.0]])[:, :, None]
+            m_jam = jam_margin(w.transpose(2, 1, 0))  # (p, 6, 3) view, no copy
+            out["m_jam"] = m_jam
+            out["g_JAM"] = np.where(tiny, -1.0, m_jam - tol.jam_margin)
+    v = geom.vertices
     if "eps" in want:
-        # ---- moving clearance (§2.4): contact points in the body frame
-        c, s = np.cos(th), np.sin(th)
-        v = geom.vertices
-        b1 = np.stack(
-            [c * xa + s * za, -s * xa + c * za, c * xa2 + s * za2, -s * xa2 + c * za2], axis=1
-        )
-        dd = np.hypot(
-            b1[:, [0, 2], None] - v[None, None, :, 0], b1[:, [1, 3], None] - v[None, None, :, 1]
-        )
-        dist = dd.min(axis=(1, 2))
-        out["eps_dist"] = dist
-        out["g_EPS_MOVING"] = dist - inp.eps
+        # ---- moving clearance (§2.4): contact points in the body frame, R(-theta) (X, z)
+        bx = cth * xx + sth * z2
+        bz = cth * z2 - sth * xx  # = -sin theta X + cos theta z (b - a = (-a) + b exactly)
+        dist = np.hypot(bx[:, None, :] - v[:, 0, None], bz[:, None, :] - v[:, 1, None])
+        dmin = dist.reshape(-1, p).min(axis=0)  # over both contacts and all vertices
+        out["eps_dist"] = dmin
+        out["g_EPS_MOVING"] = dmin - inp.eps
     if "contact" in want:
-        vmax = vertex_functions(geom, th).max(axis=1)
-        contact = np.minimum(np.minimum(vmax - za, vmax - za2), np.minimum(za, za2))
+        vmax = (sth * v[:, 0, None] + cth * v[:, 1, None]).max(axis=0)  # max_j V_j (§2)
+        # min(V - z_A, V - z_A', z_A, z_A'): fl(V - z) is monotone in z, so min(fl(V - z_A),
+        # fl(V - z_A')) = fl(V - max(z_A, z_A')) exactly
+        za_, za2 = z2[0], inp.z_a2
+        contact = np.minimum(vmax - np.maximum(za_, za2), np.minimum(za_, za2))
         out["contact"] = contact
         out["g_CONTACT_LOST"] = contact
     return out
+
+
+def _forces(
+    out: dict[str, Array],
+    geom: PartGeometry,
+    g: FrictionRange,
+    ms: FrictionRange,
+    s: Array,
+    c: Array,
+    sh_: Array,
+    d2: Array,
+    sig2: Array,
+    sth: Array,
+    cth: Array,
+    valid: NDArray[np.bool_] | None,
+    sel: NDArray[np.intp] | None,
+    tol: Tolerances,
+    want: frozenset[str],
+) -> NDArray[np.bool_]:
+    """Intended-motion forces (§5.2, §6) into ``out``; returns det_tiny (p,) bool.
+
+    Cramer on the columns a1 = column A, a2 = column A' (docs/mechanics.md §F) for the corners
+    (ia, ib, q) of ``_conditions``; s, c, sh_ : (2, p) sin phi, cos phi, sin phi h of A, A'.
+    """
+    p = s.shape[1]
+    corners = "corners" in want
+    mg = np.array([g.lo, g.hi] if corners or g.lo != g.hi else [g.lo])
+    q: list[int] = list(range(4)) if (corners or sel is None) else sel.tolist()
+    if not corners and ms.lo == ms.hi:
+        q = [j for j in q if j < 2]  # (mu_s hi, sigma_P) repeats (mu_s lo, sigma_P)
+    p_all = (-ms.lo, ms.lo, -ms.hi, ms.hi)  # p = -sigma_P mu_s per q
+    pq = np.array([p_all[j] for j in q])[:, None]  # (nq, 1)
+    xc = geom.com[0] * cth - geom.com[1] * sth  # X_c (p,)
+    sm = sig2[:, None, :] * mg[None, :, None]  # (2, nm, 1|p): sigma mu
+    ax = -s[:, None, :] - sm * c[:, None, :]  # (2 contacts, nm, p): a_x = -sin - sigma mu cos
+    az = c[:, None, :] - sm * s[:, None, :]  # a_z
+    tq = sh_[:, None, :] - sm * d2[:, None, :]  # tau = sin phi h - sigma mu d
+    a1x, a2x, a1z, a2z, t1, t2 = ax[0], ax[1], az[0], az[1], tq[0], tq[1]  # (nm, p)
+    na1x = -a1x
+    dxz = na1x[:, None] * t2[None] + a2x[None] * t1[:, None]  # (ia, ib, p)
+    dzz = a1z[:, None] * t2[None] - a2z[None] * t1[:, None]
+    det = dxz[:, :, None] + pq * dzz[:, :, None]  # (ia, ib, q, p)
+    e1 = a1z * xc - t1  # (nm, p)
+    e2 = a2z * xc - t2
+    d_a = (a2x * xc)[None, :, None] + pq * (t2 - a2z * xc)[None, :, None]  # (1, ib, q, p)
+    d_a2 = (na1x * xc)[:, None, None] + pq * e1[:, None, None]  # (ia, 1, q, p)
+    d_p = (a1x[:, None] * e2[None] - a2x[None] * e1[:, None])[:, :, None]  # (ia, ib, 1, p)
+    # Delta_ref = Delta of corner 0 = (mu_g lo, mu_g lo, mu_s lo, sigma_P +1), applicable or not
+    det_ref = det[0, 0, 0] if q[0] == 0 else dxz[0, 0] + p_all[0] * dzz[0, 0]
+    b = np.empty((7, *det.shape))
+    adet = np.abs(det, out=b[6])
+    safe = np.where(adet > 0.0, det, 1.0)
+    np.divide(d_a, safe, out=b[0])
+    np.divide(d_a2, safe, out=b[1])
+    np.divide(d_p, safe, out=b[2])
+    np.minimum(d_a * det, np.multiply(d_a2, det, out=b[3]), out=b[3])
+    np.multiply(d_p, det, out=b[4])
+    np.multiply(det, det_ref, out=b[5])
+    if corners:
+        assert valid is not None  # per-point masks only (the 16 corners in ``_corners`` order)
+        out["corner_N"] = b[:3].reshape(3, 16, p).transpose(2, 1, 0).copy()  # (p, 16, 3)
+        out["corner_valid"] = (
+            np.broadcast_to(valid, (2, 2, 4, p)).reshape(16, p).T.astype(np.float64)
+        )
+    if valid is not None:
+        np.copyto(b, np.inf, where=~valid[np.array(q)])
+    m = b.reshape(7, -1, p).min(axis=1)  # min over the applicable corners
+    tiny: NDArray[np.bool_] = m[6] / geom.rho <= tol.det_rel
+    out["N_A"], out["N_A'"], out["N_P"] = m[0], m[1], m[2]
+    out["g_SEPARATION"] = np.minimum(m[3], m[5])
+    out["g_LIFTOFF"] = np.minimum(m[4], m[5])
+    out["det_tiny"] = tiny.astype(np.float64)
+    return tiny
 
 
 # --------------------------------------------------------------------------- the check
@@ -283,6 +398,23 @@ def _eval(
     return evaluate_conditions(inp, th, i, k, s_a, s_a2, sh_a, sh_a2, tol=tol, need=need)
 
 
+def _eval_grids(
+    inp: ToppleInputs,
+    regs: list[Regime],
+    grids: list[Array],
+    tol: Tolerances,
+    need: frozenset[str],
+) -> dict[str, Array]:
+    """Conditions at the points ``grids[j]`` of regime ``regs[j]``, concatenated in that order:
+    one regime-wise evaluation when all points lie in one regime, else one vectorised call on
+    per-point edges and signs (both give the same values)."""
+    if all(r is regs[0] for r in regs):
+        th = grids[0] if len(grids) == 1 else np.concatenate(grids)
+        return _eval_regime(inp, regs[0], th, tol, need)
+    parts = [regime_points(r, gr) for r, gr in zip(regs, grids, strict=True)]
+    return _eval(inp, tuple(np.concatenate([pa[j] for pa in parts]) for j in range(7)), tol, need)
+
+
 _MARGIN_KEYS = {
     "u_L": "u_L",
     "N_A": "N_A",
@@ -303,21 +435,13 @@ def toppling_check(
     regs = kin.regimes
     live = [r for r in regs if not r.lost]
     grids = [_linspace(r.lo, r.hi, g + 1) for r in live]
-    ev: dict[str, Array] = {}
-    if live:
-        parts = [regime_points(r, gr) for r, gr in zip(live, grids, strict=True)]
-        cat = (
-            parts[0]
-            if len(parts) == 1
-            else tuple(np.concatenate([pa[j] for pa in parts]) for j in range(7))
-        )
-        ev = _eval(inp, cat, tol)
+    ev = _eval_grids(inp, live, grids, tol, ALL_PARTS) if live else {}
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
     geom = inp.geom
 
     def scalar(reg: Regime, key: str) -> Any:
         def f(t: float) -> float:
-            out = _eval(inp, regime_points(reg, np.array([t])), tol, _NEEDS[key])
+            out = _eval_regime(inp, reg, np.array([t]), tol, _NEEDS[key])
             return float(out[key][0])
 
         return f
@@ -329,13 +453,18 @@ def toppling_check(
     # pass 1: failing runs per code; their open ends become brackets [ok point, fail point]
     runs: list[tuple[str, list[Any]]] = []  # (code, [start, end]) with ints = bracket ids
     brackets: list[tuple[str, Regime, float, float]] = []
+    failing: list[tuple[str, NDArray[np.bool_]]] = []
+    if live:  # one (6, P) test for all codes; runs are traced only for codes that fail
+        gmat = np.array([ev["g_" + code] for code in TOPPLING_CODES])
+        fmat: NDArray[np.bool_] = np.where(_STRICT_ROWS, gmat < 0, gmat <= 0)
+        anyf: list[bool] = np.logical_or.reduce(fmat, axis=1).tolist()
+        failing = [(c, fmat[j]) for j, c in enumerate(TOPPLING_CODES) if anyf[j]]
     off = 0
     for r, gr in zip(live, grids, strict=True):
         sl = slice(off, off + len(gr))
         off += len(gr)
-        for code in TOPPLING_CODES:
-            gv = ev["g_" + code][sl]
-            fail = gv < 0 if _STRICT.get(code) else gv <= 0
+        for code, frow in failing:
+            fail = frow[sl]
             if not fail.any():
                 continue
             j = 0
@@ -365,7 +494,7 @@ def toppling_check(
         start = roots[a] if isinstance(a, int) else a
         stop = roots[b] if isinstance(b, int) else b
         intervals[code].append((start, stop))
-    merged = {c: _merge(iv, xtol) for c, iv in intervals.items()}
+    merged = {c: _merge(iv, xtol) if iv else iv for c, iv in intervals.items()}
     deg = {c: [(math.degrees(a), math.degrees(b)) for a, b in iv] for c, iv in merged.items()}
     first = [(iv[0][0], TOPPLING_CODES.index(c), c) for c, iv in deg.items() if iv]
     fail_theta, fail_code = (None, None)
@@ -494,6 +623,8 @@ def _critical(
     """For SEPARATION / LIFTOFF: the friction corner with the most negative force at the middle
     of the first failing interval (which end of the friction box to move, §6)."""
     out: dict[str, dict[str, Any]] = {}
+    if not (merged.get("SEPARATION") or merged.get("LIFTOFF")):
+        return out
     m_a, m_a2, m_s, sig_p = _corners(inp)
     for code, cols in (("SEPARATION", (0, 1)), ("LIFTOFF", (2,))):
         ivs = merged.get(code) or []
@@ -597,26 +728,27 @@ def _margins(
     All local grids are evaluated in one vectorised call.
     """
     offs = list(itertools.accumulate((len(g) for g in grids), initial=0))
+    vals = np.array([ev[key] for key in _MARGIN_KEYS.values()])  # (7, P)
+    amin = vals.argmin(axis=1).tolist()
+    vmin = vals.min(axis=1).tolist()  # = vals[row, amin[row]]
     best: dict[str, float] = {}
-    fine_parts: list[tuple[Regime, Array]] = []
+    fine_regs: list[Regime] = []
+    fine_th: list[Array] = []
     wanted: list[tuple[str, str, int]] = []
     start = 0
-    for name, key in _MARGIN_KEYS.items():
-        vals = ev[key]
-        a = int(vals.argmin())
-        best[name] = float(vals[a])
+    for row, ((name, key), a) in enumerate(zip(_MARGIN_KEYS.items(), amin, strict=True)):
+        best[name] = vmin[row]
         r = bisect.bisect_right(offs, a) - 1  # = np.searchsorted(offs, a, side="right") - 1
         loc = a - offs[r]
         gr = grids[r]
         if 0 < loc < len(gr) - 1:
-            fine_parts.append((live[r], _linspace(gr[loc - 1], gr[loc + 1], 33)))
+            fine_regs.append(live[r])
+            fine_th.append(_linspace(gr[loc - 1], gr[loc + 1], 33))
             wanted.append((name, key, start))
             start += 33
-    if fine_parts:
-        parts = [regime_points(r, th) for r, th in fine_parts]
-        cat = [np.concatenate([pa[j] for pa in parts]) for j in range(7)]
+    if wanted:
         need = frozenset().union(*(_NEEDS[key] for _, key, _ in wanted))
-        sub = _eval(inp, tuple(cat), tol, need)
+        sub = _eval_grids(inp, fine_regs, fine_th, tol, need)
         for name, key, s0 in wanted:
             best[name] = min(best[name], float(sub[key][s0 : s0 + 33].min()))
     return best
