@@ -20,12 +20,12 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
 from core.geometry import PartGeometry
+from core.translation import EdgeTranslation
 from core.typed import Array, Side, Vec2
 
 __all__ = [
@@ -223,16 +223,16 @@ class ContactKinematics:
         name = "toppling" if side == "right" else "pushing"
         return tuple(s.theta for s in self.switches if s.contact == name)
 
-    def translation(self, side: Side) -> Callable[[Array], Array]:
+    def translation(self, side: Side) -> EdgeTranslation:
         """t_X(theta): (k,) rad -> (k,) mm, vectorised; NaN where the contact is lost (§3).
 
         t_R = x_A - X_i(theta, z_A), t_L = x_A' - X_k(theta, z_A'); t_X(theta_f) = 0 when the
-        contact lies on the final-pose boundary.
+        contact lies on the final-pose boundary. Returned as data (``core.translation``): the
+        contact point and the contact edge of each run of regimes (consecutive regimes with the
+        same edge merged: only switches change t's formula), callable like a function.
         """
         geom = self.geom
         pt = self.a if side == "right" else self.a2
-        x0, z0 = float(pt[0]), float(pt[1])
-        # merge consecutive regimes with the same edge: only switches change t's formula
         los: list[float] = []
         eds: list[int] = []
         for r in self.regimes:
@@ -240,28 +240,16 @@ class ContactKinematics:
             if not eds or eds[-1] != e:
                 los.append(r.lo)
                 eds.append(e)
-        if len(eds) == 1 and eds[0] >= 0:
-            psi, d = float(geom.psi[eds[0]]), float(geom.d[eds[0]])
-
-            def t_one(theta: Array) -> Array:
-                phi = np.asarray(theta, dtype=np.float64) + psi
-                return np.asarray(x0 - (d + z0 * np.cos(phi)) / np.sin(phi))
-
-            return t_one
-        bps = np.array(los)
         edges = np.array(eds, dtype=np.intp)
-
-        def t_of(theta: Array) -> Array:
-            th = np.asarray(theta, dtype=np.float64)
-            reg = np.clip(np.searchsorted(bps, th, side="right") - 1, 0, len(edges) - 1)
-            e = edges[reg]
-            safe = np.where(e >= 0, e, 0)
-            phi = geom.psi[safe] + th
-            with np.errstate(divide="ignore", invalid="ignore"):  # lost regimes are masked
-                x = edge_abscissa(geom.d[safe], phi, z0)
-            return np.asarray(np.where(e >= 0, x0 - x, np.nan))
-
-        return t_of
+        safe = np.where(edges >= 0, edges, 0)
+        return EdgeTranslation(
+            x=float(pt[0]),
+            z=float(pt[1]),
+            starts=np.array(los),
+            edges=edges,
+            d=np.where(edges >= 0, geom.d[safe], 0.0),
+            psi=np.where(edges >= 0, geom.psi[safe], 0.0),
+        )
 
 
 def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinematics:
