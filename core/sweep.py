@@ -606,9 +606,9 @@ def _illinois(
         # replace lo where fx has the sign of f_lo, else hi; scale the stale end
         stale_hi, stale_lo = left & prev_left, right & prev_right
         if stale_hi.any():
-            f_hi[stale_hi] *= _ab_factor(fx[stale_hi], f_lo[stale_hi])
+            np.multiply(f_hi, _ab_factor(fx, f_lo), out=f_hi, where=stale_hi)
         if stale_lo.any():
-            f_lo[stale_lo] *= _ab_factor(fx[stale_lo], f_hi[stale_lo])
+            np.multiply(f_lo, _ab_factor(fx, f_hi), out=f_lo, where=stale_lo)
         np.copyto(lo, x, where=left)
         np.copyto(f_lo, fx, where=left)
         np.copyto(hi, x, where=right)
@@ -620,12 +620,11 @@ def _illinois(
 
 
 def _ab_factor(f_new: Array, f_replaced: Array) -> Array:
-    """Anderson-Björck scaling 1 - f_new / f_replaced of the stale end, 0.5 where it is not
-    positive or undefined (an exact zero at the replaced end)."""
-    m = np.full(len(f_new), 0.5)
-    ok = f_replaced != 0.0
-    np.divide(f_new, f_replaced, out=m, where=ok)
-    np.subtract(1.0, m, out=m, where=ok)
+    """Anderson-Björck scaling 1 - f_new / f_replaced of the stale end, elementwise; 0.5 where
+    it is not positive (the Illinois step), 1 where the replaced end is an exact zero."""
+    m = np.zeros_like(f_new)
+    np.divide(f_new, f_replaced, out=m, where=f_replaced != 0.0)
+    np.subtract(1.0, m, out=m)
     out: Array = np.where(m > 0.0, m, 0.5)
     return out
 
