@@ -75,7 +75,9 @@ def _erode(v: Array, delta: float) -> tuple[Array, Array, Array]:
     out[:, 0] = (c_prev * nrm[:, 1] - c * n_prev[:, 1]) / det
     out[:, 1] = (n_prev[:, 0] * c - nrm[:, 0] * c_prev) / det
     e2 = _nxt(out) - out
-    if np.any(e2[:, 0] * e[:, 0] + e2[:, 1] * e[:, 1] <= 0.0) or _signed_area2(out) <= 0.0:
+    # every offset edge keeps its direction (positive length): the edge vectors then turn like the
+    # convex CCW original's, so the offset polygon is convex, CCW and of positive area
+    if (e2[:, 0] * e[:, 0] + e2[:, 1] * e[:, 1] <= 0.0).any():
         raise GeometryError(f"erosion by {delta} mm collapses the part polygon")
     return out, u, nrm
 

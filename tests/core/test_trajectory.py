@@ -592,3 +592,13 @@ def test_quasi_vertex_crossings_at_one_instant_are_listed_by_vertex() -> None:
                         seen += 1
                         assert int(a["vertex"][1:]) < int(b["vertex"][1:])
     assert seen  # the case occurs on these designs
+
+
+def test_erosion_that_collapses_the_part_is_an_error() -> None:
+    """Eroding by more than the inradius flips the offset edges: a GeometryError, not a polygon."""
+    from core.errors import GeometryError
+
+    tri = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 1.0]])  # inradius ~0.45 mm
+    assert shapely.Polygon(erode_convex(tri, 0.4)).area > 0.0
+    with pytest.raises(GeometryError, match="collapses"):
+        erode_convex(tri, 0.5)
