@@ -19,7 +19,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from core.errors import GeometryError
-from core.sweep import _check_polygon, _illinois, _regimes
+from core.roots import _illinois
+from core.sweep import _check_polygon, _regimes
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.trajectory import Translation
 from core.typed import Array, Points2D

@@ -48,18 +48,13 @@ from numpy.typing import NDArray
 
 from core.errors import GeometryError
 from core.geometry import _linspace, _sorted_unique
+from core.roots import _GOLDEN_ITERS, _brackets, _dips, _golden_extremum, _illinois, _live
 from core.sweep import (
-    _GOLDEN_ITERS,
-    _brackets,
     _candidate_pairs,
     _check_polygon,
     _coeffs,
-    _dips,
     _event_cs,
     _foot_inside,
-    _golden_extremum,
-    _illinois,
-    _live,
     _may_meet_edge,
     _overlap,
     _pair_inflation,
