@@ -126,11 +126,18 @@ def main(argv: list[str] | None = None) -> int:
             for n, r, smp, rt, md, mn in scale_rows
         ],
         "",
-        "Method notes: everything is vectorised over theta (one numpy evaluation of all conditions on "
-        "the 65-point grid of each regime plus one batched local refinement of the minimum margins); "
-        "m_jam is computed in closed form (no LP, docs/mechanics.md §J), the 16 friction-corner 3x3 "
-        "systems by Cramer's rule; Brent root finding runs only where a condition changes sign "
-        "(never on the admissible seed). Toppling cost is O(n) per theta point (§12).",
+        "Method notes: nothing is memoised across calls (no cache keyed on the design), so "
+        "calling the check repeatedly on one design measures a design seen for the first time. "
+        "Validation and contact identification do their per-vertex and per-segment work on plain "
+        "floats; toppling evaluates all conditions once on the 65-point grid of each regime (a "
+        "single live regime is one evaluation with its edges and signs as constants), with m_jam "
+        "in closed form (docs/mechanics.md §J) and Brent only where a condition changes sign "
+        "(never on the admissible seed); the trajectory clearance runs both jaws in one "
+        "vectorised event sweep (closed-form translation, Anderson-Björck refinement, 3 "
+        "evaluations on the seed); form closure takes epsilon and t* from one batch of "
+        "wrench-triple normals. What remains is numpy per-call overhead spread over a few "
+        "hundred small array operations (no stage dominates); the 1 ms stretch would need "
+        "compiled kernels.",
         "",
     ]
     text = "\n".join(lines)

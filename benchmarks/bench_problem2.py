@@ -117,7 +117,7 @@ def main(argv: list[str] | None = None) -> int:
             time_calls(lambda: check_admissible(seed), args.repeat),
         ),
         (
-            "form_closure (8 contacts, exact basis LP + hull)",
+            "form_closure (8 contacts, one batch of wrench-triple normals)",
             time_calls(lambda: form_closure(pts, nrm, geom.rho), args.repeat),
         ),
         (
