@@ -256,3 +256,35 @@ def test_strict_self_checks_pass_on_both_seeds(
     """tol.strict re-derives forces by direct solves and m_jam by the LP (no GeometryError)."""
     for d in (seed_design, seed_paper_design):
         assert check_admissible(d, strict_tol).failures == check_admissible(d).failures
+
+
+def test_single_regime_evaluation_equals_the_per_point_evaluation(
+    seed_design: Design, seed_paper_design: Design
+) -> None:
+    """The fast path that evaluates a live regime with its edges and signs as constants gives
+    bitwise the values of the general per-point evaluation (every condition and margin row),
+    on every regime of both seed variants (the paper labels have a switch at 4.33 deg)."""
+    from core.conditions import ALL_PARTS, _eval_regime, regime_points
+    from core.tolerances import DEFAULT_TOL
+
+    checked = 0
+    for d in (seed_design, seed_paper_design):
+        res = check_admissible(d)
+        assert res.kinematics is not None and res.contacts_used[0] is not None
+        vd = res.validation
+        assert vd.geometry is not None
+        a, a2 = res.contacts_used
+        p = d.part
+        inp = ToppleInputs(
+            vd.geometry, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
+        )
+        for reg in res.kinematics.regimes:
+            if reg.lost:
+                continue
+            th = np.linspace(reg.lo, reg.hi, 33)
+            fast = _eval_regime(inp, reg, th, DEFAULT_TOL, ALL_PARTS)
+            slow = evaluate_conditions(inp, *regime_points(reg, th), tol=DEFAULT_TOL)
+            for key, val in fast.items():
+                np.testing.assert_array_equal(val, slow[key], err_msg=key)
+            checked += 1
+    assert checked >= 3
