@@ -240,15 +240,14 @@ class ContactKinematics:
             if not eds or eds[-1] != e:
                 los.append(r.lo)
                 eds.append(e)
-        edges = np.array(eds, dtype=np.intp)
-        safe = np.where(edges >= 0, edges, 0)
+        d_all, psi_all = geom.d.tolist(), geom.psi.tolist()
         return EdgeTranslation(
             x=float(pt[0]),
             z=float(pt[1]),
             starts=np.array(los),
-            edges=edges,
-            d=np.where(edges >= 0, geom.d[safe], 0.0),
-            psi=np.where(edges >= 0, geom.psi[safe], 0.0),
+            edges=np.array(eds, dtype=np.intp),
+            d=np.array([d_all[e] if e >= 0 else 0.0 for e in eds]),
+            psi=np.array([psi_all[e] if e >= 0 else 0.0 for e in eds]),
         )
 
 

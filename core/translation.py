@@ -14,6 +14,7 @@ the trigonometry of its event functions instead of calling back per jaw.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -50,13 +51,20 @@ class EdgeTranslation:
     _table: Array = field(init=False, repr=False)  # (5, r) rows of coefficients()
 
     def __post_init__(self) -> None:
-        table = np.empty((5, len(self.edges)))
-        table[0] = self.x
-        table[1] = self.d
-        table[2] = self.z
-        table[3] = np.cos(self.psi)
-        table[4] = np.sin(self.psi)
-        table[:, self.edges < 0] = np.nan
+        # a handful of regimes: the rows are built from Python floats in one array call
+        r = len(self.edges)
+        psi = self.psi.tolist()
+        table = np.array(
+            [
+                [self.x] * r,
+                self.d.tolist(),
+                [self.z] * r,
+                [math.cos(p) for p in psi],
+                [math.sin(p) for p in psi],
+            ]
+        )
+        if min(self.edges.tolist()) < 0:
+            table[:, self.edges < 0] = np.nan
         object.__setattr__(self, "_table", table)
 
     def regime(self, theta: Array) -> NDArray[np.intp]:
