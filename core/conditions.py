@@ -80,6 +80,23 @@ def evaluate_conditions(
     m_jam, eps_dist (mm), contact (mm) and the condition functions g_<CODE>.
     """
     th = np.asarray(theta, dtype=np.float64)
+    rows, valid = _point_rows(inp, th, i, k, s_a, s_a2, sh_a, sh_a2)
+    za = inp.z_a if z_a is None else np.asarray(z_a, dtype=np.float64)
+    return _conditions(inp, th, rows, valid, za, tol, ALL_PARTS if need is None else need)
+
+
+def _point_rows(
+    inp: ToppleInputs,
+    th: Array,
+    i: Array,
+    k: Array,
+    s_a: Array,
+    s_a2: Array,
+    sh_a: Array,
+    sh_a2: Array,
+) -> tuple[tuple[Array, Array, Array], NDArray[np.bool_]]:
+    """(psi, d, sigma) rows, each (2, p), and the (4, p) corner applicability of per-point
+    edges and signs (the arguments of ``evaluate_conditions``)."""
     geom = inp.geom
     ii, kk = np.asarray(i, dtype=np.intp), np.asarray(k, dtype=np.intp)
     rows = (
@@ -89,28 +106,33 @@ def evaluate_conditions(
     )
     sh1, sh2 = np.asarray(sh_a, dtype=np.float64), np.asarray(sh_a2, dtype=np.float64)
     valid = (_SIGP4[:, None] == sh1[None, :]) | (_SIGP4[:, None] == sh2[None, :])  # (4, p)
-    za = inp.z_a if z_a is None else np.asarray(z_a, dtype=np.float64)
-    return _conditions(inp, th, rows, valid, za, tol, ALL_PARTS if need is None else need)
+    return rows, valid
 
 
 def _eval_regime(
-    inp: ToppleInputs, reg: Regime, theta: Array, tol: Tolerances, need: frozenset[str]
+    inp: ToppleInputs,
+    reg: Regime,
+    theta: Array,
+    tol: Tolerances,
+    need: frozenset[str],
+    buf: Array | None = None,
 ) -> dict[str, Array]:
     """``evaluate_conditions`` on points of one live regime (edges and signs are scalars there).
 
     Same values as ``evaluate_conditions(inp, *regime_points(reg, theta), ...)``: the per-point
     rows become (2, 1) columns broadcast over theta, and the friction corners whose sigma_P is
-    not in {sign h_A, sign h_A'} are left out instead of being masked by +inf.
+    not in {sign h_A, sign h_A'} are left out instead of being masked by +inf. ``buf`` : optional
+    (``NROWS``, p) array that receives the stacked rows (``_conditions``).
     """
     geom = inp.geom
     psi, d = geom.psi, geom.d
-    rr = np.array([[[psi[reg.i]], [psi[reg.k]]], [[d[reg.i]], [d[reg.k]]], [[reg.s_a], [reg.s_a2]]])
+    rr = np.array((psi[reg.i], psi[reg.k], d[reg.i], d[reg.k], reg.s_a, reg.s_a2)).reshape(3, 2, 1)
     rows = (rr[0], rr[1], rr[2])  # (2, 1) each
     sel = _SEL.get((reg.sh_a, reg.sh_a2))
     if sel is None:  # no applicable corner (not a live regime): every corner masked, as before
         valid = np.zeros((4, len(theta)), dtype=bool)
-        return _conditions(inp, theta, rows, valid, inp.z_a, tol, need)
-    return _conditions(inp, theta, rows, None, inp.z_a, tol, need, sel)
+        return _conditions(inp, theta, rows, valid, inp.z_a, tol, need, None, buf)
+    return _conditions(inp, theta, rows, None, inp.z_a, tol, need, sel, buf)
 
 
 #: sigma_P of the (mu_s, sigma_P) corner pairs q = (lo, +1), (lo, -1), (hi, +1), (hi, -1)
@@ -124,6 +146,17 @@ _SEL = {
 }
 _TRIG_PARTS = frozenset({"forces", "jam", "eps", "contact"})
 
+#: Rows of the stacked (NROWS, p) result array of ``_conditions``: the condition functions g in
+#: the order of ``core.toppling.TOPPLING_CODES`` (CONTACT_LOST, EPS_MOVING, TOPPLE_KIN,
+#: SEPARATION, LIFTOFF, JAM), so that ``buf[:6]`` is the (codes, theta) array of the fail tests;
+#: then N_A, N_A', N_P (min over the applicable corners, W), the corner minima of
+#: min(Delta_A Delta, Delta_A' Delta), Delta_P Delta, Delta Delta_ref and |Delta|, and m_jam.
+#: Rows of parts that were not computed are left unset. The dict entries are views of these rows.
+R_G = 0
+R_N = 6
+R_MJAM = 13
+NROWS = 14
+
 
 def _conditions(
     inp: ToppleInputs,
@@ -134,6 +167,7 @@ def _conditions(
     tol: Tolerances,
     want: frozenset[str],
     sel: NDArray[np.intp] | None = None,
+    buf: Array | None = None,
 ) -> dict[str, Array]:
     """Kernel of ``evaluate_conditions`` (MECHANICS §5, docs/mechanics.md §F, §J).
 
@@ -144,11 +178,14 @@ def _conditions(
     applicability of q per point, or None with ``sel`` = the applicable q. Corners that repeat
     another (mu range lo = hi) are evaluated once. Every value is produced by the same IEEE
     operations as the per-corner formulas of §F, so mins, signs and margins equal those of
-    the 16-column evaluation.
+    the 16-column evaluation. buf : (NROWS, p) float64 receiving the stacked rows (see
+    ``NROWS``; allocated here when None); the returned arrays are views of its rows.
     """
     geom = inp.geom
     psi2, d2, sig2 = rows
     p = th.shape[0]
+    if buf is None:
+        buf = np.empty((NROWS, p))
     if isinstance(za, float):
         z2 = np.array([[za], [inp.z_a2]])
     else:
@@ -165,7 +202,7 @@ def _conditions(
         s, c = np.sin(phi), np.cos(phi)
     xx = (d2 + z2 * c) / s  # X_A, X_A' (§3)
     hh = (z2 + d2 * c) / (s * s)  # h_A, h_A'
-    u_l = hh[0] - hh[1]
+    u_l = np.subtract(hh[0], hh[1], out=buf[R_G + 2])
     out: dict[str, Array] = {
         "u_L": u_l,
         "h_A": hh[0],
@@ -176,31 +213,37 @@ def _conditions(
     }
     if not full:
         return out
-    sh_ = s * hh  # sin phi * h = r x n (§K)
     if "forces" in want or "jam" in want:
         g, ms = inp.mu_g, inp.mu_s
-        tiny = _forces(out, geom, g, ms, s, c, sh_, d2, sig2, sth, cth, valid, sel, tol, want)
+        # bo[0] = (-sin phi, cos phi, sin phi h), bo[1] = (cos phi, sin phi, d) of A, A' (2, p):
+        # the force columns are bo[0] - sigma mu bo[1] (§F), the wrenches bo[0] +- mu bo[1] (§J);
+        # sin phi h = r x n (§K)
+        bo = np.empty((2, 3, 2, p))
+        np.negative(s, out=bo[0, 0])
+        bo[0, 1] = c
+        np.multiply(s, hh, out=bo[0, 2])
+        bo[1, 0], bo[1, 1], bo[1, 2] = c, s, d2
+        tiny = _forces(out, buf, geom, g, ms, bo, sig2, sth, cth, valid, sel, tol, want)
         if "jam" in want:
-            # ---- wedge (§5.3) at (mu_g,max, mu_s,max); wrenches built coordinate-major
+            # ---- wedge (§5.3) at (mu_g,max, mu_s,max); wrenches built coordinate-major: at A,
+            # A' rows (f_x, f_z, moment/rho) = (bo[0] +- mu bo[1]) * (ng, ng, ng/rho), i.e.
+            # (-sin phi +- mu cos phi, cos phi +- mu sin phi, sin phi h +- mu d) / sqrt(1 + mu^2)
             mu, mus = g.hi, ms.hi
             ng = 1.0 / math.sqrt(1.0 + mu * mu)
             nps = 1.0 / math.sqrt(1.0 + mus * mus)
-            # at A, A': rows f_x, f_z, moment/rho = (base +- mu other) * (ng, ng, ng/rho), i.e.
-            # (-sin phi +- mu cos phi, cos phi +- mu sin phi, sin phi h +- mu d) / sqrt(1 + mu^2)
-            base = np.empty((3, 2, p))
-            np.negative(s, out=base[0])
-            base[1], base[2] = c, sh_
-            other = np.empty((3, 2, p))
-            other[0], other[1], other[2] = c, s, d2
             w = np.empty((3, 6, p))
-            w[:, :4] = (
-                (base[:, :, None] + np.array([mu, -mu])[:, None] * other[:, :, None])
-                * np.array([ng, ng, ng / geom.rho])[:, None, None, None]
-            ).reshape(3, 4, p)
+            w4 = w.reshape(3, 3, 2, p)[:, :2]  # (coordinate, contact, +-mu, p) view of w[:, :4]
+            mo = mu * bo[1]
+            np.add(bo[0], mo, out=w4[:, :, 0])
+            np.subtract(bo[0], mo, out=w4[:, :, 1])  # = bo[0] + (-mu) bo[1] exactly
+            w4 *= np.array([ng, ng, ng / geom.rho])[:, None, None, None]
             w[:, 4:] = np.array([[mus * nps, -mus * nps], [nps, nps], [0.0, 0.0]])[:, :, None]
             m_jam = jam_margin(w.transpose(2, 1, 0))  # (p, 6, 3) view, no copy
-            out["m_jam"] = m_jam
-            out["g_JAM"] = np.where(tiny, -1.0, m_jam - tol.jam_margin)
+            buf[R_MJAM] = m_jam
+            out["m_jam"] = buf[R_MJAM]
+            g_jam = np.subtract(m_jam, tol.jam_margin, out=buf[R_G + 5])
+            np.copyto(g_jam, -1.0, where=tiny)
+            out["g_JAM"] = g_jam
     v = geom.vertices
     if "eps" in want:
         # ---- moving clearance (§2.4): contact points in the body frame, R(-theta) (X, z)
@@ -209,13 +252,13 @@ def _conditions(
         dist = np.hypot(bx[:, None, :] - v[:, 0, None], bz[:, None, :] - v[:, 1, None])
         dmin = dist.reshape(-1, p).min(axis=0)  # over both contacts and all vertices
         out["eps_dist"] = dmin
-        out["g_EPS_MOVING"] = dmin - inp.eps
+        out["g_EPS_MOVING"] = np.subtract(dmin, inp.eps, out=buf[R_G + 1])
     if "contact" in want:
         vmax = (sth * v[:, 0, None] + cth * v[:, 1, None]).max(axis=0)  # max_j V_j (§2)
         # min(V - z_A, V - z_A', z_A, z_A'): fl(V - z) is monotone in z, so min(fl(V - z_A),
         # fl(V - z_A')) = fl(V - max(z_A, z_A')) exactly
         za_, za2 = z2[0], inp.z_a2
-        contact = np.minimum(vmax - np.maximum(za_, za2), np.minimum(za_, za2))
+        contact = np.minimum(vmax - np.maximum(za_, za2), np.minimum(za_, za2), out=buf[R_G])
         out["contact"] = contact
         out["g_CONTACT_LOST"] = contact
     return out
@@ -223,13 +266,11 @@ def _conditions(
 
 def _forces(
     out: dict[str, Array],
+    buf: Array,
     geom: PartGeometry,
     g: FrictionRange,
     ms: FrictionRange,
-    s: Array,
-    c: Array,
-    sh_: Array,
-    d2: Array,
+    bo: Array,
     sig2: Array,
     sth: Array,
     cth: Array,
@@ -238,12 +279,13 @@ def _forces(
     tol: Tolerances,
     want: frozenset[str],
 ) -> NDArray[np.bool_]:
-    """Intended-motion forces (§5.2, §6) into ``out``; returns det_tiny (p,) bool.
+    """Intended-motion forces (§5.2, §6) into ``out`` and ``buf``; returns det_tiny (p,) bool.
 
     Cramer on the columns a1 = column A, a2 = column A' (docs/mechanics.md §F) for the corners
-    (ia, ib, q) of ``_conditions``; s, c, sh_ : (2, p) sin phi, cos phi, sin phi h of A, A'.
+    (ia, ib, q) of ``_conditions``; bo : (2, 3, 2, p) rows (-sin phi, cos phi, sin phi h) and
+    (cos phi, sin phi, d) of A, A'; the columns are (a_x, a_z, tau) = bo[0] - sigma mu bo[1].
     """
-    p = s.shape[1]
+    p = bo.shape[3]
     corners = "corners" in want
     mg = np.array([g.lo, g.hi] if corners or g.lo != g.hi else [g.lo])
     q: list[int] = list(range(4)) if (corners or sel is None) else sel.tolist()
@@ -253,10 +295,10 @@ def _forces(
     pq = np.array([p_all[j] for j in q])[:, None]  # (nq, 1)
     xc = geom.com[0] * cth - geom.com[1] * sth  # X_c (p,)
     sm = sig2[:, None, :] * mg[None, :, None]  # (2, nm, 1|p): sigma mu
-    ax = -s[:, None, :] - sm * c[:, None, :]  # (2 contacts, nm, p): a_x = -sin - sigma mu cos
-    az = c[:, None, :] - sm * s[:, None, :]  # a_z
-    tq = sh_[:, None, :] - sm * d2[:, None, :]  # tau = sin phi h - sigma mu d
-    a1x, a2x, a1z, a2z, t1, t2 = ax[0], ax[1], az[0], az[1], tq[0], tq[1]  # (nm, p)
+    # (a_x, a_z, tau) of (2 contacts, nm, p): -sin - sigma mu cos, cos - sigma mu sin,
+    # sin phi h - sigma mu d
+    col = bo[0][:, :, None, :] - sm * bo[1][:, :, None, :]
+    a1x, a2x, a1z, a2z, t1, t2 = col[0, 0], col[0, 1], col[1, 0], col[1, 1], col[2, 0], col[2, 1]
     na1x = -a1x
     dxz = na1x[:, None] * t2[None] + a2x[None] * t1[:, None]  # (ia, ib, p)
     dzz = a1z[:, None] * t2[None] - a2z[None] * t1[:, None]
@@ -268,7 +310,9 @@ def _forces(
     d_p = (a1x[:, None] * e2[None] - a2x[None] * e1[:, None])[:, :, None]  # (ia, ib, 1, p)
     # Delta_ref = Delta of corner 0 = (mu_g lo, mu_g lo, mu_s lo, sigma_P +1), applicable or not
     det_ref = det[0, 0, 0] if q[0] == 0 else dxz[0, 0] + p_all[0] * dzz[0, 0]
-    b = np.empty((7, *det.shape))
+    one = det.size == p  # a single corner: b is the result rows of buf itself (no min step)
+    shape = (7, *det.shape)
+    b = buf[R_N : R_N + 7].reshape(shape, copy=False) if one else np.empty(shape)
     adet = np.abs(det, out=b[6])
     safe = np.where(adet > 0.0, det, 1.0)
     np.divide(d_a, safe, out=b[0])
@@ -285,11 +329,17 @@ def _forces(
         )
     if valid is not None:
         np.copyto(b, np.inf, where=~valid[np.array(q)])
-    m = b.reshape(7, -1, p).min(axis=1)  # min over the applicable corners
+    m = buf[R_N : R_N + 7]  # min over the applicable corners (np.minimum is the reduction's step)
+    if not one:
+        bb = b.reshape(7, -1, p)
+        if bb.shape[1] == 2:
+            np.minimum(bb[:, 0], bb[:, 1], out=m)
+        else:
+            np.min(bb, axis=1, out=m)
     tiny: NDArray[np.bool_] = m[6] / geom.rho <= tol.det_rel
     out["N_A"], out["N_A'"], out["N_P"] = m[0], m[1], m[2]
-    out["g_SEPARATION"] = np.minimum(m[3], m[5])
-    out["g_LIFTOFF"] = np.minimum(m[4], m[5])
+    out["g_SEPARATION"] = np.minimum(m[3], m[5], out=buf[R_G + 3])
+    out["g_LIFTOFF"] = np.minimum(m[4], m[5], out=buf[R_G + 4])
     out["det_tiny"] = tiny.astype(np.float64)
     return tiny
 
@@ -321,12 +371,16 @@ def _eval_grids(
     grids: list[Array],
     tol: Tolerances,
     need: frozenset[str],
+    buf: Array | None = None,
 ) -> dict[str, Array]:
     """Conditions at the points ``grids[j]`` of regime ``regs[j]``, concatenated in that order:
     one regime-wise evaluation when all points lie in one regime, else one vectorised call on
-    per-point edges and signs (both give the same values)."""
+    per-point edges and signs (both give the same values). buf : optional (NROWS, P) array that
+    receives the stacked rows of ``_conditions``."""
     if all(r is regs[0] for r in regs):
         th = grids[0] if len(grids) == 1 else np.concatenate(grids)
-        return _eval_regime(inp, regs[0], th, tol, need)
+        return _eval_regime(inp, regs[0], th, tol, need, buf)
     parts = [regime_points(r, gr) for r, gr in zip(regs, grids, strict=True)]
-    return _eval(inp, tuple(np.concatenate([pa[j] for pa in parts]) for j in range(7)), tol, need)
+    th, i, k, s_a, s_a2, sh_a, sh_a2 = (np.concatenate([pa[j] for pa in parts]) for j in range(7))
+    rows, valid = _point_rows(inp, th, i, k, s_a, s_a2, sh_a, sh_a2)
+    return _conditions(inp, th, rows, valid, inp.z_a, tol, need, None, buf)

@@ -37,6 +37,10 @@ from scipy.optimize import brentq
 
 from core.conditions import (
     ALL_PARTS,
+    NROWS,
+    R_G,
+    R_MJAM,
+    R_N,
     ToppleInputs,
     _corners,
     _eval,
@@ -70,7 +74,9 @@ __all__ = [
 #: Codes of the toppling phase in the order of MECHANICS §5.6 (ties of fail_theta go first).
 TOPPLING_CODES = ("CONTACT_LOST", "EPS_MOVING", "TOPPLE_KIN", "SEPARATION", "LIFTOFF", "JAM")
 _STRICT = {"CONTACT_LOST": True, "EPS_MOVING": True}
-_STRICT_ROWS = np.array([[_STRICT.get(c, False)] for c in TOPPLING_CODES])  # (6, 1)
+#: rows of the clearance-type codes (fail g < 0) in the (codes, theta) array: the first two
+_NSTRICT = 2
+assert all(_STRICT.get(c, False) == (j < _NSTRICT) for j, c in enumerate(TOPPLING_CODES))
 #: parts of evaluate_conditions each condition function / margin needs
 _NEEDS = {
     "g_CONTACT_LOST": frozenset({"contact"}),
@@ -132,6 +138,17 @@ _MARGIN_KEYS = {
     "eps": "g_EPS_MOVING",  # eps_dist - eps
     "contact": "contact",
 }
+#: row of each margin in the stacked (NROWS, P) evaluation (core.conditions)
+_MARGIN_ROWS = {
+    "u_L": R_G + 2,
+    "N_A": R_N,
+    "N_A'": R_N + 1,
+    "N_P": R_N + 2,
+    "wedge": R_MJAM,
+    "eps": R_G + 1,
+    "contact": R_G,
+}
+assert list(_MARGIN_ROWS) == list(_MARGIN_KEYS)
 
 
 def toppling_check(
@@ -143,7 +160,10 @@ def toppling_check(
     regs = kin.regimes
     live = [r for r in regs if not r.lost]
     grids = [_linspace(r.lo, r.hi, g + 1) for r in live]
-    ev = _eval_grids(inp, live, grids, tol, ALL_PARTS) if live else {}
+    # all rows of all grid points in one (NROWS, P) array: g rows in TOPPLING_CODES order, margins
+    buf = np.empty((NROWS, (g + 1) * len(live)))
+    if live:
+        _eval_grids(inp, live, grids, tol, ALL_PARTS, buf)
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
     geom = inp.geom
 
@@ -163,10 +183,12 @@ def toppling_check(
     brackets: list[tuple[str, Regime, float, float]] = []
     failing: list[tuple[str, NDArray[np.bool_]]] = []
     if live:  # one (6, P) test for all codes; runs are traced only for codes that fail
-        gmat = np.array([ev["g_" + code] for code in TOPPLING_CODES])
-        fmat: NDArray[np.bool_] = np.where(_STRICT_ROWS, gmat < 0, gmat <= 0)
+        gmat = buf[R_G : R_G + len(TOPPLING_CODES)]
+        fmat: NDArray[np.bool_] = gmat <= 0.0
+        np.less(gmat[:_NSTRICT], 0.0, out=fmat[:_NSTRICT])  # clearance-type: fail g < 0
         anyf: list[bool] = np.logical_or.reduce(fmat, axis=1).tolist()
-        failing = [(c, fmat[j]) for j, c in enumerate(TOPPLING_CODES) if anyf[j]]
+        if True in anyf:
+            failing = [(c, fmat[j]) for j, c in enumerate(TOPPLING_CODES) if anyf[j]]
     off = 0
     for r, gr in zip(live, grids, strict=True):
         sl = slice(off, off + len(gr))
@@ -202,14 +224,19 @@ def toppling_check(
         start = roots[a] if isinstance(a, int) else a
         stop = roots[b] if isinstance(b, int) else b
         intervals[code].append((start, stop))
-    merged = {c: _merge(iv, xtol) if iv else iv for c, iv in intervals.items()}
-    deg = {c: [(math.degrees(a), math.degrees(b)) for a, b in iv] for c, iv in merged.items()}
-    first = [(iv[0][0], TOPPLING_CODES.index(c), c) for c, iv in deg.items() if iv]
     fail_theta, fail_code = (None, None)
+    if not runs and not intervals["CONTACT_LOST"]:  # nothing fails (no interval anywhere)
+        merged = intervals
+        deg: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
+        first: list[tuple[float, int, str]] = []
+    else:
+        merged = {c: _merge(iv, xtol) if iv else iv for c, iv in intervals.items()}
+        deg = {c: [(math.degrees(a), math.degrees(b)) for a, b in iv] for c, iv in merged.items()}
+        first = [(iv[0][0], TOPPLING_CODES.index(c), c) for c, iv in deg.items() if iv]
     if first:
         ft, _, fc = min(first)
         fail_theta, fail_code = ft, fc
-    margins = _margins(inp, live, grids, ev, tol) if live else {}
+    margins = _margins(inp, live, grids, buf, tol) if live else {}
     if tol.strict and live:
         _strict_checks(inp, live[0], grids[0], tol)
     switches = [
@@ -429,16 +456,18 @@ def _merge(iv: list[tuple[float, float]], xtol: float) -> list[tuple[float, floa
 
 
 def _margins(
-    inp: ToppleInputs, live: list[Regime], grids: list[Array], ev: dict[str, Array], tol: Tolerances
+    inp: ToppleInputs, live: list[Regime], grids: list[Array], buf: Array, tol: Tolerances
 ) -> dict[str, float]:
     """Minimum over theta of each margin: grid argmin, refined on a 33-point local grid.
 
-    All local grids are evaluated in one vectorised call.
+    buf : (NROWS, P) stacked rows of the grid evaluation (core.conditions). All local grids
+    are evaluated in one vectorised call.
     """
     offs = list(itertools.accumulate((len(g) for g in grids), initial=0))
-    vals = np.array([ev[key] for key in _MARGIN_KEYS.values()])  # (7, P)
-    amin = vals.argmin(axis=1).tolist()
-    vmin = vals.min(axis=1).tolist()  # = vals[row, amin[row]]
+    amin_all = buf.argmin(axis=1).tolist()  # every row at once; only the margin rows are read
+    vmin_all = buf.min(axis=1).tolist()  # = buf[row, amin[row]]
+    amin = [amin_all[r] for r in _MARGIN_ROWS.values()]
+    vmin = [vmin_all[r] for r in _MARGIN_ROWS.values()]
     best: dict[str, float] = {}
     fine_regs: list[Regime] = []
     fine_th: list[Array] = []

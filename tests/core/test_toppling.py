@@ -288,3 +288,36 @@ def test_single_regime_evaluation_equals_the_per_point_evaluation(
                 np.testing.assert_array_equal(val, slow[key], err_msg=key)
             checked += 1
     assert checked >= 3
+
+
+def test_stacked_rows_are_the_named_condition_functions_and_margins(
+    seed_design: Design, seed_paper_design: Design
+) -> None:
+    """toppling_check reads the fail tests and the margins from the stacked (NROWS, p) array of
+    the evaluation; its rows must be exactly the named condition functions g_<CODE> (in
+    TOPPLING_CODES order) and the margin functions, on the regime-wise and the per-point path."""
+    from core.conditions import ALL_PARTS, NROWS, _eval_grids
+    from core.tolerances import DEFAULT_TOL
+    from core.toppling import _MARGIN_KEYS, _MARGIN_ROWS, TOPPLING_CODES
+
+    for d in (seed_design, seed_paper_design):
+        res = check_admissible(d)
+        assert res.kinematics is not None and res.contacts_used[0] is not None
+        vd = res.validation
+        assert vd.geometry is not None
+        a, a2 = res.contacts_used
+        p = d.part
+        inp = ToppleInputs(
+            vd.geometry, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
+        )
+        live = [r for r in res.kinematics.regimes if not r.lost]
+        grids = [np.linspace(r.lo, r.hi, 9) for r in live]
+        cases = [([r], [g]) for r, g in zip(live, grids, strict=True)] + [(live, grids)]
+        for regs, grs in cases:  # one regime each, then all regimes per point (paper labels)
+            buf = np.full((NROWS, sum(len(g) for g in grs)), np.nan)
+            ev = _eval_grids(inp, regs, grs, DEFAULT_TOL, ALL_PARTS, buf)
+            for j, code in enumerate(TOPPLING_CODES):
+                np.testing.assert_array_equal(buf[j], ev["g_" + code], err_msg=code)
+            for name, key in _MARGIN_KEYS.items():
+                np.testing.assert_array_equal(buf[_MARGIN_ROWS[name]], ev[key], err_msg=name)
+            assert not np.isnan(buf).any()  # every row is written on the full evaluation
