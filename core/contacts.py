@@ -10,20 +10,23 @@ Implementation: n, m ~ 10, so the identification runs on Python floats (numpy ca
 than the arithmetic) with exactly the operations of ``core.geometry.extreme_abscissa`` /
 ``jaw_extreme_abscissa`` and ``core.design.module_polygons`` (same values, same decisions).
 The jaw pieces J_X are built once per ``resolve_contacts`` call and returned in
-``ContactResult.jaw_pieces`` for the trajectory clearance (§8) of the same check; nothing is
-memoised across calls.
+``ContactResult.jaw_pieces`` for the trajectory clearance (§8) of the same check (built in
+``core.jaw_pieces``); nothing is memoised across calls. The part's abscissae are evaluated once
+at the candidate heights of both jaws; the touched endpoint is searched only at the heights
+that need it (near f* and the runner-up search in order of decreasing f).
 """
 
 from __future__ import annotations
 
 import math
 from bisect import bisect_left, bisect_right
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numpy as np
-
 from core.design import Plate
+from core.jaw_pieces import _jaw_pieces as _jaw_pieces
+from core.jaw_pieces import _pieces_arrays, _pieces_xz
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
 from core.validation import SIDES, ValidatedDesign, ValidationIssue
@@ -32,90 +35,6 @@ __all__ = ["ContactResult", "Identification", "identify_contact", "resolve_conta
 
 #: (x_a, z_a, x_b, z_b) of one polygon edge a -> b, mm.
 _Edge = tuple[float, float, float, float]
-
-
-def _is_cw(poly: list[list[float]], bound: float) -> bool:
-    """Whether ``core.design._ccw`` reverses this 4-gon (its shoelace area2 < 0).
-
-    The sum is taken on floats. bound (mm^2) >= 1e-13 max|x| max|z| over the vertices exceeds
-    the rounding error of any summation order of the 8 products; within it (a degenerate piece,
-    e.g. a zero-thickness plate) the sign depends on that order, so the decision is then taken
-    with ``_ccw``'s own numpy expression.
-    """
-    (x0, z0), (x1, z1), (x2, z2), (x3, z3) = poly
-    area2 = (x0 * z1 + x1 * z2 + x2 * z3 + x3 * z0) - (z0 * x1 + z1 * x2 + z2 * x3 + z3 * x0)
-    if area2 > bound or area2 < -bound:
-        return area2 < 0
-    a = np.array(poly, dtype=np.float64)
-    x, z = a[:, 0], a[:, 1]
-    nz, nx = np.concatenate((z[1:], z[:1])), np.concatenate((x[1:], x[:1]))
-    return float(np.dot(x, nz) - np.dot(z, nx)) < 0
-
-
-def _pieces_xz(
-    segments: list[list[list[float]]],
-    plate: Plate,
-    side: Side,
-    reversed_out: list[bool] | None = None,
-) -> list[list[list[float]]]:
-    """``core.design.module_polygons`` on Python floats (the same vertices in the same order).
-
-    segments : m x [p, q] (mm, W at the final grasp). Returns m + 1 polygons of 4 [x, z] vertices,
-    CCW: the right trapezoid (p, q, (x_f, z_q), (x_f, z_p)) per segment, then the plate rectangle
-    (MECHANICS §1.6); a polygon with negative shoelace area is reversed (as ``_ccw``).
-    reversed_out : if given, receives per module whether its trapezoid was reversed.
-    """
-    x_f = plate.x_front
-    x0, x1 = (x_f, x_f + plate.thickness) if side == "right" else (x_f - plate.thickness, x_f)
-    big_x, big_z = abs(x0) + abs(x1), abs(plate.z_lo) + abs(plate.z_hi)
-    for (px, pz), (qx, qz) in segments:
-        big_x += abs(px) + abs(qx)
-        big_z += abs(pz) + abs(qz)
-    bound = 1e-13 * big_x * big_z  # sums >= maxima: one bound for every piece of this jaw
-    out: list[list[list[float]]] = []
-    for (px, pz), (qx, qz) in segments:
-        poly = [[px, pz], [qx, qz], [x_f, qz], [x_f, pz]]
-        rev = _is_cw(poly, bound)
-        if rev:
-            poly.reverse()
-        out.append(poly)
-        if reversed_out is not None:
-            reversed_out.append(rev)
-    rect = [[x0, plate.z_lo], [x1, plate.z_lo], [x1, plate.z_hi], [x0, plate.z_hi]]
-    if _is_cw(rect, bound):
-        rect.reverse()
-    out.append(rect)
-    return out
-
-
-def _pieces_arrays(*jaws: list[list[list[float]]]) -> list[tuple[Array, ...]]:
-    """Per jaw, (4, 2) float64 read-only arrays of its ``_pieces_xz`` polygons: views of one
-    (total, 4, 2) array built with a single ``np.array`` call from the flat coordinates."""
-    flat: list[float] = []
-    for pieces in jaws:
-        for poly in pieces:
-            for pt in poly:
-                flat += pt
-    arr = np.array(flat, dtype=np.float64).reshape(-1, 4, 2)
-    arr.setflags(write=False)
-    views = tuple(arr)
-    out: list[tuple[Array, ...]] = []
-    k = 0
-    for pieces in jaws:
-        out.append(views[k : k + len(pieces)])
-        k += len(pieces)
-    return out
-
-
-def _jaw_pieces(segments: Array, plate: Plate, side: Side) -> tuple[Array, ...]:
-    """Convex pieces of J_X (MECHANICS §1.6): the values of ``core.design.module_polygons``.
-
-    segments : (m, 2, 2) mm, ``[p, q]`` per module (W, final grasp). Returns m + 1 read-only
-    (4, 2) arrays, CCW. Not memoised: ``resolve_contacts`` builds them once per check and exposes
-    them as ``ContactResult.jaw_pieces``.
-    """
-    segs = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2).tolist()
-    return _pieces_arrays(_pieces_xz(segs, plate, side))[0]
 
 
 def _signed_min(edges: list[_Edge], z: float) -> float:
@@ -195,7 +114,9 @@ class _Jaw:
 
     __slots__ = ("flat", "generic", "k", "pieces", "plate", "traps", "xf", "zs")
 
-    def __init__(self, segments: list[list[list[float]]], plate: Plate, side: Side) -> None:
+    def __init__(
+        self, segments: Sequence[Sequence[Sequence[float]]], plate: Plate, side: Side
+    ) -> None:
         rev: list[bool] = []
         self.pieces = _pieces_xz(segments, plate, side, rev)
         k = 1.0 if side == "right" else -1.0
@@ -236,19 +157,18 @@ class _Jaw:
                 if cur != cur or v < cur:
                     out[i] = v
         xf, flat = self.xf, self.flat
+        lo, hi, v = self.plate
         for i, cur in enumerate(out):
+            z = heights[i]
             if cur == cur:  # spanned by a module: its face at x_f and flat edges at this height
                 if xf < cur:
                     cur = xf
-                fz = flat.get(heights[i])
+                fz = flat.get(z)
                 if fz is not None and fz < cur:
                     cur = fz
-                out[i] = cur
-        lo, hi, v = self.plate
-        for i in range(bisect_left(heights, lo), bisect_right(heights, hi)):
-            cur = out[i]
-            if cur != cur or v < cur:
-                out[i] = v
+            if lo <= z <= hi and (cur != cur or v < cur):  # the plate's nearer face
+                cur = v
+            out[i] = cur
         for lo, hi, edges in self.generic:
             for i in range(bisect_left(heights, lo), bisect_right(heights, hi)):
                 v = _signed_min(edges, heights[i])
@@ -300,19 +220,25 @@ class Identification:
         return out
 
 
-def _groups(pts: list[list[float]], tol: float) -> list[list[int]]:
-    """Endpoints within ``tol`` of a group's first member are one vertex (e.g. a2 = a3)."""
+def _groups(pts: list[tuple[float, float]], tol: float) -> tuple[list[list[int]], list[int]]:
+    """Endpoints within ``tol`` of a group's first member are one vertex (e.g. a2 = a3).
+
+    Returns the groups (endpoint indices, first member first) and the group id per endpoint.
+    """
     groups: list[list[int]] = []
+    gid: list[int] = []
     for a, (x, z) in enumerate(pts):
-        for g in groups:
+        for g_i, g in enumerate(groups):
             x0, z0 = pts[g[0]]
             dx, dz = x0 - x, z0 - z
             if -tol <= dx <= tol and -tol <= dz <= tol and math.hypot(dx, dz) <= tol:
                 g.append(a)
+                gid.append(g_i)
                 break
         else:
+            gid.append(len(groups))
             groups.append([a])
-    return groups
+    return groups, gid
 
 
 def identify_contact(
@@ -326,77 +252,102 @@ def identify_contact(
     plate = vd.plates.get(side)
     assert geom is not None and plate is not None
     ends = vd.endpoints(side)
-    pts = [p.tolist() for _, p in ends]
+    pts = _xz(vd, side, ends)
     jaw = _Jaw([pts[k : k + 2] for k in range(0, len(pts), 2)], plate, side)
     body = _Body(geom.vertices.tolist())
-    body.fill(_heights(body, jaw))
-    return _identify(side, body, ends, pts, jaw, tol)
+    heights = _jaw_heights(body, jaw)
+    body.fill(heights)
+    return _identify(side, body, ends, pts, jaw, heights, tol)
 
 
-def _heights(body: _Body, *jaws: _Jaw) -> list[float]:
-    """Sorted distinct vertex heights of the part and of the jaws' J_X within [0, z_top] (every
-    height ``_identify`` looks up: candidates and in-range endpoint heights)."""
-    z_top = body.z_top
-    zs = body.zs + [z for jaw in jaws for z in jaw.zs]
-    return sorted({z for z in zs if 0.0 <= z <= z_top})
+def _xz(vd: ValidatedDesign, side: Side, ends: list[tuple[str, Vec2]]) -> list[tuple[float, float]]:
+    """The snapped endpoints of jaw ``side`` as (x, z) floats (``vd.endpoint_xz`` when set)."""
+    xz = vd.endpoint_xz.get(side)
+    if xz is not None and len(xz) == len(ends):
+        return xz
+    return [(float(p[0]), float(p[1])) for _, p in ends]
+
+
+def _jaw_heights(body: _Body, jaw: _Jaw) -> list[float]:
+    """Sorted distinct candidate heights of §2.5 for one jaw: the vertex heights of J_X and of
+    the part within [max(0, min z(J_X)), min(z_top, max z(J_X))]. They include every endpoint
+    height within [0, z_top], so they are all the heights ``_identify`` looks up."""
+    jzs = jaw.zs
+    lo, hi = max(0.0, min(jzs)), min(body.z_top, max(jzs))
+    return sorted({z for z in jzs + body.zs if lo <= z <= hi})
 
 
 def _identify(
     side: Side,
     body: _Body,
     ends: list[tuple[str, Vec2]],
-    pts: list[list[float]],
+    pts: list[tuple[float, float]],
     jaw: _Jaw,
+    heights: list[float],
     tol: Tolerances,
 ) -> Identification:
     """§2.5 for one jaw on Python floats (n, m ~ 10: cheaper than numpy calls).
 
     body : the part in its initial pose. ends, pts : the jaw's snapped endpoints (name, point)
-    and the same as [x, z]. The approach gaps g_w = X(z_w) - x_w and f(z) = X(z) - x_J(z) at the
+    and the same as (x, z). heights : ``_jaw_heights(body, jaw)``. The approach gaps g_w = X(z_w) - x_w and f(z) = X(z) - x_J(z) at the
     candidate heights have the values of ``core.geometry.extreme_abscissa`` /
     ``jaw_extreme_abscissa``.
     """
-    right = side == "right"
     z_top = body.z_top
-    in_range = [0.0 <= z <= z_top for _, z in pts]
-    if not any(in_range):
-        none_gaps = tuple((name, p, None) for name, p in ends)
+    table = body.table  # filled by the caller at every vertex height of the part and of J_X
+    col = 0 if side == "right" else 1  # X_R or X_L
+    gaps_l: list[tuple[str, Vec2, float | None]] = []
+    found = False
+    for (name, p), (x, z) in zip(ends, pts, strict=True):
+        if 0.0 <= z <= z_top:
+            found = True
+            gaps_l.append((name, p, table[z][col] - x))
+        else:
+            gaps_l.append((name, p, None))
+    gaps = tuple(gaps_l)
+    if not found:
         return Identification(
             side,
             None,
             None,
             f"no endpoint of jaw {side} lies within the part's height range [0, {z_top:g}] mm",
-            none_gaps,
+            gaps,
             None,
             None,
         )
-    lo, hi = max(0.0, min(jaw.zs)), min(z_top, max(jaw.zs))
     k = jaw.k
-    col = 0 if right else 1  # X_R or X_L
-    heights = sorted({z for z in jaw.zs + body.zs if lo <= z <= hi})
-    table = body.table  # filled by the caller at every vertex height of the part and of J_X
-    gaps = tuple(
-        (name, p, table[pt[1]][col] - pt[0] if ok else None)
-        for (name, p), pt, ok in zip(ends, pts, in_range, strict=True)
-    )
     sgn = k
-    groups = _groups(pts, tol.tol_on_edge)
-    gid = [0] * len(pts)
-    for g_i, g in enumerate(groups):
-        for a in g:
-            gid[a] = g_i
+    groups, gid = _groups(pts, tol.tol_on_edge)
     # touch at (x_J(z), z): the nearest endpoint (first of minimal distance) if within tau_id.
     # hypot >= |dz|, so only endpoints with z within a 2 tau_id window (found by bisection on
     # the sorted endpoint heights; the window is a superset) can touch
     tau = tol.tau_id
-    zs_pts = [pt[1] for pt in pts]
-    by_z = sorted(range(len(pts)), key=zs_pts.__getitem__)
-    zs_sorted = [zs_pts[a] for a in by_z]
+    tau2 = 2 * tau
+    by_z = sorted(range(len(pts)), key=[z for _, z in pts].__getitem__)
+    zs_sorted = [pts[a][1] for a in by_z]
     m = len(zs_sorted)
+
+    def touch(a: int) -> int:
+        """Group id of the endpoint touched at candidate a, -1 if none (computed on demand:
+        only the near-extreme candidates and the runner-up search need it)."""
+        z, x = cand[a], xj[a]
+        t = -1
+        i0 = bisect_left(zs_sorted, z - tau2)
+        if i0 < m and zs_sorted[i0] <= z + tau2:
+            i1 = bisect_right(zs_sorted, z + tau2)
+            t_d = math.inf
+            for e in by_z[i0:i1] if i1 - i0 == 1 else sorted(by_z[i0:i1]):
+                px, pz = pts[e]
+                dx, dz = px - x, pz - z
+                if -tau <= dx <= tau and -tau <= dz <= tau:
+                    dist = math.hypot(dx, dz)
+                    if dist <= tau and dist < t_d:
+                        t, t_d = gid[e], dist
+        return t
+
     cand: list[float] = []  # heights where both X and x_J exist
     xj: list[float] = []
     f: list[float] = []  # sgn (X - x_J): maximised for both jaws
-    touches: list[int] = []
     for z, x_jaw in zip(heights, jaw.signed_min(heights), strict=True):
         x_part = table[z][col]
         if x_jaw != x_jaw or x_part != x_part:  # either undefined
@@ -405,38 +356,33 @@ def _identify(
         cand.append(z)
         xj.append(x)
         f.append(sgn * (x_part - x))
-        t = -1
-        i0 = bisect_left(zs_sorted, z - 2 * tau)
-        if i0 < m and zs_sorted[i0] <= z + 2 * tau:
-            t_d = math.inf
-            for a in sorted(by_z[i0 : bisect_right(zs_sorted, z + 2 * tau)]):
-                px, pz = pts[a]
-                dx, dz = px - x, pz - z
-                if -tau <= dx <= tau and -tau <= dz <= tau:
-                    dist = math.hypot(dx, dz)
-                    if dist <= tau and dist < t_d:
-                        t, t_d = gid[a], dist
-        touches.append(t)
     f_star_s = max(f)
     f_star = sgn * f_star_s
+    touches: dict[int, int] = {}
     near = [a for a, fa in enumerate(f) if abs(fa - f_star_s) <= tau]
-    winners = {touches[a] for a in near}
-
-    def describe(a: int) -> str:
-        t = touches[a]
-        if t >= 0:
-            return f"endpoint {ends[groups[t][0]][0]}"
-        return f"jaw face at ({xj[a]:.3f}, {cand[a]:.3f})"
-
-    # runner-up: the first best f among the other heights (not near f*, not touching a winner)
-    near_set = set(near)
+    for a in near:
+        touches[a] = touch(a)
+    winners = set(touches.values())
+    # runner-up: the first best f among the other heights (not near f*, not touching a winner):
+    # the candidates in order of decreasing f (equal f: first first), the first that qualifies
     b = -1
-    for a, fa in enumerate(f):
-        if a in near_set or (touches[a] >= 0 and touches[a] in winners):
+    for a in sorted(range(len(f)), key=f.__getitem__, reverse=True):
+        if a in touches:
             continue
-        if b < 0 or fa > f[b]:
-            b = a
-    ru = None if b < 0 else (sgn * f[b], cand[b], describe(b))
+        t = touches[a] = touch(a)
+        if t >= 0 and t in winners:
+            continue
+        b = a
+        break
+    ru = None
+    if b >= 0:
+        t = touches[b]
+        desc = (
+            f"endpoint {ends[groups[t][0]][0]}"
+            if t >= 0
+            else f"jaw face at ({xj[b]:.3f}, {cand[b]:.3f})"
+        )
+        ru = (sgn * f[b], cand[b], desc)
     if -1 in winners:
         a = next(a for a in near if touches[a] < 0)
         reason = (
@@ -448,8 +394,7 @@ def _identify(
         names = sorted(ends[groups[g][0]][0] for g in winners)
         reason = f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm"
         return Identification(side, None, None, reason, gaps, f_star, ru)
-    g0 = groups[winners.pop()]
-    name, point = ends[g0[0]]
+    name, point = ends[groups[winners.pop()][0]]
     return Identification(side, point, name, None, gaps, f_star, ru)
 
 
@@ -516,19 +461,20 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
     issues: list[ValidationIssue] = []
     stop = False
     ends: dict[Side, list[tuple[str, Vec2]]] = {}
-    pts: dict[Side, list[list[float]]] = {}
+    pts: dict[Side, list[tuple[float, float]]] = {}
     ident: dict[Side, Identification] = {}
     jaws: dict[Side, _Jaw] = {}
     for side in SIDES:
         ends[side] = vd.endpoints(side)
-        pts[side] = [p.tolist() for _, p in ends[side]]
+        pts[side] = _xz(vd, side, ends[side])
         plate = vd.plates.get(side)
         assert plate is not None
         jaws[side] = _Jaw([pts[side][k : k + 2] for k in range(0, len(pts[side]), 2)], plate, side)
-    # the part's abscissae at every vertex height of the part and of both J_X, in one sweep
-    body.fill(_heights(body, jaws["right"], jaws["left"]))
+    # the part's abscissae at the candidate heights of both jaws, in one sweep
+    heights = {side: _jaw_heights(body, jaws[side]) for side in SIDES}
+    body.fill(sorted(set(heights["right"]).union(heights["left"])))
     for side in SIDES:
-        ident[side] = _identify(side, body, ends[side], pts[side], jaws[side], tol)
+        ident[side] = _identify(side, body, ends[side], pts[side], jaws[side], heights[side], tol)
     pieces = dict(zip(SIDES, _pieces_arrays(*(jaws[s].pieces for s in SIDES)), strict=True))
     declared: dict[Side, Vec2 | None] = {"right": d.toppling_vertex, "left": d.pushing_vertex}
     match: dict[Side, str | None] = {"right": None, "left": None}

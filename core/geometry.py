@@ -111,36 +111,47 @@ def part_geometry(vertices: Points2D, com: Vec2, theta_f: float) -> PartGeometry
 
     The edge vectors and the vertices share one (2n, 2) array so that one ``hypot`` and one
     ``arctan2`` call give length, r and psi, alpha (numpy's vectorised results do not depend on
-    the position in the array, so the values equal separate calls).
+    the position in the array, so the values equal separate calls; the columns are strided views
+    as before: the same ufunc loops). d_i = x_i (e_z / l_i) - z_i (e_x / l_i)
+    (= ``cross2(v, e / l)``) and rho = max r are taken on Python floats: the same IEEE
+    operations, fewer numpy calls (n ~ 10).
     """
     v = np.asarray(vertices, dtype=np.float64)
     n = len(v)
     ev = np.concatenate((v[1:], v[:1], v))
     ev[:n] -= v  # rows e_i = v_{i+1} - v_i, then the vertices
-    evx, evz = ev.T
+    evx, evz = ev[:, 0], ev[:, 1]
     h = np.hypot(evx, evz)
     ang = np.arctan2(evz, evx)
     h.setflags(write=False)  # the views below inherit it
     ang.setflags(write=False)
     length, r, psi, alpha = h[:n], h[n:], ang[:n], ang[n:]
-    d = cross2(v, ev[:n] / length[:, None])
+    rows, hl, al = ev.tolist(), h.tolist(), ang.tolist()
+    d = np.array(
+        [
+            x * (c / ln) - z * (a / ln)
+            for (a, c), (x, z), ln in zip(rows[:n], rows[n:], hl, strict=False)
+        ],
+        dtype=np.float64,
+    )
     d.setflags(write=False)
-    theta_land = math.pi - max(alpha.tolist()[1:]) if n > 1 else math.nan
+    theta_land = math.pi - max(al[n + 1 :]) if n > 1 else math.nan
     vf = v @ rotation(float(theta_f)).T  # = rotate(v, theta_f)
     vf.setflags(write=False)
-    return PartGeometry(
-        vertices=_ro(v),
-        com=_ro(np.asarray(com, dtype=np.float64)),
-        theta_f=float(theta_f),
-        r=r,
-        alpha=alpha,
-        psi=psi,
-        length=length,
-        d=d,
-        rho=float(r.max()),
-        x2=float(v[1, 0]),
-        theta_land=theta_land,
-        vertices_final=vf,
+    rho = max(hl[n:])  # = r.max() (no NaN)
+    return PartGeometry(  # positional: vertices, com, theta_f, r, alpha, psi, length, d, rho, ...
+        _ro(v),
+        _ro(np.asarray(com, dtype=np.float64)),
+        float(theta_f),
+        r,
+        alpha,
+        psi,
+        length,
+        d,
+        rho,
+        rows[n + 1][0],
+        theta_land,
+        vf,
     )
 
 

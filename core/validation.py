@@ -18,8 +18,11 @@ Decisions where §1 is silent (docs/mechanics.md §V):
 Implementation: the per-vertex and per-segment scalar work runs on Python floats (n, m ~ 10,
 where each numpy call costs more than the arithmetic); quantities that later stages consume
 (PartGeometry arrays, final-pose vertices, edge directions at theta_f) keep their numpy
-evaluation so their values are unchanged. Plates are resolved here with the rules of
-``core.design.resolve_plate`` from the final-pose vertices already computed.
+evaluation so their values are unchanged. Plates are resolved (``core.validation_helpers``)
+with the rules of ``core.design.resolve_plate`` from the final-pose vertices already computed.
+The snapped endpoints of both jaws are views of one array and are also kept as floats
+(``ValidatedDesign.endpoint_xz``) for the identification; messages are formatted only when an
+issue is reported (endpoint names are formatted once at import).
 """
 
 from __future__ import annotations
@@ -31,18 +34,13 @@ from typing import Any
 import numpy as np
 
 from core.design import (
-    DEFAULT_PLATE_DEPTH,
-    DEFAULT_PLATE_MARGIN,
-    DEFAULT_PLATE_THICKNESS,
     Design,
-    JawSpec,
     Plate,
-    PlateSpec,
 )
-from core.errors import GeometryError
 from core.geometry import PartGeometry, part_geometry
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
+from core.validation_helpers import _edges, _plate, _point_in_polygon
 
 __all__ = [
     "SIDES",
@@ -102,6 +100,9 @@ class ValidatedDesign:
     geometry : part geometry when steps 1-3 passed, else None.
     segments : per side, the assigned and snapped segments (empty when step 4 was not reached).
     plates : resolved plates per side (None when not reached or undefined).
+    endpoint_xz : per side, when steps 1-5 passed, the snapped endpoints as (x, z) floats (mm, W),
+        in the order of ``endpoints`` (p, q of every segment): the values of the arrays, for the
+        scalar work of contact identification (§2.5).
     """
 
     design: Design
@@ -110,6 +111,7 @@ class ValidatedDesign:
     geometry: PartGeometry | None
     segments: dict[Side, tuple[SegmentInfo, ...]] = field(default_factory=dict)
     plates: dict[Side, Plate | None] = field(default_factory=dict)
+    endpoint_xz: dict[Side, list[tuple[float, float]]] = field(default_factory=dict, repr=False)
 
     @property
     def codes(self) -> tuple[str, ...]:
@@ -120,8 +122,11 @@ class ValidatedDesign:
         """[(name, point)] of the snapped endpoints of jaw ``side``: "R1.p", "R1.q", ..."""
         out: list[tuple[str, Vec2]] = []
         for s in self.segments.get(side, ()):
-            out.append((f"{s.label}.p", s.p))
-            out.append((f"{s.label}.q", s.q))
+            label, name_p, name_q = _names(s.side, s.index)
+            if label != s.label:  # not the standard label (interfaces.md): format it
+                name_p, name_q = f"{s.label}.p", f"{s.label}.q"
+            out.append((name_p, s.p))
+            out.append((name_q, s.q))
         return out
 
     def to_dict(self) -> dict[str, Any]:
@@ -154,11 +159,20 @@ def segment_label(side: Side, index: int) -> str:
     return f"{'R' if side == 'right' else 'L'}{index + 1}"
 
 
-def _edges(xs: list[float], zs: list[float]) -> tuple[list[float], list[float]]:
-    """Edge vectors e_j = v_{j+1} - v_j (cyclic) of a polygon given as coordinate lists."""
-    ex = [b - a for a, b in zip(xs, xs[1:] + xs[:1], strict=True)]
-    ez = [b - a for a, b in zip(zs, zs[1:] + zs[:1], strict=True)]
-    return ex, ez
+#: (label, "label.p", "label.q") of the first segments of each jaw, formatted once at import
+_NAMES: dict[str, list[tuple[str, str, str]]] = {
+    side: [(lab, f"{lab}.p", f"{lab}.q") for lab in (segment_label(side, i) for i in range(32))]
+    for side in SIDES
+}
+
+
+def _names(side: Side, index: int) -> tuple[str, str, str]:
+    """(label, endpoint name of p, of q) of segment ``index`` of jaw ``side``."""
+    names = _NAMES.get(side, ())
+    if 0 <= index < len(names):
+        return names[index]
+    lab = segment_label(side, index)
+    return lab, f"{lab}.p", f"{lab}.q"
 
 
 def _check_part(
@@ -204,19 +218,6 @@ def _check_part(
         j = z_rest.index(min(z_rest)) + 3
         bad(f"v{j} must lie above the table (z > 0), got z = {zs[j - 1]:g}")
     return ok, (ex, ez)
-
-
-def _point_in_polygon(x: float, z: float, xs: list[float], zs: list[float]) -> bool:
-    inside = False
-    n = len(xs)
-    for a in range(n):
-        x1, z1 = xs[a], zs[a]
-        x2, z2 = xs[(a + 1) % n], zs[(a + 1) % n]
-        if (z1 > z) != (z2 > z):
-            xi = x1 + (z - z1) * (x2 - x1) / (z2 - z1)
-            if xi > x:
-                inside = not inside
-    return inside
 
 
 def _check_com(
@@ -356,32 +357,30 @@ def _unassigned(
     return info, issue
 
 
-def _assign(
-    geom: PartGeometry,
-    side: Side,
-    tol: Tolerances,
-    out: list[ValidationIssue],
-    segs: Array,
+#: per segment: (edge, max endpoint distance, snap of p, snap of q), or None (on no edge)
+_Fit = tuple[int, float, float, float] | None
+
+
+def _fit(
     raw: list[list[list[float]]],
     frame: list[tuple[float, float, float, float, float]],
-) -> tuple[SegmentInfo, ...]:
+    tol: Tolerances,
+    xz: list[tuple[float, float]],
+) -> list[_Fit]:
     """§1 step 4 for one jaw: assign every segment to the closest edge line at theta_f, snap it.
 
-    frame : per edge i, (x, z) of R(theta_f) v_i, u_i(theta_f) = (cos, sin) phi_i(theta_f) and
-    the edge length (mm), as Python floats, shared by both jaws. Per segment and edge the distance
-    of p from the edge line is tested first: an edge where it exceeds tol_on_edge cannot be the
-    assigned one (its max endpoint distance does too), so only near edges are evaluated in full.
-    The first edge of minimal max endpoint distance among those with both endpoints within the
-    edge +- tol_on_edge wins (as ``argmin``); snapping clamps the projection to the edge.
-    segs, raw : the jaw's (m, 2, 2) segments as given (mm, W) and the same as nested lists.
+    raw : the jaw's segments as given, m x [p, q] (mm, W). frame : per edge i, (x, z) of
+    R(theta_f) v_i, u_i(theta_f) = (cos, sin) phi_i(theta_f) and the edge length (mm), as Python
+    floats, shared by both jaws. Per segment and edge the distance of p from the edge line is
+    tested first: an edge where it exceeds tol_on_edge cannot be the assigned one (its max
+    endpoint distance does too), so only near edges are evaluated in full. The first edge of
+    minimal max endpoint distance among those with both endpoints within the edge +- tol_on_edge
+    wins (as ``argmin``); snapping clamps the projection to the edge. xz : receives the snapped
+    (x, z) of p and q of every assigned segment, in order (floats).
     """
-    if len(raw) == 0:
-        out.append(ValidationIssue("INPUT_SEGMENT", f"jaw {side} has no segments", side))
-        return ()
     tol_e = tol.tol_on_edge
-    # per segment: (edge, max endpoint distance, snap of p, snap of q) or None (on no edge)
-    fits: list[tuple[int, float, float, float] | None] = []
-    snapped: list[tuple[float, float]] = []
+    lo_e = -tol_e
+    fits: list[_Fit] = []
     for (px, pz), (qx, qz) in raw:
         best, best_d, ap, aq = -1, math.inf, 0.0, 0.0
         for i, (ax, az, ux, uz, ln) in enumerate(frame):
@@ -394,7 +393,8 @@ def _assign(
             if worst >= best_d:
                 continue
             alp, alq = ux * rpx + uz * rpz, ux * rqx + uz * rqz
-            if -tol_e <= alp <= ln + tol_e and -tol_e <= alq <= ln + tol_e:
+            hi_e = ln + tol_e
+            if lo_e <= alp <= hi_e and lo_e <= alq <= hi_e:
                 best, best_d, ap, aq = i, worst, alp, alq
         if best < 0 or best_d > tol_e:
             fits.append(None)
@@ -402,28 +402,47 @@ def _assign(
         ax, az, ux, uz, ln = frame[best]
         sp, sq = min(max(ap, 0.0), ln), min(max(aq, 0.0), ln)  # np.clip
         spx, spz, sqx, sqz = ax + sp * ux, az + sp * uz, ax + sq * ux, az + sq * uz
-        snapped.append((spx, spz))
-        snapped.append((sqx, sqz))
+        xz.append((spx, spz))
+        xz.append((sqx, sqz))
         fits.append((best, best_d, math.hypot(spx - px, spz - pz), math.hypot(sqx - qx, sqz - qz)))
-    pts = np.array([c for pt in snapped for c in pt], dtype=np.float64).reshape(-1, 2)
-    pts.setflags(write=False)  # the snapped endpoints p, q are read-only views of it
+    return fits
+
+
+def _assign(
+    geom: PartGeometry,
+    side: Side,
+    tol: Tolerances,
+    out: list[ValidationIssue],
+    segs: Array,
+    fits: list[_Fit],
+    xz: list[tuple[float, float]],
+    views: tuple[Vec2, ...],
+) -> tuple[SegmentInfo, ...]:
+    """The SegmentInfo of one jaw from its ``_fit`` and the codes of §1 step 4 (no segments,
+    on no edge, degenerate, horizontal), in segment order.
+
+    segs : the jaw's (m, 2, 2) segments as given (mm, W). xz, views : the snapped endpoints of
+    the assigned segments as floats and as read-only (2,) views of one array (SegmentInfo p, q).
+    """
+    if len(fits) == 0:
+        out.append(ValidationIssue("INPUT_SEGMENT", f"jaw {side} has no segments", side))
+        return ()
     res: list[SegmentInfo] = []
     k = 0
+    min_len = tol.min_segment_length
     for idx, fit in enumerate(fits):
         if fit is None:
             info, issue = _unassigned(geom, side, idx, segs[idx], tol)
             res.append(info)
             out.append(issue)
             continue
-        label = segment_label(side, idx)
+        label = _names(side, idx)[0]
         edge, worst, snap_p, snap_q = fit
-        (spx, spz), (sqx, sqz) = snapped[2 * k], snapped[2 * k + 1]
-        info = SegmentInfo(
-            label, side, idx, edge, pts[2 * k], pts[2 * k + 1], (snap_p, snap_q), worst
-        )
+        (spx, spz), (sqx, sqz) = xz[k], xz[k + 1]
+        info = SegmentInfo(label, side, idx, edge, views[k], views[k + 1], (snap_p, snap_q), worst)
         res.append(info)
-        k += 1
-        if math.hypot(sqx - spx, sqz - spz) <= tol.min_segment_length:
+        k += 2
+        if math.hypot(sqx - spx, sqz - spz) <= min_len:
             out.append(
                 ValidationIssue(
                     "INPUT_SEGMENT",
@@ -431,7 +450,7 @@ def _assign(
                     label,
                 )
             )
-        elif abs(sqz - spz) <= tol.min_segment_length:
+        elif abs(sqz - spz) <= min_len:
             out.append(
                 ValidationIssue(
                     "INPUT_SEGMENT",
@@ -464,57 +483,29 @@ def _check_sides(
             )
 
 
-def _plate(jaw: JawSpec, raw: list[list[list[float]]], xs_final: list[float]) -> Plate:
-    """``core.design.resolve_plate(design, jaw.side)`` (MECHANICS §1.6) with the final-pose vertex
-    abscissae (``xs_final``, x of R(theta_f) v_j, the same values as ``final_part_vertices``)
-    and the given endpoints (``raw``) already at hand as floats; same rules, same values.
-
-    Defaults: x_front = extreme x (max for R, min for L) over the jaw's endpoints and the
-    final-pose vertices, moved DEFAULT_PLATE_MARGIN outward; z_lo = z_min - min(margin, z_min/2),
-    z_hi = z_max + margin; thickness, depth defaults. Explicit fields override one by one.
-    """
-    spec = jaw.plate or PlateSpec()
-    if not raw and (spec.x_front is None or spec.z_lo is None or spec.z_hi is None):
-        raise GeometryError(f"jaw {jaw.side} has no segments: its plate defaults are undefined")
-    xs = [e[0] for seg in raw for e in seg]
-    zs = [e[1] for seg in raw for e in seg]
-    if spec.x_front is not None:
-        x_f = spec.x_front
-    elif jaw.side == "right":
-        x_f = max(max(xs), max(xs_final)) + DEFAULT_PLATE_MARGIN
-    else:
-        x_f = min(min(xs), min(xs_final)) - DEFAULT_PLATE_MARGIN
-    if spec.z_lo is not None:
-        z_lo = spec.z_lo
-    else:
-        z_min = min(zs)
-        z_lo = z_min - min(DEFAULT_PLATE_MARGIN, z_min / 2.0)
-    z_hi = spec.z_hi if spec.z_hi is not None else max(zs) + DEFAULT_PLATE_MARGIN
-    return Plate(
-        x_front=float(x_f),
-        thickness=DEFAULT_PLATE_THICKNESS if spec.thickness is None else spec.thickness,
-        z_lo=float(z_lo),
-        z_hi=float(z_hi),
-        depth=DEFAULT_PLATE_DEPTH if spec.depth is None else spec.depth,
-    )
-
-
 def _check_plate(
-    side: Side, plate: Plate, segs: tuple[SegmentInfo, ...], out: list[ValidationIssue]
+    side: Side,
+    plate: Plate,
+    segs: tuple[SegmentInfo, ...],
+    xz: list[tuple[float, float]],
+    out: list[ValidationIssue],
 ) -> None:
+    """INPUT_PLATE (§1.6) on the snapped endpoints ``xz`` ((x, z) of p, q per segment, floats)."""
     where = f"jaws.{side}.plate"
-    for s in segs:
-        for name, pt in (("p", s.p), ("q", s.q)):
-            behind = pt[0] > plate.x_front if side == "right" else pt[0] < plate.x_front
-            if behind:
-                out.append(
-                    ValidationIssue(
-                        "INPUT_PLATE",
-                        f"endpoint {s.label}.{name} x = {pt[0]:.3f} lies behind the plate front "
-                        f"x_front = {plate.x_front:.3f}",
-                        where,
-                    )
+    x_f = plate.x_front
+    right = side == "right"
+    for k, (x, _) in enumerate(xz):
+        if (x > x_f) if right else (x < x_f):
+            s = segs[k // 2]
+            name = "q" if k % 2 else "p"
+            out.append(
+                ValidationIssue(
+                    "INPUT_PLATE",
+                    f"endpoint {s.label}.{name} x = {x:.3f} lies behind the plate front "
+                    f"x_front = {x_f:.3f}",
+                    where,
                 )
+            )
     if plate.z_lo <= 0:
         out.append(
             ValidationIssue(
@@ -564,8 +555,26 @@ def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedD
     )
     jaws = {"right": design.right, "left": design.left}
     raw = {side: jaws[side].segments.tolist() for side in SIDES}
+    xz: dict[Side, list[tuple[float, float]]] = {"right": [], "left": []}
+    fits = {side: _fit(raw[side], frame, tol, xz[side]) for side in SIDES}
+    # the snapped endpoints p, q of both jaws are read-only views of one array
+    n_r = len(xz["right"])
+    views: tuple[Vec2, ...] = ()
+    if n_r or xz["left"]:
+        pts = np.array(xz["right"] + xz["left"], dtype=np.float64)
+        pts.setflags(write=False)
+        views = tuple(pts)
     segs = {
-        side: _assign(geom, side, tol, issues, jaws[side].segments, raw[side], frame)
+        side: _assign(
+            geom,
+            side,
+            tol,
+            issues,
+            jaws[side].segments,
+            fits[side],
+            xz[side],
+            views[:n_r] if side == "right" else views[n_r:],
+        )
         for side in SIDES
     }
     for side in SIDES:
@@ -576,5 +585,5 @@ def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedD
     for side in SIDES:
         plate = _plate(jaws[side], raw[side], vf[0])
         plates[side] = plate
-        _check_plate(side, plate, segs[side], issues)
-    return ValidatedDesign(design, tuple(issues), False, geom, segs, plates)
+        _check_plate(side, plate, segs[side], xz[side], issues)
+    return ValidatedDesign(design, tuple(issues), False, geom, segs, plates, xz)

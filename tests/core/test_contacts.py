@@ -9,7 +9,7 @@ from typing import Any
 import pytest
 
 from core.admissibility import check_admissible
-from core.contacts import resolve_contacts
+from core.contacts import identify_contact, resolve_contacts
 from core.design import Design, parse_design
 from core.validation import validate_design
 
@@ -131,3 +131,27 @@ def test_two_endpoints_tying_is_ambiguous(seed_doc: dict[str, Any]) -> None:
     ok = resolve_contacts(validate_design(parse_design(doc)))
     assert ok.identified["right"].name == "R2.q"
     assert not [i for i in ok.issues if i.code == "INPUT_CONTACT_AMBIGUOUS"]
+
+
+def test_resolve_contacts_equals_identify_contact_per_jaw(seed_doc: dict[str, Any]) -> None:
+    """The shared sweep of resolve_contacts (part abscissae at both jaws' candidate heights at
+    once) gives each jaw the result of identify_contact alone, on the seed and on a face-touch
+    and a tie design."""
+    docs = [copy.deepcopy(seed_doc) for _ in range(3)]
+    docs[1]["jaws"]["left"]["segments"] = docs[1]["jaws"]["left"]["segments"][:1]
+    docs[2]["jaws"]["right"]["segments"] = [
+        [[46.402959, 21.638055], [38.655041, 57.2]],
+        [[33.920565, 78.930636], [16.966686, 88.998716]],
+    ]
+    for doc in docs:
+        vd = validate_design(parse_design(doc))
+        cr = resolve_contacts(vd)
+        for side in ("right", "left"):
+            a, b = cr.identified[side], identify_contact(vd, side)
+            assert (a.name, a.reason, a.f_star, a.runner_up) == (
+                b.name,
+                b.reason,
+                b.f_star,
+                b.runner_up,
+            )
+            assert [(n, g) for n, _, g in a.gaps] == [(n, g) for n, _, g in b.gaps]

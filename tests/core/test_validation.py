@@ -172,3 +172,25 @@ def test_resolved_plates_equal_core_design_resolve_plate(seed_doc: dict[str, Any
             for f in ("x_front", "thickness", "z_lo", "z_hi", "depth"):
                 assert getattr(got, f) == pytest.approx(getattr(want, f), abs=1e-12), (side, f)
     assert vd.plates["right"].thickness == 4.0 and vd.plates["left"].x_front == -70.0
+
+
+def test_scalar_shortcuts_equal_the_array_values(seed_design: Any) -> None:
+    """The float shortcuts of validation and part_geometry give the arrays' values exactly:
+    endpoint_xz is the snapped endpoints (same order as endpoints()), d is cross2(v, e / l),
+    rho is max r, and the final-pose vertices are R(theta_f) v."""
+    from core.geometry import cross2, rotate
+
+    vd = validate_design(seed_design)
+    for side in ("right", "left"):
+        assert vd.endpoint_xz[side] == [tuple(p.tolist()) for _, p in vd.endpoints(side)]
+        names = [n for n, _ in vd.endpoints(side)]
+        labels = [s.label for s in vd.segments[side]]
+        assert names == [f"{lab}.{e}" for lab in labels for e in ("p", "q")]
+    g = vd.geometry
+    assert g is not None
+    v = g.vertices
+    e = np.concatenate((v[1:], v[:1])) - v
+    assert np.array_equal(g.d, cross2(v, e / g.length[:, None]))
+    assert g.rho == float(g.r.max()) and g.x2 == float(v[1, 0])
+    assert np.array_equal(g.final_vertices(), rotate(v, g.theta_f))
+    assert not g.d.flags.writeable and not g.final_vertices().flags.writeable
