@@ -98,13 +98,23 @@ def _scan_bytes(tmp: Path, n_points: int) -> bytes:
 
 
 async def _drive(
-    make: Any, concurrency: int, *, seconds: float | None = None, total: int | None = None
+    make: Any,
+    concurrency: int,
+    *,
+    seconds: float | None = None,
+    total: int | None = None,
+    keepalive: bool = True,
 ) -> dict[str, Any]:
+    """``concurrency`` clients issuing ``make(client)`` back to back. ``keepalive=False`` opens a
+    new connection per request: the kernel spreads *connections* over uvicorn's workers
+    (SO_REUSEPORT), so with a few keep-alive connections they may all land on one worker."""
     lat: list[float] = []
     errors = 0
     issued = 0
     stop_at = time.perf_counter() + (seconds or 1e9)
-    limits = httpx.Limits(max_connections=concurrency, max_keepalive_connections=concurrency)
+    limits = httpx.Limits(
+        max_connections=concurrency, max_keepalive_connections=concurrency if keepalive else 0
+    )
     async with httpx.AsyncClient(limits=limits, timeout=300) as client:
 
         async def one_client() -> None:
@@ -218,7 +228,9 @@ def run_one(
         else:
             asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
             g = asyncio.run(_drive(get, args.get_concurrency, seconds=args.get_seconds))
-            u = asyncio.run(_drive(post, args.upload_concurrency, seconds=args.upload_seconds))
+            u = asyncio.run(
+                _drive(post, args.upload_concurrency, seconds=args.upload_seconds, keepalive=False)
+            )
         u["verdict"] = first.json()["verdict"]
         u["fit_s"] = first.json()["fit_seconds"]
         return {"get": g, "upload": u}
@@ -263,8 +275,11 @@ def main() -> int:
         f"keep-alive connections for {args.get_seconds:g} s after a 1 s warm-up.",
         f"* Upload: synchronous `POST /v1/inspections` ({'raw body' if args.wrk else 'multipart'}) of a "
         f"{len(scan) / 1e6:.1f} MB binary PLY with {args.points:,} points of the seed jaw (201 with the "
-        f"verdict), {args.upload_concurrency} concurrent connections for {args.upload_seconds:g} s; each "
-        "request stores the scan and runs the full core.pipeline fit.",
+        f"verdict), {args.upload_concurrency} concurrent clients for {args.upload_seconds:g} s, a new "
+        "connection per upload; each request stores the scan and runs the full core.pipeline fit. "
+        "(The kernel spreads connections, not requests, over uvicorn's workers: with 2 keep-alive "
+        "connections both land on one of 2 workers half the time, which made the 2-worker upload "
+        "rate a coin flip between ~2.2 and ~4.8 req/s in earlier runs of this script.)",
         "",
         "| workers | request | requests | errors | req/s | p50 ms | p99 ms |",
         "|---|---|---|---|---|---|---|",
