@@ -258,6 +258,23 @@ def test_strict_self_checks_pass_on_both_seeds(
         assert check_admissible(d, strict_tol).failures == check_admissible(d).failures
 
 
+def _checked_inputs(d: Design) -> tuple[Any, ToppleInputs]:
+    """check_admissible(d) and the ToppleInputs of its used contacts (A, A')."""
+    res = check_admissible(d)
+    a, a2 = res.contacts_used
+    assert a is not None and a2 is not None and res.validation.geometry is not None
+    p = d.part
+    inp = ToppleInputs(
+        res.validation.geometry,
+        float(a[1]),
+        float(a2[1]),
+        p.mu_gripper,
+        p.mu_surface,
+        p.vertex_clearance,
+    )
+    return res, inp
+
+
 def test_single_regime_evaluation_equals_the_per_point_evaluation(
     seed_design: Design, seed_paper_design: Design
 ) -> None:
@@ -269,15 +286,8 @@ def test_single_regime_evaluation_equals_the_per_point_evaluation(
 
     checked = 0
     for d in (seed_design, seed_paper_design):
-        res = check_admissible(d)
-        assert res.kinematics is not None and res.contacts_used[0] is not None
-        vd = res.validation
-        assert vd.geometry is not None
-        a, a2 = res.contacts_used
-        p = d.part
-        inp = ToppleInputs(
-            vd.geometry, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
-        )
+        res, inp = _checked_inputs(d)
+        assert res.kinematics is not None
         for reg in res.kinematics.regimes:
             if reg.lost:
                 continue
@@ -301,15 +311,8 @@ def test_stacked_rows_are_the_named_condition_functions_and_margins(
     from core.toppling import _MARGIN_KEYS, _MARGIN_ROWS, TOPPLING_CODES
 
     for d in (seed_design, seed_paper_design):
-        res = check_admissible(d)
-        assert res.kinematics is not None and res.contacts_used[0] is not None
-        vd = res.validation
-        assert vd.geometry is not None
-        a, a2 = res.contacts_used
-        p = d.part
-        inp = ToppleInputs(
-            vd.geometry, float(a[1]), float(a2[1]), p.mu_gripper, p.mu_surface, p.vertex_clearance
-        )
+        res, inp = _checked_inputs(d)
+        assert res.kinematics is not None
         live = [r for r in res.kinematics.regimes if not r.lost]
         grids = [np.linspace(r.lo, r.hi, 9) for r in live]
         cases = [([r], [g]) for r, g in zip(live, grids, strict=True)] + [(live, grids)]
