@@ -329,40 +329,6 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
     return hit
 
 
-def _foot(
-    sc: _Scene,
-    kind: NDArray[np.intp],
-    i: NDArray[np.intp],
-    j: NDArray[np.intp],
-    theta: Array,
-    t: Array,
-) -> tuple[Array, Array]:
-    """(foot, edge length): abscissa of the moving point's projection along the crossed edge.
-
-    kind 1: (q_i - a_j) . d_j with q_i = R v_i + (t, 0) (jaw frame); kind 2:
-    (w_i - q_j) . u_j(theta) = (R^T (w_i - (t, 0)) - v_j) . u_j (body frame).
-    Both kinds are evaluated for every entry and the right one is picked (fewer calls than
-    masking on these small arrays).
-    """
-    c, s = _rot(theta)
-    m1 = kind == 1
-    # kind 1 (i = part vertex, j = jaw edge); indices clipped for the other kind's entries
-    v = sc.body[np.where(m1, i, 0)]
-    a, d = sc.ja[np.where(m1, j, 0)], sc.jd[np.where(m1, j, 0)]
-    qx = c * v[:, 0] - s * v[:, 1] + t
-    qz = s * v[:, 0] + c * v[:, 1]
-    f1 = (qx - a[:, 0]) * d[:, 0] + (qz - a[:, 1]) * d[:, 1]
-    # kind 2 (i = jaw vertex, j = part edge)
-    j2 = np.where(m1, 0, j)
-    vb, ub = sc.body[j2], sc.body_u[j2]
-    w = sc.jw[np.where(m1, 0, i)]
-    wx = w[:, 0] - t
-    bx = c * wx + s * w[:, 1] - vb[:, 0]
-    bz = -s * wx + c * w[:, 1] - vb[:, 1]
-    f2 = bx * ub[:, 0] + bz * ub[:, 1]
-    return np.where(m1, f1, f2), np.where(m1, sc.jl[np.where(m1, j, 0)], sc.body_len[j2])
-
-
 def _foot_inside(cf: Array, c: Array, s: Array, t: Array, slack: float) -> NDArray[np.bool_]:
     """At each root: does the crossing point lie on the edge (not only on its line)?
 
@@ -409,7 +375,8 @@ def _may_meet_edge(
     """Can a root in [lo, hi] of a pair (``_coeffs`` columns ``cf``) lie on the edge itself?
 
     Used to skip the golden-section dip search of dips whose crossing lies beyond the edge: the
-    foot of the moving point (``_foot``) at the bracket ends, widened by ``infl`` (the
+    foot of the moving point (its projection on the crossed edge, ``_coeffs`` rows 6-11) at the
+    bracket ends, widened by ``infl`` (the
     bounding-box inflation of ``_candidate_pairs``: twice the largest grid step of the moving
     point in the edge's frame, plus the slack) for the path between the ends. A bracket whose
     foot range stays beyond one end of the edge cannot contain an event that changes the overlap
@@ -505,7 +472,12 @@ def _event_cs(cf: Array, c: Array, s: Array, t: Array) -> Array:
 
 
 def _foot_values(cf: Array, theta: Array, t: Array) -> tuple[Array, Array]:
-    """(foot, edge length) of the selected pairs from their ``_coeffs`` rows 6-12 (``_foot``)."""
+    """(foot, edge length) of the selected pairs from their ``_coeffs`` rows 6-12.
+
+    The foot is the abscissa of the moving point's projection along the crossed edge: kind 1
+    (q_i - a_j) . d_j with q_i = R v_i + (t, 0) (jaw frame); kind 2
+    (R^T (w_i - (t, 0)) - v_j) . u_j (body frame).
+    """
     return _event_values(cf[6:12], theta, t), cf[12]
 
 
@@ -529,7 +501,7 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
     # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
     #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
-    # rows 0-5: the event function; rows 6-11: the foot (``_foot``) in the same form; row 12:
+    # rows 0-5: the event function; rows 6-11: the foot (``_foot_values``) in the same form; row 12:
     # the crossed edge's length. C = 0 for kind 2, E = F = 0 for kind 1.
     out = np.zeros((13, len(kind)))
     v = sc.body[i[:n1]]

@@ -448,7 +448,7 @@ def test_depth_proxy_ignores_touching_pieces() -> None:
 def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     """The closed-form rows of ``_coeffs`` (event function and foot) equal the direct
     evaluation (signed distance to the edge line, projection along the edge) at random poses."""
-    from core.sweep import _coeffs, _event_values, _foot, _foot_values, _pose, _scene
+    from core.sweep import _coeffs, _event_values, _foot_values, _pose, _scene
 
     rng = np.random.default_rng(11)
     seed = _design("design.json")
@@ -477,9 +477,21 @@ def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     direct[m2] = np.einsum("ij,ij->i", sc.jw[i[m2]] - qj, rn)  # (w - q_j) . R n_j
     np.testing.assert_allclose(_event_values(cf, theta, t), direct, atol=1e-9)
     foot, ln = _foot_values(cf, theta, t)
-    foot_ref, ln_ref = _foot(sc, kind, i, j, theta, t)
+    # the foot directly: projection of the moving point on the crossed edge, from its start
+    foot_ref, ln_ref = np.empty(len(kind)), np.empty(len(kind))
+    for p_idx in range(len(kind)):
+        if kind[p_idx] == 1:  # part vertex i in the jaw frame along jaw edge j
+            q_i = q[p_idx, i[p_idx]]
+            foot_ref[p_idx] = float(np.dot(q_i - sc.ja[j[p_idx]], sc.jd[j[p_idx]]))
+            ln_ref[p_idx] = sc.jl[j[p_idx]]
+        else:  # jaw vertex i in the body frame along eroded part edge j
+            ct, st = c[p_idx], s[p_idx]
+            w = sc.jw[i[p_idx]] - np.array([t[p_idx], 0.0])
+            w_body = np.array([ct * w[0] + st * w[1], -st * w[0] + ct * w[1]])
+            foot_ref[p_idx] = float(np.dot(w_body - sc.body[j[p_idx]], sc.body_u[j[p_idx]]))
+            ln_ref[p_idx] = sc.body_len[j[p_idx]]
     np.testing.assert_allclose(foot, foot_ref, atol=1e-9)
-    np.testing.assert_array_equal(ln, ln_ref)
+    np.testing.assert_allclose(ln, ln_ref, rtol=1e-15)
     # shuffled pairs give the same columns
     perm = rng.permutation(len(kind))
     np.testing.assert_allclose(_coeffs(sc, kind[perm], i[perm], j[perm]), cf[:, perm])
