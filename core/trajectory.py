@@ -18,7 +18,9 @@ edge (a line crossing beyond the edge changes no overlap); pairs that cannot mee
 regime (bounding boxes of the sampled motion) are skipped. Roots are
 bracketed on a fixed grid of ``tol.grid_per_regime`` intervals per regime (regimes =
 [0, theta_f] split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by a
-vectorised Illinois iteration to ``tol.root_xtol_deg``. The overlap is tested (separating-axis test of
+vectorised modified regula falsi (Anderson-Björck, ``core.roots``) to ``tol.root_xtol_deg``.
+Several jaws (both, for a check) go through one sweep (``trajectory_clearances``); every
+vertex/edge pair belongs to one jaw and one of its regimes. The overlap is tested (separating-axis test of
 the convex eroded part against each convex jaw piece) at theta = 0, at theta_f and
 at the midpoint of every inter-event interval. With the erosion the contact pair
 (A against its own contact edge) is a constant tol_pen, never a root; for
@@ -30,7 +32,8 @@ between samples) show no sign change; at every discrete extremum toward zero a
 vectorised golden-section search on the two adjacent cells finds the extremum and,
 if it crosses zero, splits the pair into two brackets.
 
-The scene, overlap test and root machinery live in ``core.sweep``. The quasi-vertex test of
+The scene, overlap test and event functions live in ``core.sweep``, the root machinery in
+``core.roots``, the translation t_X as data in ``core.translation``. The quasi-vertex test of
 the paper (§8.3) lives in ``core.quasi_vertex`` (a
 diagnostic: necessary but **not sufficient** for clearance).
 """
@@ -405,7 +408,7 @@ def trajectory_clearances(
         live = _live(f, tol.min_segment_length)
         cell, pb = _brackets(f, tol.min_segment_length, live)
         pt, pd = _dips(f, tol.min_segment_length, live)
-        # sign changes on the grid are refined whatever the edge (on small scenes the Illinois
+        # sign changes on the grid are refined whatever the edge (on small scenes the root
         # iterations cost less than a foot test that would drop some of them)
         lo_l, hi_l = [th_p[cell, pb]], [th_p[cell + 1, pb]]
         flo_l, fhi_l, idx_l = [f[cell, pb]], [f[cell + 1, pb]], [pb]
