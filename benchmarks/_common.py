@@ -24,6 +24,7 @@ __all__ = [
     "DOC",
     "host",
     "machine",
+    "publish",
     "replace_section",
     "time_calls",
     "timing_row",
@@ -80,6 +81,16 @@ def replace_section(section: str, text: str, doc: Path = DOC) -> None:
     else:
         cur = cur.rstrip("\n") + "\n\n" + text
     doc.write_text(cur if cur.endswith("\n") else cur + "\n", encoding="utf-8")
+
+
+def publish(section: str, lines: list[str], write: bool) -> int:
+    """Print the section ``lines`` and, when ``write``, put them into docs/benchmarks.md
+    (:func:`replace_section`); returns the script's exit status 0."""
+    text = "\n".join(lines)
+    print(text)
+    if write:
+        replace_section(section, text)
+    return 0
 
 
 def machine() -> str:

@@ -17,7 +17,7 @@ import statistics
 import sys
 from pathlib import Path
 
-from _common import replace_section, time_calls, timing_row
+from _common import publish, time_calls, timing_row
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -140,11 +140,7 @@ def main(argv: list[str] | None = None) -> int:
         "compiled kernels.",
         "",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if not args.no_write:
-        replace_section(SECTION, text)
-    return 0
+    return publish(SECTION, lines, not args.no_write)
 
 
 if __name__ == "__main__":

@@ -18,7 +18,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
-from _common import replace_section, time_calls, timing_row
+from _common import publish, time_calls, timing_row
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -159,11 +159,7 @@ def main(argv: list[str] | None = None) -> int:
         *scale_rows,
         "",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if not args.no_write:
-        replace_section(SECTION, text)
-    return 0
+    return publish(SECTION, lines, not args.no_write)
 
 
 if __name__ == "__main__":

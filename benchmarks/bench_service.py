@@ -33,7 +33,7 @@ from typing import Any
 
 import httpx
 import numpy as np
-from _common import host, replace_section, utc_now
+from _common import host, publish, utc_now
 
 ROOT = Path(__file__).resolve().parents[1]
 SECTION = "## Service: HTTP throughput and latency (bench_service.py)"
@@ -301,11 +301,7 @@ def main() -> int:
         "as far as the 2 cores are free of the load generator.",
         "",
     ]
-    text = "\n".join(lines)
-    print(text)
-    if not args.no_write:
-        replace_section(SECTION, text)
-    return 0
+    return publish(SECTION, lines, not args.no_write)
 
 
 if __name__ == "__main__":
