@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Array, Points2D, Points3D, Vec2
+from core.typed import Array, Points2D, Points3D, Vec2, readonly
 
 __all__ = [
     "FailedFit",
@@ -39,12 +39,6 @@ def _proj(p: Array, c: Array, v: Array) -> Array:
     for i in range(1, p.shape[1]):
         out += (p[:, i] - c[i]) * v[i]
     return np.asarray(out)
-
-
-def _ro(a: Array) -> Array:
-    out = np.array(a, dtype=np.float64)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -101,9 +95,9 @@ class LineFit:
         t = dx * e[0] + dz * e[1]
         r = dx * n[0] + dz * n[1]
         return cls(
-            centroid=_ro(c),
-            direction=_ro(e),
-            normal=_ro(n),
+            centroid=readonly(c),
+            direction=readonly(e),
+            normal=readonly(n),
             n_points=len(p),
             rms=float(np.sqrt(np.mean(r * r))),
             t_min=float(t.min()),
@@ -118,8 +112,8 @@ class LineFit:
             return self
         return LineFit(
             self.centroid,
-            _ro(-self.direction),
-            _ro(-self.normal),
+            readonly(-self.direction),
+            readonly(-self.normal),
             self.n_points,
             self.rms,
             -self.t_max,
@@ -188,14 +182,21 @@ class PlaneFit:
         r = d @ n
         ax = v[:, 1:].T
         sp = np.sqrt(np.maximum(w[1:], 0.0) / len(p))
-        return cls(_ro(c), _ro(n), len(p), float(np.sqrt(np.mean(r * r))), _ro(sp), _ro(ax))
+        return cls(
+            readonly(c),
+            readonly(n),
+            len(p),
+            float(np.sqrt(np.mean(r * r))),
+            readonly(sp),
+            readonly(ax),
+        )
 
     def orient(self, normal: Array) -> PlaneFit:
         """The same plane with its normal toward ``normal``."""
         if float(np.dot(self.normal, normal)) >= 0:
             return self
         return PlaneFit(
-            self.centroid, _ro(-self.normal), self.n_points, self.rms, self.spread, self.axes
+            self.centroid, readonly(-self.normal), self.n_points, self.rms, self.spread, self.axes
         )
 
     def signed_distance(self, pts: Points3D) -> Array:

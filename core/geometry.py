@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from core.typed import Array, Points2D, Vec2
+from core.typed import Array, Points2D, Vec2, readonly
 
 
 def _next(a: Array) -> Array:
@@ -31,12 +31,6 @@ __all__ = [
     "rotate",
     "rotation",
 ]
-
-
-def _ro(a: Array) -> Array:
-    a = np.ascontiguousarray(a, dtype=np.float64)
-    a.setflags(write=False)
-    return a
 
 
 def cross2(a: Array, b: Array) -> Array:
@@ -140,8 +134,8 @@ def part_geometry(vertices: Points2D, com: Vec2, theta_f: float) -> PartGeometry
     vf.setflags(write=False)
     rho = max(hl[n:])  # = r.max() (no NaN)
     return PartGeometry(  # positional: vertices, com, theta_f, r, alpha, psi, length, d, rho, ...
-        _ro(v),
-        _ro(np.asarray(com, dtype=np.float64)),
+        readonly(v, copy=False),
+        readonly(np.asarray(com, dtype=np.float64), copy=False),
         float(theta_f),
         r,
         alpha,

@@ -26,7 +26,7 @@ from shapely.geometry import Polygon
 from core.design import Design, Plate, jaw, module_polygons, resolve_plate
 from core.errors import GeometryError
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Array, Points2D, Side
+from core.typed import Array, Points2D, Side, readonly
 
 __all__ = [
     "NominalJaw",
@@ -36,12 +36,6 @@ __all__ = [
     "nominal_from_design",
     "profile_polygon",
 ]
-
-
-def _ro(a: Array) -> Array:
-    out = np.array(a, dtype=np.float64)
-    out.setflags(write=False)
-    return out
 
 
 def endpoint_label(side: Side, k: int, end: int) -> str:
@@ -246,10 +240,10 @@ def nominal_from_design(
     fx.setflags(write=False)
     return NominalJaw(
         side=side,
-        segments=_ro(segs),
+        segments=readonly(segs),
         plate=resolve_plate(design, side),
         fixed=fx,
-        contact=_ro(c),
+        contact=readonly(c),
         lambda_max=lambda_max,
         t_vertex=float(t_vertex),
         t_profile=float(t_profile),

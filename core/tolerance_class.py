@@ -41,7 +41,7 @@ from core.design import Design, JawSpec, Plate, PlateSpec, design_to_dict, parse
 from core.errors import ClassFileError, DesignError, GeometryError
 from core.geometry import PartGeometry
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Array, Side, Vec2
+from core.typed import Side, Vec2, readonly
 from core.validation import SIDES, ValidatedDesign, validate_design
 
 __all__ = [
@@ -56,12 +56,6 @@ __all__ = [
 
 CLASS_FORMAT = "jawqc.tolerance-class/1"
 _ROLE_OF_SIDE = {"right": "toppling", "left": "pushing"}
-
-
-def _ro(a: Any) -> Array:
-    out = np.array(a, dtype=np.float64)
-    out.setflags(write=False)
-    return out
 
 
 @dataclass(frozen=True, slots=True, eq=False)
@@ -140,10 +134,10 @@ def _class_segments(
                     label=s.label,
                     side=side,
                     edge=s.edge,
-                    p=_ro(s.p),
-                    q=_ro(s.q),
+                    p=readonly(s.p),
+                    q=readonly(s.q),
                     roles=(roles[0], roles[1]),
-                    normal=_ro([-u[1], u[0]]),
+                    normal=readonly([-u[1], u[0]]),
                 )
             )
     return tuple(out)
@@ -234,8 +228,8 @@ def _design_at(
         arr = np.array(segs, dtype=np.float64).reshape(-1, 2, 2)
         arr.setflags(write=False)
         jaws[side] = JawSpec(side=side, segments=arr, plate=plates[side])
-    top = None if contacts is None or contacts[0] is None else _ro(contacts[0])
-    push = None if contacts is None or contacts[1] is None else _ro(contacts[1])
+    top = None if contacts is None or contacts[0] is None else readonly(contacts[0])
+    push = None if contacts is None or contacts[1] is None else readonly(contacts[1])
     return Design(
         part=base.part,
         right=jaws["right"],
@@ -478,17 +472,17 @@ def _segments_from_doc(entries: Any, geom: PartGeometry | None) -> tuple[ClassSe
                 label=str(e["label"]),
                 side=side,
                 edge=edge,
-                p=_ro([float(x) for x in e["p"]]),
-                q=_ro([float(x) for x in e["q"]]),
+                p=readonly([float(x) for x in e["p"]]),
+                q=readonly([float(x) for x in e["q"]]),
                 roles=(roles[0], roles[1]),
-                normal=_ro([-u[1], u[0]]),
+                normal=readonly([-u[1], u[0]]),
             )
         )
     return tuple(out)
 
 
 def _opt_pt(v: Any) -> Vec2 | None:
-    return None if v is None else _ro([float(v[0]), float(v[1])])
+    return None if v is None else readonly([float(v[0]), float(v[1])])
 
 
 def _opt_float(v: Any) -> float | None:
@@ -569,8 +563,8 @@ def tolerance_class(
         diag, diag_binding = bound.value, bound.binding
     out = ToleranceClass(
         design=j_max,
-        toppling_vertex=None if contacts[0] is None else _ro(contacts[0]),
-        pushing_vertex=None if contacts[1] is None else _ro(contacts[1]),
+        toppling_vertex=None if contacts[0] is None else readonly(contacts[0]),
+        pushing_vertex=None if contacts[1] is None else readonly(contacts[1]),
         lambda_max=lambda_max,
         binding=binding,
         lambda_fc_length_diagnostic=diag,

@@ -1,13 +1,14 @@
-"""Array aliases and literal types shared by core modules (shapes in the names)."""
+"""Array aliases and literal types shared by core modules (shapes in the names), and the
+read-only float64 array constructor their immutable results use."""
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Array", "Points2D", "Points3D", "Side", "Vec2"]
+__all__ = ["Array", "Points2D", "Points3D", "Side", "Vec2", "readonly"]
 
 Array = NDArray[np.float64]
 #: (n, 2) float64, mm, in the frame named by the variable.
@@ -18,3 +19,14 @@ Points3D = NDArray[np.float64]
 Vec2 = NDArray[np.float64]
 #: jaw side: "right" = R (toppling jaw, +x), "left" = L (pushing jaw, -x).
 Side = Literal["right", "left"]
+
+
+def readonly(a: Any, *, copy: bool = True) -> Array:
+    """float64 array of ``a`` with writing disabled (fields of frozen result objects).
+
+    ``copy=True`` always copies (the caller's array stays writable and unshared);
+    ``copy=False`` reuses ``a``'s memory when it is already contiguous float64.
+    """
+    out = np.array(a, dtype=np.float64) if copy else np.ascontiguousarray(a, dtype=np.float64)
+    out.setflags(write=False)
+    return out
