@@ -391,7 +391,7 @@ paths:
       tags:
       - tolerance-classes
       summary: Create Tolerance Class
-      description: 'Compute the tolerance class [J_min, J_max] of a stored design (core.tolerance_class).
+      description: 'Compute the tolerance class [J_min, J_max] of a stored design (core.mechanics.tolerance_class).
 
         A class is identified by its content hash (``revision``) and never changes; computing the
 
@@ -664,7 +664,7 @@ paths:
       summary: Check Admissibility
       description: 'Run Problem (1) on a design document or a stored design; nothing is stored.
 
-        Answers the core.admissibility result tree (``admissible``, ``failures``, per-condition
+        Answers the core.mechanics.admissibility result tree (``admissible``, ``failures``, per-condition
 
         details). A design that is not admissible is a completed check (200), not an error.'
       operationId: admissibility-check_admissibility
@@ -1693,7 +1693,7 @@ components:
         admissible:
           type: boolean
           title: Admissible
-          description: Problem (1) on this J_max (core.admissibility).
+          description: Problem (1) on this J_max (core.mechanics.admissibility).
         failures:
           items:
             type: string
@@ -1813,7 +1813,7 @@ components:
             type: object
           - type: 'null'
           title: Result
-          description: core.pipeline InspectionResult.to_dict().
+          description: core.scan.pipeline InspectionResult.to_dict().
         problem:
           anyOf:
           - additionalProperties: true

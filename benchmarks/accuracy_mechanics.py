@@ -3,7 +3,7 @@
 For N generated designs per kind (scaled/jittered seeds the reference admits, random convex
 parts with jaws built per MECHANICS.md that the reference admits, and unfiltered random designs
 that mostly fail), run the brute-force reference (tests/reference, theta step 0.01 deg) and the
-fast implementation (core.admissibility.check_admissible, core.tolerance_class.tolerance_class)
+fast implementation (core.mechanics.admissibility.check_admissible, core.mechanics.tolerance_class.tolerance_class)
 and record: agreement of verdicts, code sets and identified contacts, max |delta fail_theta|,
 max margin differences and max |delta lambda_max|. Designs whose reference margins are within
 1e-3 of their scale are counted but excluded from the agreement figures (§11).
@@ -28,8 +28,7 @@ from _common import machine, utc_now, write_section
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.design import parse_design  # noqa: E402
-from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part  # noqa: E402
+from core.mechanics.design import parse_design  # noqa: E402
 from tests.reference import reference_check  # noqa: E402
 from tests.reference.compare import compare  # noqa: E402
 from tests.reference.corpus import (  # noqa: E402
@@ -37,6 +36,7 @@ from tests.reference.corpus import (  # noqa: E402
     admitted_seed_jitter,
     well_conditioned,
 )
+from tests.support.generators import build_jaws_for_part, jitter_seed_design, random_convex_part  # noqa: E402
 
 #: seeds of the "raw" recipe whose class is bound by form closure (scan of 3000 seeds)
 FC_BOUND_SEEDS = (1136, 1957, 2164, 2324, 2834)
@@ -82,8 +82,8 @@ def main() -> int:
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--json", type=Path, default=None, help="also dump per-design rows here")
     args = ap.parse_args()
-    from core.admissibility import check_admissible
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.tolerance_class import tolerance_class
 
     rows = []
     t_ref = t_fast = 0.0
@@ -137,7 +137,7 @@ def main() -> int:
         "",
         f"Method: `benchmarks/accuracy_mechanics.py --n {args.n} --step {args.step}`. "
         f"{len(rows)} designs: the two seeds of MECHANICS.md §13, {len(FC_BOUND_SEEDS)} random "
-        "designs whose class is bound by form closure, and generated designs (core.testing): "
+        "designs whose class is bound by form closure, and generated designs (tests.support.generators): "
         f"{args.n} scaled/jittered seeds and {args.n} "
         "random convex parts with jaws built per MECHANICS.md, both kept only if the reference "
         f"admits them; {args.n} unfiltered random designs, {args.n} seeds jittered by 3 mm and "

@@ -2,12 +2,12 @@
 
 Writes the section "## Scan inspection (bench_inspect.py)" of docs/benchmarks.md.
 
-* speed: median wall time of ``core.pipeline.inspect_scan(path, class, "right")`` on binary PLY
+* speed: median wall time of ``core.scan.pipeline.inspect_scan(path, class, "right")`` on binary PLY
   scans of the seed jaw R at J(lambda_max/2) with 100k, 1M and 2M points (sigma 0.02 mm,
   random pose), in process after a warm-up inspection, no pictures;
 * peak memory: peak RSS (``VmHWM``) of a fresh process that imports, reads and inspects one file;
 * CLI cold start: ``jawqc inspect FILE --class CLASS --side right`` as a subprocess, and a bare
-  ``python -c "import core.pipeline, open3d"`` for the import share;
+  ``python -c "import core.scan.pipeline, open3d"`` for the import share;
 * accuracy: |measured - true| of every vertex (both jaws, 8 per scan pair) over seeds, at sigma
   0.01 / 0.03 / 0.06 mm with 200k points: median and p95.
 
@@ -36,8 +36,8 @@ VENV_BIN = Path(sys.executable).parent
 _ONE = """
 import resource, sys, time
 t0 = time.perf_counter()
-from core.pipeline import inspect_scan
-from core.tolerance_class import ToleranceClass
+from core.scan.pipeline import inspect_scan
+from core.mechanics.tolerance_class import ToleranceClass
 tc = ToleranceClass.from_dict(open(sys.argv[2]).read())
 t1 = time.perf_counter()
 r = inspect_scan(sys.argv[1], tc, "right")
@@ -59,12 +59,12 @@ def main(argv: list[str] | None = None) -> int:
 
     import numpy as np
 
-    from core.design import parse_design
-    from core.nominal import nominal_from_class
-    from core.pipeline import inspect_scan
-    from core.scan_io import scan_from_points, write_scan
-    from core.synth import SampleOptions, sample_scan, synth_jaw
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
+    from core.scan.formats import scan_from_points, write_scan
+    from core.scan.nominal import nominal_from_class
+    from core.scan.pipeline import inspect_scan
+    from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
     tc = tolerance_class(parse_design((ROOT / "samples" / "seed" / "design.json").read_text()))
     lam = tc.lambda_max / 2
@@ -148,7 +148,11 @@ def main(argv: list[str] | None = None) -> int:
         cold.append(time.perf_counter() - t)
         t = time.perf_counter()
         subprocess.run(
-            [sys.executable, "-c", "import core.pipeline, core.tolerance_class, open3d"],
+            [
+                sys.executable,
+                "-c",
+                "import core.scan.pipeline, core.mechanics.tolerance_class, open3d",
+            ],
             check=True,
             timeout=300,
         )
@@ -207,7 +211,7 @@ def main(argv: list[str] | None = None) -> int:
         "upper bounds for an idle machine.",
         "",
         "Scans: the seed jaw R at J(λ_max/2) (λ = 14.659 mm), noise σ = 0.02 mm along the normal, "
-        "random pose, binary little-endian PLY (doubles) written by `core.scan_io.write_scan`. "
+        "random pose, binary little-endian PLY (doubles) written by `core.scan.formats.write_scan`. "
         'File → verdict = `inspect_scan(path, class, "right")` in process after one warm-up '
         "inspection, no pictures (read, check, clean, axis, match both sides, datum, fits, "
         "judgement, Problem (1)).",
@@ -246,7 +250,7 @@ def main(argv: list[str] | None = None) -> int:
         "",
         f"CLI cold start, `jawqc inspect` on the 100k file (process start to exit, JSON to a pipe): median "
         f"{statistics.median(cold):.2f} s over {len(cold)} runs; of which a bare "
-        f'`python -c "import core.pipeline, core.tolerance_class, open3d"` takes '
+        f'`python -c "import core.scan.pipeline, core.mechanics.tolerance_class, open3d"` takes '
         f"{statistics.median(imp):.2f} s.",
         "",
         f"Vertex accuracy: 200 000 points per scan, both jaws at J(λ_max/2), {len(seeds)} seeds × 2 jaws × "

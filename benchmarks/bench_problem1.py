@@ -34,12 +34,12 @@ def main(argv: list[str] | None = None) -> int:
 
     from profile_problem1 import STAGE_LABELS, breakdown
 
-    from core.admissibility import check_admissible
-    from core.design import parse_design
-    from core.kinematics import contact_kinematics
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.design import parse_design
+    from core.mechanics.kinematics import contact_kinematics
+    from core.mechanics.toppling import ToppleInputs, toppling_check
+    from core.mechanics.validation import validate_design
     from core.tolerances import DEFAULT_TOL
-    from core.toppling import ToppleInputs, toppling_check
-    from core.validation import validate_design
 
     seed = parse_design((ROOT / "samples" / "seed" / "design.json").read_text())
     paper = parse_design((ROOT / "samples" / "seed" / "design-paper-labels.json").read_text())
@@ -58,8 +58,8 @@ def main(argv: list[str] | None = None) -> int:
     per_stage, wrapped = breakdown(seed, args.repeat)
     stage_rows = [(STAGE_LABELS[k], [1e3 * x for x in v]) for k, v in per_stage.items()]
     # toppling cost per theta sample vs n (MECHANICS §12: O(n) per sample)
-    from core.design import parse_design as _parse
-    from core.testing import build_jaws_for_part, random_convex_part
+    from core.mechanics.design import parse_design as _parse
+    from tests.support.generators import build_jaws_for_part, random_convex_part
 
     scale_rows = []
     for n in (5, 10, 20, 50, 100, 200):
@@ -114,7 +114,7 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---|---|---|",
         *[timing_row(n, ms) for n, ms in stage_rows],
         "",
-        "Toppling cost vs part size (dome parts of core.testing with jaws per MECHANICS.md, A/A' "
+        "Toppling cost vs part size (dome parts of tests.support.generators with jaws per MECHANICS.md, A/A' "
         "declared as the highest jaw-R / lowest jaw-L endpoint; most fail somewhere, so roots are "
         "refined): regimes grow with n (more switches), the cost per theta sample stays O(n) with a "
         "large constant (numpy call overhead dominates below n = 50).",

@@ -28,9 +28,9 @@ SECTION = "## Problem (2): tolerance class on the seed (bench_problem2.py)"
 def _trajectory_scaling(repeat: int) -> list[str]:
     import shapely
 
-    from core.geometry import part_geometry
-    from core.kinematics import contact_kinematics
-    from core.trajectory import trajectory_clearance
+    from core.mechanics.geometry import part_geometry
+    from core.mechanics.kinematics import contact_kinematics
+    from core.mechanics.trajectory import trajectory_clearance
 
     out = []
     for n in (5, 10, 20, 50, 100, 200):
@@ -82,13 +82,13 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     load = os.getloadavg()[0]
 
-    from core.admissibility import check_admissible
-    from core.closure import form_closure
-    from core.design import module_polygons, parse_design, resolve_plate
-    from core.geometry import part_geometry
-    from core.kinematics import contact_kinematics
-    from core.tolerance_class import ToleranceClass, tolerance_class
-    from core.trajectory import trajectory_clearance
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.closure import form_closure
+    from core.mechanics.design import module_polygons, parse_design, resolve_plate
+    from core.mechanics.geometry import part_geometry
+    from core.mechanics.kinematics import contact_kinematics
+    from core.mechanics.tolerance_class import ToleranceClass, tolerance_class
+    from core.mechanics.trajectory import trajectory_clearance
 
     seed = parse_design((ROOT / "samples" / "seed" / "design.json").read_text())
     paper = parse_design((ROOT / "samples" / "seed" / "design-paper-labels.json").read_text())
@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         *(timing_row(n, ms, digits=2) for n, ms in rows),
         "",
         "Trajectory clearance of one jaw vs part size (regular n-gon, n/5 small modules beside "
-        "the path, core.kinematics translation; exact events with bounding-box pruning):",
+        "the path, core.mechanics.kinematics translation; exact events with bounding-box pruning):",
         "",
         "| n | modules | median ms | events |",
         "|---|---|---|---|",

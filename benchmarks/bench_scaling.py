@@ -1,9 +1,9 @@
 """Problem (1) time vs part size n, and the speed-up of the fast implementation on the seed.
 
 Scaling: for n = 5, 10, 20, 50, 100, 200 vertices, ``--designs`` "dome" parts
-(core.testing.random_convex_part(shape="dome"): flat base, theta_land near 90 deg for every n)
+(tests.support.generators.random_convex_part(shape="dome"): flat base, theta_land near 90 deg for every n)
 with 0.4 n modules per jaw (the seed's ratio: n = 5, 2 modules per jaw) built by
-core.testing.build_jaws_for_part. The contacts are declared (highest jaw-R endpoint, lowest
+tests.support.generators.build_jaws_for_part. The contacts are declared (highest jaw-R endpoint, lowest
 jaw-L endpoint) so that every design runs the whole of Problem (1) (with many modules the first
 touch is often a face, which would stop the evaluation at INPUT_CONTACT_AMBIGUOUS). Each design
 is parsed once and ``check_admissible`` timed ``--repeat`` times (minimum); the table reports the
@@ -34,9 +34,9 @@ from _common import machine, utc_now, write_section
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
-from core.design import parse_design  # noqa: E402
-from core.testing import build_jaws_for_part, random_convex_part  # noqa: E402
+from core.mechanics.design import parse_design  # noqa: E402
 from tests.reference import reference_check  # noqa: E402
+from tests.support.generators import build_jaws_for_part, random_convex_part  # noqa: E402
 
 NS = (5, 10, 20, 50, 100, 200)
 
@@ -69,8 +69,8 @@ def main() -> int:
     ap.add_argument("--repeat-seed", type=int, default=50)
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
-    from core.admissibility import check_admissible
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.tolerance_class import tolerance_class
 
     # ---- seed speed-up
     seed_doc = json.loads((ROOT / "samples/seed/design.json").read_text())

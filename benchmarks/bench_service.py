@@ -83,11 +83,11 @@ def _stop(proc: subprocess.Popen[bytes]) -> None:
 
 
 def _scan_bytes(tmp: Path, n_points: int) -> bytes:
-    from core.design import parse_design
-    from core.nominal import nominal_from_class
-    from core.scan_io import write_scan
-    from core.synth import SampleOptions, sample_scan, synth_jaw
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
+    from core.scan.formats import write_scan
+    from core.scan.nominal import nominal_from_class
+    from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
     tc = tolerance_class(parse_design((ROOT / "samples" / "seed" / "design.json").read_text()))
     jaw = synth_jaw(nominal_from_class(tc, "right"), (tc.lambda_max or 0.0) / 2)
@@ -276,7 +276,7 @@ def main() -> int:
         f"* Upload: synchronous `POST /v1/inspections` ({'raw body' if args.wrk else 'multipart'}) of a "
         f"{len(scan) / 1e6:.1f} MB binary PLY with {args.points:,} points of the seed jaw (201 with the "
         f"verdict), {args.upload_concurrency} concurrent clients for {args.upload_seconds:g} s, a new "
-        "connection per upload; each request stores the scan and runs the full core.pipeline fit. "
+        "connection per upload; each request stores the scan and runs the full core.scan.pipeline fit. "
         "(The kernel spreads connections, not requests, over uvicorn's workers: with 2 keep-alive "
         "connections both land on one of 2 workers half the time, which made the 2-worker upload "
         "rate a coin flip between ~2.2 and ~4.8 req/s in earlier runs of this script.)",
@@ -296,7 +296,7 @@ def main() -> int:
     first = next(iter(results.values()))["upload"]
     lines += [
         "",
-        f"Single-upload fit time (core.pipeline, in the request): {first['fit_s']:.2f} s; verdict "
+        f"Single-upload fit time (core.scan.pipeline, in the request): {first['fit_s']:.2f} s; verdict "
         f"`{first['verdict']}`. The upload rate is bound by the fit (CPU); a second worker helps only "
         "as far as the 2 cores are free of the load generator.",
         "",

@@ -1,6 +1,6 @@
 """Where Problem (1) spends its time *inside* one check (not stage by stage in isolation).
 
-Each stage function that ``core.admissibility.check_admissible`` calls is wrapped with a timer,
+Each stage function that ``core.mechanics.admissibility.check_admissible`` calls is wrapped with a timer,
 the whole check runs ``--repeat`` times on the seed, and the median per-check time of every
 stage is printed with the median and min of the whole check. Stages timed alone in a loop look
 faster than they are inside the check (warm caches); this is the breakdown that adds up.
@@ -40,9 +40,9 @@ STAGES = tuple(STAGE_LABELS)
 
 def breakdown(design: Any, repeat: int) -> tuple[dict[str, list[float]], list[float]]:
     """Per-check seconds of every stage in ``STAGES`` and of the whole check, ``repeat`` runs
-    after 20 warm-up runs. The stage functions of ``core.admissibility`` are wrapped with a timer
+    after 20 warm-up runs. The stage functions of ``core.mechanics.admissibility`` are wrapped with a timer
     for the duration of the call and restored afterwards."""
-    import core.admissibility as adm
+    import core.mechanics.admissibility as adm
 
     spent: dict[str, float] = defaultdict(float)
     per_check: dict[str, list[float]] = defaultdict(list)
@@ -83,7 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--design", type=Path, default=ROOT / "samples" / "seed" / "design.json")
     args = ap.parse_args(argv)
 
-    from core.design import parse_design
+    from core.mechanics.design import parse_design
 
     design = parse_design(args.design.read_text())
     per_check, total = breakdown(design, args.repeat)

@@ -1,6 +1,6 @@
 """Regression corpus for work on the mechanics: dump the results of the current tree, compare later.
 
-The corpus: both seeds, 40 scaled/jittered seeds (``core.testing.jitter_seed_design``) and 40
+The corpus: both seeds, 40 scaled/jittered seeds (``tests.support.generators.jitter_seed_design``) and 40
 random convex parts with jaws built per MECHANICS.md (``build_jaws_for_part``), all from one
 fixed seed (82 designs, about a third admissible, the rest failing in a dozen code sets). For
 each design the whole ``to_dict()`` of ``check_admissible`` and of ``tolerance_class`` is kept.
@@ -29,7 +29,7 @@ sys.path.insert(0, str(ROOT))
 
 def corpus() -> list[tuple[str, str]]:
     """(name, design JSON text) of the 82 designs."""
-    from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part
+    from tests.support.generators import build_jaws_for_part, jitter_seed_design, random_convex_part
 
     out = [
         (f, (ROOT / "samples" / "seed" / f).read_text())
@@ -52,9 +52,9 @@ def corpus() -> list[tuple[str, str]]:
 
 def result(text: str) -> dict[str, Any]:
     """JSON-ready results of Problem (1) and (2) on one design (an exception is a result too)."""
-    from core.admissibility import check_admissible
-    from core.design import parse_design
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
 
     d = parse_design(text)
     out: dict[str, Any] = {"check": check_admissible(d).to_dict()}

@@ -27,8 +27,8 @@ __all__ = [
 
 
 def check_design(doc: dict[str, Any]) -> dict[str, Any]:
-    """Problem (1) on a design document: core.admissibility tree (DesignError when malformed)."""
-    from core.admissibility import check_admissible
+    """Problem (1) on a design document: core.mechanics.admissibility tree (DesignError when malformed)."""
+    from core.mechanics.admissibility import check_admissible
 
     design, _, _ = canonical_design(doc)
     out: dict[str, Any] = jsonable(check_admissible(design).to_dict())
@@ -46,7 +46,7 @@ def register_design(
     *, session: Session, part_id: str, name: str, doc: dict[str, Any]
 ) -> tuple[DesignRow, bool]:
     """Parse, validate (Problem (1)) and store a design; the same content is stored once per part."""
-    from core.admissibility import check_admissible
+    from core.mechanics.admissibility import check_admissible
 
     design, norm, digest = canonical_design(doc)
     found = repo.find_design_by_digest(session=session, part_id=part_id, digest=digest)
@@ -75,8 +75,8 @@ def make_class(
     doc: dict[str, Any], *, t_vertex: float, t_profile: float, scanner_sigma: float
 ) -> Any:
     """Problem (2) on a stored design document (CPU work; call outside any transaction)."""
-    from core.design import parse_design
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
 
     return tolerance_class(
         parse_design(doc), t_vertex=t_vertex, t_profile=t_profile, scanner_sigma=scanner_sigma

@@ -42,7 +42,7 @@ def class_figure_svg(revision: str, doc: dict[str, Any]) -> bytes:
 
 
 def _toppling_graph_svg(revision: str, doc: dict[str, Any]) -> bytes:
-    from core.admissibility import toppling_graph_data
+    from core.mechanics.admissibility import toppling_graph_data
     from service.figures import mechanics
 
     tc = load_class_doc(revision, doc)

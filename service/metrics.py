@@ -56,7 +56,7 @@ class Metrics:
         )
         self.fit_seconds = Histogram(
             "jawqc_fit_duration_seconds",
-            "Duration of core.pipeline.inspect_scan",
+            "Duration of core.scan.pipeline.inspect_scan",
             buckets=(0.05, 0.1, 0.25, 0.5, 1, 2, 5, 10, 20, 60, 120, 300),
             registry=self.registry,
         )

@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from core.design import Design, parse_design
+from core.mechanics.design import Design, parse_design
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -21,7 +21,7 @@ router = APIRouter(prefix="/admissibility-checks", tags=["admissibility"])
 @router.post("", dependencies=OPERATOR, responses=problems(400, 404, 415))
 def check_admissibility(body: AdmissibilityRequest, session: SessionDep) -> dict[str, Any]:
     """Run Problem (1) on a design document or a stored design; nothing is stored.
-    Answers the core.admissibility result tree (``admissible``, ``failures``, per-condition
+    Answers the core.mechanics.admissibility result tree (``admissible``, ``failures``, per-condition
     details). A design that is not admissible is a completed check (200), not an error."""
     if (body.design is None) == (body.design_id is None):
         raise ProblemError(

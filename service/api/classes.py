@@ -38,7 +38,7 @@ _SVG = {200: {"content": {"image/svg+xml": {}}, "description": "SVG picture"}}
 def create_tolerance_class(
     body: ToleranceClassCreate, rt: RuntimeDep, response: Response
 ) -> ToleranceClassPublic:
-    """Compute the tolerance class [J_min, J_max] of a stored design (core.tolerance_class).
+    """Compute the tolerance class [J_min, J_max] of a stored design (core.mechanics.tolerance_class).
     A class is identified by its content hash (``revision``) and never changes; computing the
     same class again answers 200 with the stored revision."""
     sigma = effective_sigma(body.scanner_sigma)

@@ -2,7 +2,7 @@
 
 Lifecycle (DESIGN.md §6, issue 5). Before anything is kept the request is checked:
 metadata (422 naming the field), media type (415), size (413), the class revision
-(422), and the scan must be readable by ``core.scan_io.read_scan`` (422 with the
+(422), and the scan must be readable by ``core.scan.formats.read_scan`` (422 with the
 scan-* problem type). Only then the scan is stored content-addressed and, in one
 transaction, the scan row, the inspection row and its job row are written. Scans
 with at most ``sync_max_points`` points are inspected in this request (201 with
@@ -249,7 +249,7 @@ def create_inspection(
     answers the original inspection (header `Idempotency-Replayed: true`); the same key with
     another scan or metadata answers 422 `idempotency-key-mismatch`.
     """
-    from core.scan_io import read_scan
+    from core.scan.formats import read_scan
 
     query = {"class_revision": class_revision, "side": side, "serial": serial, "station": station,
              "operator": operator, "format": format}  # fmt: skip

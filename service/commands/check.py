@@ -165,9 +165,9 @@ def text_report(result: dict[str, Any]) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Run ``jawqc check``."""
-    from core.admissibility import check_admissible
-    from core.design import parse_design
     from core.errors import DesignError, JawqcError
+    from core.mechanics.admissibility import check_admissible
+    from core.mechanics.design import parse_design
 
     try:
         text = sys.stdin.buffer.read() if args.design == "-" else Path(args.design).read_bytes()

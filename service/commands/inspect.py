@@ -82,8 +82,8 @@ def text_report(doc: dict[str, Any]) -> str:
 def run(args: argparse.Namespace) -> int:
     """Read the class and the scan, inspect, print, write pictures."""
     from core.errors import AlignmentError, DesignError, JawqcError, ScanError
-    from core.pipeline import InspectOptions, inspect_scan
-    from core.tolerance_class import ToleranceClass
+    from core.mechanics.tolerance_class import ToleranceClass
+    from core.scan.pipeline import InspectOptions, inspect_scan
 
     try:
         raw = Path(args.tclass).read_bytes()

@@ -1,4 +1,4 @@
-"""``jawqc sample``: write synthetic scans of a jaw with a truth file (core.synth).
+"""``jawqc sample``: write synthetic scans of a jaw with a truth file (core.scan.synth).
 
 Examples::
 
@@ -94,11 +94,11 @@ def _pairs(items: list[str], what: str) -> dict[str, float]:
 
 def run(args: argparse.Namespace) -> int:
     """Build the jaw, sample it, write the files; print their names as JSON."""
-    from core.design import parse_design
     from core.errors import JawqcError
-    from core.nominal import nominal_from_class
-    from core.synth import SAMPLE_FORMATS, SampleOptions, sample_scan, synth_jaw, write_sample
-    from core.tolerance_class import ToleranceClass, tolerance_class
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import ToleranceClass, tolerance_class
+    from core.scan.nominal import nominal_from_class
+    from core.scan.synth import SAMPLE_FORMATS, SampleOptions, sample_scan, synth_jaw, write_sample
 
     try:
         if args.tclass:

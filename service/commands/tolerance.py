@@ -104,9 +104,9 @@ def text_report(tclass: Any) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Compute the class; print it; optionally write the class file and the pictures."""
-    from core.design import parse_design
     from core.errors import DesignError, JawqcError
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
     from core.tolerances import DEFAULT_TOL
 
     try:

@@ -1,8 +1,8 @@
 """Mechanics pictures as SVG: toppling graph, tolerance class, motion snapshots.
 
 Presentation only (DESIGN.md §7): every number comes from ``core``
-(``core.admissibility.toppling_graph_data``, ``motion_snapshots``, a ``ToleranceClass`` and
-``core.design.module_polygons``). Drawn with matplotlib's object API (``Figure`` + the SVG/Agg
+(``core.mechanics.admissibility.toppling_graph_data``, ``motion_snapshots``, a ``ToleranceClass`` and
+``core.mechanics.design.module_polygons``). Drawn with matplotlib's object API (``Figure`` + the SVG/Agg
 canvases, never pyplot, so no global state); text stays text in the SVG (``svg.fonttype =
 none``) and the output is deterministic (fixed hash salt, no date).
 """
@@ -166,7 +166,7 @@ def toppling_graph_svg(data: Mapping[str, Any]) -> str:
 
     Parameters
     ----------
-    data : mapping from ``core.admissibility.toppling_graph_data``
+    data : mapping from ``core.mechanics.admissibility.toppling_graph_data``
         ``theta_deg`` (k,), ``V`` (k, n) vertex functions with ``vertex_labels``, ``H`` (k,)
         toppling function on A's contact-edge line, ``F`` (k,) force threshold,
         ``wedge_bands`` (per theta a list of [z_lo, z_hi]), ``z_A`` (mm), ``max_V`` (k,),
@@ -183,8 +183,8 @@ def _poly(ax: Any, pts: Any, **kw: Any) -> None:
     ax.add_patch(MplPolygon(np.asarray(pts, dtype=float), closed=True, **kw))
 
 
-def _jaw_pieces(design: Any) -> dict[str, list[np.ndarray]]:
-    from core.design import module_polygons, resolve_plate
+def build_jaw_pieces(design: Any) -> dict[str, list[np.ndarray]]:
+    from core.mechanics.design import module_polygons, resolve_plate
 
     out: dict[str, list[np.ndarray]] = {}
     for side, js in (("right", design.right), ("left", design.left)):
@@ -196,13 +196,13 @@ def _jaw_pieces(design: Any) -> dict[str, list[np.ndarray]]:
 
 
 def _draw_class(tclass: Any) -> Figure:
-    from core.design import final_part_vertices
+    from core.mechanics.design import final_part_vertices
 
     fig = _new_figure(7.0, 6.0)
     ax = fig.add_subplot()
     part = final_part_vertices(tclass.design.part)
     _poly(ax, part, fill=True, fc="#dddddd", ec=_C_PART, lw=1.2, label="part at θ_f", gid="part")
-    for side, pieces in _jaw_pieces(tclass.design).items():
+    for side, pieces in build_jaw_pieces(tclass.design).items():
         for k, pc in enumerate(pieces):
             _poly(
                 ax,
@@ -216,7 +216,7 @@ def _draw_class(tclass: Any) -> Figure:
                 gid=f"jmax-{side}-{k}",
             )
     if tclass.j_min is not None:
-        for side, pieces in _jaw_pieces(tclass.j_min).items():
+        for side, pieces in build_jaw_pieces(tclass.j_min).items():
             for k, pc in enumerate(pieces[:-1]):  # modules only; the plate is J_max's
                 _poly(
                     ax,
@@ -322,7 +322,7 @@ def motion_svg(snapshots: Sequence[Mapping[str, Any]]) -> str:
 
     Parameters
     ----------
-    snapshots : from ``core.admissibility.motion_snapshots``; each ``{"theta_deg",
+    snapshots : from ``core.mechanics.admissibility.motion_snapshots``; each ``{"theta_deg",
         "part": (n, 2) polygon, "jaws": {"right": [polygons], "left": [polygons]},
         "contacts": {side: [x, z]}}`` in the semi-position frame (P at the origin).
     """
@@ -345,8 +345,8 @@ def write_class_figures(
     used contacts; when those are undefined (invalid design, contact lost) the figure is
     skipped and ``(file name, reason)`` is appended to ``skipped``.
     """
-    from core import admissibility
     from core.errors import JawqcError
+    from core.mechanics import admissibility
 
     directory = Path(directory)
     figs: list[tuple[str, str]] = [("tolerance-class.svg", class_figure_svg(tclass))]

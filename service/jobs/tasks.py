@@ -2,7 +2,7 @@
 
 A runner claims a job (service.jobs.queue) and calls :func:`run_inspection` with
 the claim; the function opens its own sessions (never a request's), runs
-``core.pipeline.inspect_scan`` on the stored scan, and writes the outcome of the
+``core.scan.pipeline.inspect_scan`` on the stored scan, and writes the outcome of the
 inspection *and* of its job in one transaction, guarded by the lease token.
 A core error ends the inspection ``rejected`` with its problem document; the
 scan stays stored.
@@ -79,7 +79,7 @@ OVERLAY_DIGITS = 4
 def _class_from_json(revision: str, doc_json: str) -> Any:
     import json
 
-    from core.tolerance_class import ToleranceClass
+    from core.mechanics.tolerance_class import ToleranceClass
 
     return ToleranceClass.from_dict(json.loads(doc_json))
 
@@ -131,7 +131,7 @@ def run_inspection(
     on_progress: Callable[[float, str], None] | None = None,
 ) -> Outcome:
     """Run the inspection of a claimed job to its final state (see module docstring)."""
-    from core.pipeline import inspect_scan
+    from core.scan.pipeline import inspect_scan
 
     with db.session() as s:
         job = s.get(JobRow, claim.job_id)
@@ -168,7 +168,7 @@ def run_inspection(
     try:
         tclass = load_class(crow)
         if cloud is None:
-            from core.scan_io import read_scan
+            from core.scan.formats import read_scan
 
             cloud = read_scan(blobs.path_for(sha), fmt)
         result = inspect_scan(cloud, tclass, side, progress=progress)

@@ -1,4 +1,4 @@
-"""Tolerance classes (Problem (2)): immutable revisions computed by core.tolerance_class."""
+"""Tolerance classes (Problem (2)): immutable revisions computed by core.mechanics.tolerance_class."""
 
 from __future__ import annotations
 

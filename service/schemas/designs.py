@@ -17,7 +17,7 @@ __all__ = ["DesignCreate", "DesignPublic", "DesignsPublic", "canonical_design"]
 
 def canonical_design(doc: dict[str, Any]) -> tuple[Any, dict[str, Any], str]:
     """Parse with core (DesignError on malformed input): (Design, normalised dict, sha256)."""
-    from core.design import design_to_dict, parse_design
+    from core.mechanics.design import design_to_dict, parse_design
 
     design = parse_design(doc)
     norm = design_to_dict(design)
@@ -39,7 +39,9 @@ class DesignPublic(BaseModel):
     name: str
     digest: str = Field(description="sha256 of the canonical design JSON.")
     design: dict[str, Any]
-    admissible: bool = Field(description="Problem (1) on this J_max (core.admissibility).")
+    admissible: bool = Field(
+        description="Problem (1) on this J_max (core.mechanics.admissibility)."
+    )
     failures: list[str]
     created_at: dt.datetime
     links: Links

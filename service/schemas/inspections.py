@@ -61,7 +61,9 @@ class InspectionPublic(BaseModel):
     scan: ScanInfo
     synchronous: bool
     job_id: str | None
-    result: dict[str, Any] | None = Field(description="core.pipeline InspectionResult.to_dict().")
+    result: dict[str, Any] | None = Field(
+        description="core.scan.pipeline InspectionResult.to_dict()."
+    )
     problem: dict[str, Any] | None = Field(description="RFC 9457 document when rejected.")
     fit_seconds: float | None
     created_at: dt.datetime

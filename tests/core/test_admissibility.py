@@ -11,8 +11,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from core.admissibility import check_admissible, motion_snapshots
-from core.design import Design, parse_design
+from core.mechanics.admissibility import check_admissible, motion_snapshots
+from core.mechanics.design import Design, parse_design
 
 ISSUE_KEYS = {
     "admissible",
@@ -181,7 +181,7 @@ def test_random_designs_complete_with_a_sorted_json_verdict(seed: int) -> None:
     from hypothesis import assume
 
     from core.errors import GeometryError
-    from core.testing import build_jaws_for_part, random_convex_part
+    from tests.support.generators import build_jaws_for_part, random_convex_part
 
     try:
         doc = build_jaws_for_part(random_convex_part(seed), seed)

@@ -11,15 +11,15 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from core.closure import (
-    _lp_t_highs,
+from core.errors import GeometryError
+from core.mechanics._wrench_hull import lp_t_highs as _lp_t_highs
+from core.mechanics.closure import (
     eps_final,
     ferrari_canny,
     form_closure,
     lp_t,
     wrench_matrix,
 )
-from core.errors import GeometryError
 
 SEED = Path(__file__).resolve().parents[2] / "samples" / "seed" / "design.json"
 
@@ -181,7 +181,7 @@ def test_verdict_and_margins_invariant_under_rotation_about_p() -> None:
 
 
 def _reference_lp_t(m: np.ndarray) -> float:
-    """max(t*, 0) by scipy linprog (HiGHS), built here independently of core.closure."""
+    """max(t*, 0) by scipy linprog (HiGHS), built here independently of core.mechanics.closure."""
     from scipy.optimize import linprog
 
     k = m.shape[1]

@@ -8,10 +8,10 @@ from typing import Any
 
 import pytest
 
-from core.admissibility import check_admissible
-from core.contacts import identify_contact, resolve_contacts
-from core.design import Design, parse_design
-from core.validation import validate_design
+from core.mechanics.admissibility import check_admissible
+from core.mechanics.contacts import identify_contact, resolve_contacts
+from core.mechanics.design import Design, parse_design
+from core.mechanics.validation import validate_design
 
 
 def _gaps(cr: Any, side: str) -> dict[str, float | None]:

@@ -1,4 +1,4 @@
-"""Design document parsing, round trip and plate defaults (core.design, issue 2, MECHANICS §1.6)."""
+"""Design document parsing, round trip and plate defaults (core.mechanics.design, issue 2, MECHANICS §1.6)."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from typing import Any
 import numpy as np
 import pytest
 
-from core.design import (
+from core.errors import DesignError
+from core.mechanics.design import (
     Design,
     FrictionRange,
     PlateSpec,
@@ -18,7 +19,6 @@ from core.design import (
     parse_design,
     resolve_plate,
 )
-from core.errors import DesignError
 
 
 def test_seed_parses_with_the_given_numbers(seed_design: Design) -> None:
@@ -176,7 +176,7 @@ def test_geometric_nonsense_parses(seed_doc: dict[str, Any]) -> None:
 
 
 def test_assert_jaw_close_names_the_worst_endpoint(seed_design: Design) -> None:
-    from core.testing import assert_jaw_close
+    from tests.support.generators import assert_jaw_close
 
     assert_jaw_close(seed_design, parse_design(design_to_dict(seed_design)))
     moved = design_to_dict(seed_design)

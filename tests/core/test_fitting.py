@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.fitting import FailedFit, LineFit, PlaneFit, band_refit_line, intersect_lines
-from core.uncertainty import line_u_at, vertex_covariance
+from core.scan.fitting import FailedFit, LineFit, PlaneFit, band_refit_line, intersect_lines
+from core.scan.uncertainty import line_u_at, vertex_covariance
 
 
 def _line_points(

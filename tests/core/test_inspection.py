@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.inspection import Decision, decide
-from core.nominal import nominal_from_class
-from core.pipeline import inspect_scan
-from core.scan_io import scan_from_points
-from core.synth import SampleOptions, sample_scan, synth_jaw
-from core.tolerance_class import tolerance_class
+from core.mechanics.tolerance_class import tolerance_class
+from core.scan.formats import scan_from_points
+from core.scan.judgement import Decision, decide
+from core.scan.nominal import nominal_from_class
+from core.scan.pipeline import inspect_scan
+from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
 
 @pytest.mark.parametrize(

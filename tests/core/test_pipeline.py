@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 
 from core.errors import AlignmentError, ScanSideError, ScanUnitsError
-from core.nominal import nominal_from_class
-from core.pipeline import InspectOptions, inspect_scan
-from core.scan_io import scan_from_points
-from core.synth import SampleOptions, sample_scan, synth_jaw
-from core.tolerance_class import tolerance_class
+from core.mechanics.tolerance_class import tolerance_class
+from core.scan.formats import scan_from_points
+from core.scan.nominal import nominal_from_class
+from core.scan.pipeline import InspectOptions, inspect_scan
+from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
 
 @pytest.fixture(scope="module")

@@ -1,6 +1,6 @@
 """Property tests: the fast mechanics agree with the brute-force reference (MECHANICS.md §11/§12).
 
-Designs come from core.testing's generators (random convex parts with jaws built per
+Designs come from tests.support.generators's generators (random convex parts with jaws built per
 MECHANICS.md, and scaled/jittered seeds), filtered by the slow reference where admissibility is
 needed. The reference runs at a coarse theta step here (CI); the dense 0.01 deg comparison is
 benchmarks/accuracy_mechanics.py. Few examples each: the budget of this file is < 90 s.
@@ -16,8 +16,7 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from core.design import parse_design
-from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part
+from core.mechanics.design import parse_design
 from tests.reference import reference_check
 from tests.reference.brute import reference_jaw_at_lambda
 from tests.reference.corpus import (
@@ -27,6 +26,7 @@ from tests.reference.corpus import (
     scaled_design,
     well_conditioned,
 )
+from tests.support.generators import build_jaws_for_part, jitter_seed_design, random_convex_part
 
 STEP = 0.1  # deg, reference sampling in CI
 SEEDS = st.integers(min_value=0, max_value=100_000)
@@ -124,12 +124,12 @@ def test_reference_invariant_under_relabelling_and_scaling(seed: int, k: float) 
 
 
 def _fast_check() -> Any:
-    mod = pytest.importorskip("core.admissibility")
+    mod = pytest.importorskip("core.mechanics.admissibility")
     return mod.check_admissible
 
 
 def _fast_class() -> Any:
-    mod = pytest.importorskip("core.tolerance_class")
+    mod = pytest.importorskip("core.mechanics.tolerance_class")
     return mod
 
 
@@ -233,7 +233,7 @@ def test_fast_agrees_with_reference_on_mutated_seeds(name: str, doc: dict[str, A
 def _jlam_doc(tc_design: Any, lam: float, tol_on_edge: float) -> dict[str, Any]:
     """J(lambda) built by the reference from the class's J_max (tips moved by lam, A/A' fixed,
     plates explicit, contacts declared)."""
-    from core.design import design_to_dict, resolve_plate
+    from core.mechanics.design import design_to_dict, resolve_plate
 
     doc = design_to_dict(tc_design)
     A = np.asarray(doc["toppling_vertex"], float)

@@ -7,8 +7,8 @@ from typing import Any
 
 import pytest
 
-from core.admissibility import check_admissible
-from core.design import Design, parse_design
+from core.mechanics.admissibility import check_admissible
+from core.mechanics.design import Design, parse_design
 
 
 def test_seed_pushing_and_initiation(seed_design: Design, seed_paper_design: Design) -> None:
@@ -57,9 +57,9 @@ def test_pushing_margin_is_the_worst_combination(seed_design: Design) -> None:
 
 def test_push_jam_and_push_lift_by_hand(seed_design: Design) -> None:
     """A' on e5 (normal at 35.8 deg): a steep friction cone tilts the push force past 90 deg."""
-    from core.design import FrictionRange
-    from core.pushing import pushing_check
-    from core.validation import validate_design
+    from core.mechanics.design import FrictionRange
+    from core.mechanics.pushing import pushing_check
+    from core.mechanics.validation import validate_design
 
     geom = validate_design(seed_design).geometry
     assert geom is not None

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from core.design import Design
+from core.mechanics.design import Design
 from tests.reference import reference_check
 
 STEP = 0.05  # deg

@@ -5,11 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from core.cloud import voxel_cloud
 from core.errors import AlignmentError
-from core.nominal import nominal_from_design
-from core.registration import coarse_pose, datum_frame, extrusion_axis, match_profile, profile_basis
-from core.synth import SampleOptions, sample_scan, synth_jaw
+from core.scan.cloud import voxel_cloud
+from core.scan.nominal import nominal_from_design
+from core.scan.registration import (
+    coarse_pose,
+    datum_frame,
+    extrusion_axis,
+    match_profile,
+    profile_basis,
+)
+from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
 
 @pytest.fixture(scope="module")

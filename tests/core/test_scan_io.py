@@ -14,9 +14,9 @@ from core.errors import (
     ScanUnitsError,
     ScanValueError,
 )
-from core.nominal import nominal_from_design
-from core.scan_io import check_scan_extent, read_scan, scan_from_points, write_scan
-from core.synth import SampleOptions, sample_scan, synth_jaw, write_sample
+from core.scan.formats import check_scan_extent, read_scan, scan_from_points, write_scan
+from core.scan.nominal import nominal_from_design
+from core.scan.synth import SampleOptions, sample_scan, synth_jaw, write_sample
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from core.nominal import nominal_from_design
-from core.synth import SampleOptions, sample_scan, synth_jaw, write_sample
+from core.scan.nominal import nominal_from_design
+from core.scan.synth import SampleOptions, sample_scan, synth_jaw, write_sample
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.admissibility import check_admissible
-from core.design import Design, parse_design
 from core.errors import ClassFileError, GeometryError
-from core.geometry import part_geometry
-from core.tolerance_class import (
+from core.mechanics.admissibility import check_admissible
+from core.mechanics.design import Design, parse_design
+from core.mechanics.geometry import part_geometry
+from core.mechanics.tolerance_class import (
     CLASS_FORMAT,
     ClassSegment,
     ToleranceClass,

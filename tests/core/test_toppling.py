@@ -10,11 +10,11 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from core.admissibility import check_admissible, toppling_graph_data
-from core.design import Design, parse_design
-from core.kinematics import contact_kinematics, edge_abscissa, normal_line_height
-from core.toppling import ToppleInputs, evaluate_conditions, jam_margin, toppling_check
-from core.validation import validate_design
+from core.mechanics.admissibility import check_admissible, toppling_graph_data
+from core.mechanics.design import Design, parse_design
+from core.mechanics.kinematics import contact_kinematics, edge_abscissa, normal_line_height
+from core.mechanics.toppling import ToppleInputs, evaluate_conditions, jam_margin, toppling_check
+from core.mechanics.validation import validate_design
 
 
 def _iv(res: Any, code: str) -> list[list[float]]:
@@ -173,7 +173,7 @@ def test_toppling_graph_table_of_mechanics_13(
 ) -> None:
     g = toppling_graph_data(seed_design, n_theta=2)  # exercises the API
     assert len(g["theta_deg"]) == 2
-    from core.admissibility import graph_bands
+    from core.mechanics.admissibility import graph_bands
 
     vd = validate_design(seed_design)
     assert vd.geometry is not None
@@ -225,7 +225,7 @@ def test_separation_pole_with_frictionless_table_corner(seed_doc: dict[str, Any]
 
 
 def test_eps_moving_forbids_switches(seed_paper_design: Design, seed_doc: dict[str, Any]) -> None:
-    import core.design as cd
+    import core.mechanics.design as cd
 
     d = cd.design_to_dict(seed_paper_design)
     d["part"]["vertex_clearance"] = 0.5
@@ -281,7 +281,7 @@ def test_single_regime_evaluation_equals_the_per_point_evaluation(
     """The fast path that evaluates a live regime with its edges and signs as constants gives
     bitwise the values of the general per-point evaluation (every condition and margin row),
     on every regime of both seed variants (the paper labels have a switch at 4.33 deg)."""
-    from core.conditions import ALL_PARTS, _eval_regime, regime_points
+    from core.mechanics._conditions import ALL_PARTS, evaluate_regime, regime_points
     from core.tolerances import DEFAULT_TOL
 
     checked = 0
@@ -292,7 +292,7 @@ def test_single_regime_evaluation_equals_the_per_point_evaluation(
             if reg.lost:
                 continue
             th = np.linspace(reg.lo, reg.hi, 33)
-            fast = _eval_regime(inp, reg, th, DEFAULT_TOL, ALL_PARTS)
+            fast = evaluate_regime(inp, reg, th, DEFAULT_TOL, ALL_PARTS)
             slow = evaluate_conditions(inp, *regime_points(reg, th), tol=DEFAULT_TOL)
             for key, val in fast.items():
                 np.testing.assert_array_equal(val, slow[key], err_msg=key)
@@ -306,9 +306,9 @@ def test_stacked_rows_are_the_named_condition_functions_and_margins(
     """toppling_check reads the fail tests and the margins from the stacked (NROWS, p) array of
     the evaluation; its rows must be exactly the named condition functions g_<CODE> (in
     TOPPLING_CODES order) and the margin functions, on the regime-wise and the per-point path."""
-    from core.conditions import ALL_PARTS, NROWS, _eval_grids
+    from core.mechanics._conditions import ALL_PARTS, NROWS, evaluate_grids
+    from core.mechanics.toppling import _MARGIN_KEYS, _MARGIN_ROWS, TOPPLING_CODES
     from core.tolerances import DEFAULT_TOL
-    from core.toppling import _MARGIN_KEYS, _MARGIN_ROWS, TOPPLING_CODES
 
     for d in (seed_design, seed_paper_design):
         res, inp = _checked_inputs(d)
@@ -318,7 +318,7 @@ def test_stacked_rows_are_the_named_condition_functions_and_margins(
         cases = [([r], [g]) for r, g in zip(live, grids, strict=True)] + [(live, grids)]
         for regs, grs in cases:  # one regime each, then all regimes per point (paper labels)
             buf = np.full((NROWS, sum(len(g) for g in grs)), np.nan)
-            ev = _eval_grids(inp, regs, grs, DEFAULT_TOL, ALL_PARTS, buf)
+            ev = evaluate_grids(inp, regs, grs, DEFAULT_TOL, ALL_PARTS, buf)
             for j, code in enumerate(TOPPLING_CODES):
                 np.testing.assert_array_equal(buf[j], ev["g_" + code], err_msg=code)
             for name, key in _MARGIN_KEYS.items():

@@ -1,6 +1,6 @@
 """Trajectory clearance (MECHANICS.md §8) against the seed (§13) and a dense shapely sweep.
 
-The translation t_X(theta) comes from core.kinematics (the production wiring); a hand-written
+The translation t_X(theta) comes from core.mechanics.kinematics (the production wiring); a hand-written
 contact-point kinematics of MECHANICS §3 (t_X = x_A - X_i(theta, z_A),
 X_i = (d_i + z cos phi_i) / sin phi_i on the contact edge i(theta)) cross-checks it.
 """
@@ -16,12 +16,12 @@ import numpy as np
 import pytest
 import shapely
 
-from core.design import Design, module_polygons, parse_design, resolve_plate
-from core.geometry import part_geometry
-from core.kinematics import contact_kinematics
-from core.quasi_vertex import quasi_vertex_jaw, quasi_vertex_test
+from core.mechanics.design import Design, module_polygons, parse_design, resolve_plate
+from core.mechanics.geometry import part_geometry
+from core.mechanics.kinematics import contact_kinematics
+from core.mechanics.quasi_vertex import quasi_vertex_jaw, quasi_vertex_test
+from core.mechanics.trajectory import combine_trajectories, erode_convex, trajectory_clearance
 from core.tolerances import DEFAULT_TOL
-from core.trajectory import combine_trajectories, erode_convex, trajectory_clearance
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples" / "seed"
 A_ID, AP_ID = (5.905, 95.568), (-6.641, 3.707)  # identified a4, a8
@@ -70,7 +70,7 @@ def contact_translation(
 
 
 def kinematics_translation(design: Design, a, a2, side: str):
-    """t_X and its switch angles (deg) from core.kinematics."""
+    """t_X and its switch angles (deg) from core.mechanics.kinematics."""
     geom = part_geometry(
         design.part.vertices, design.part.com, math.radians(design.part.theta_f_deg)
     )
@@ -395,7 +395,7 @@ def test_event_method_equals_dense_sweep_on_random_parts() -> None:
 
 def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -> None:
     """Vertex/edge pairs that cannot meet are skipped; evaluating every pair gives the same."""
-    import core.sweep as sweep
+    import core.mechanics._sweep as sweep
 
     d = _design("design-paper-labels.json")
     cases = []
@@ -432,7 +432,7 @@ def test_bounding_box_pruning_changes_nothing(monkeypatch: pytest.MonkeyPatch) -
 def test_depth_proxy_ignores_touching_pieces() -> None:
     """The §8.1 depth proxy of a pose where the part overlaps one jaw piece and only touches
     another (GEOS returns a GeometryCollection with a point) equals the depth into the first."""
-    from core.trajectory import _depth
+    from core.mechanics.trajectory import _depth
 
     box = shapely.Polygon([(0, 0), (10, 0), (10, 10), (0, 10)])
     touched = shapely.Polygon([(-5, 5), (-1, 5), (-1, 9), (-5, 9)])
@@ -446,15 +446,21 @@ def test_depth_proxy_ignores_touching_pieces() -> None:
 
 
 def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
-    """The closed-form rows of ``_coeffs`` (event function and foot) equal the direct
+    """The closed-form rows of ``pair_coefficients`` (event function and foot) equal the direct
     evaluation (signed distance to the edge line, projection along the edge) at random poses."""
-    from core.sweep import _coeffs, _event_values, _foot_values, _pose, _scene
+    from core.mechanics._sweep import (
+        event_values,
+        foot_values,
+        make_scene,
+        pair_coefficients,
+        part_pose,
+    )
 
     rng = np.random.default_rng(11)
     seed = _design("design.json")
     part = np.asarray(seed.part.vertices, dtype=np.float64)
     pieces = module_polygons(seed.right.segments, resolve_plate(seed, "right"), "right")
-    sc = _scene(part, [pieces], 1e-3)
+    sc = make_scene(part, [pieces], 1e-3)
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
     k1, e1 = np.divmod(np.arange(n * n_e), n_e)
     w2, j2 = np.divmod(np.arange(n_w * n), n)
@@ -462,8 +468,8 @@ def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     i, j = np.concatenate([k1, w2]), np.concatenate([e1, j2])
     theta = rng.uniform(0.0, 0.5, len(kind))
     t = rng.uniform(-30.0, 30.0, len(kind))
-    cf = _coeffs(sc, kind, i, j)
-    q = _pose(sc.body, theta, t)  # (P, n, 2): every pair's part pose
+    cf = pair_coefficients(sc, kind, i, j)
+    q = part_pose(sc.body, theta, t)  # (P, n, 2): every pair's part pose
     c, s = np.cos(theta), np.sin(theta)
     direct = np.empty(len(kind))
     m1 = kind == 1
@@ -475,8 +481,8 @@ def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     nb = sc.body_n[j[m2]]
     rn = np.column_stack([c[m2] * nb[:, 0] - s[m2] * nb[:, 1], s[m2] * nb[:, 0] + c[m2] * nb[:, 1]])
     direct[m2] = np.einsum("ij,ij->i", sc.jw[i[m2]] - qj, rn)  # (w - q_j) . R n_j
-    np.testing.assert_allclose(_event_values(cf, theta, t), direct, atol=1e-9)
-    foot, ln = _foot_values(cf, theta, t)
+    np.testing.assert_allclose(event_values(cf, theta, t), direct, atol=1e-9)
+    foot, ln = foot_values(cf, theta, t)
     # the foot directly: projection of the moving point on the crossed edge, from its start
     foot_ref, ln_ref = np.empty(len(kind)), np.empty(len(kind))
     for p_idx in range(len(kind)):
@@ -494,14 +500,14 @@ def test_event_and_foot_coefficients_match_the_direct_formulas() -> None:
     np.testing.assert_allclose(ln, ln_ref, rtol=1e-15)
     # shuffled pairs give the same columns
     perm = rng.permutation(len(kind))
-    np.testing.assert_allclose(_coeffs(sc, kind[perm], i[perm], j[perm]), cf[:, perm])
+    np.testing.assert_allclose(pair_coefficients(sc, kind[perm], i[perm], j[perm]), cf[:, perm])
 
 
 def test_closed_form_translation_gives_the_same_clearance() -> None:
     """The sweep with EdgeTranslation (closed-form t from the event functions' cos/sin) finds the
     same collisions as with the same translation as a plain callable (per-jaw callbacks)."""
-    from core.trajectory import JawMotion, trajectory_clearances
-    from core.translation import EdgeTranslation
+    from core.mechanics.kinematics import EdgeTranslation
+    from core.mechanics.trajectory import JawMotion, trajectory_clearances
 
     verdicts = []
     for name, pair in (
@@ -546,7 +552,7 @@ def test_closed_form_translation_gives_the_same_clearance() -> None:
 def test_two_jaws_in_one_sweep_equal_two_single_sweeps() -> None:
     """trajectory_clearances over both jaws (one vectorised sweep) gives each jaw exactly the
     result of its own trajectory_clearance, collisions included (paper labels, §13)."""
-    from core.trajectory import JawMotion, trajectory_clearances
+    from core.mechanics.trajectory import JawMotion, trajectory_clearances
 
     for name, pair in (
         ("design-paper-labels.json", (A_PAPER, AP_PAPER)),
@@ -587,8 +593,8 @@ def test_two_jaws_in_one_sweep_equal_two_single_sweeps() -> None:
 def test_quasi_vertex_crossings_at_one_instant_are_listed_by_vertex() -> None:
     """Both ends of a module edge reach its final line at theta_f: the two crossings are one
     instant and come in vertex order whatever the rounding of their roots (stable reports)."""
-    from core.admissibility import check_admissible
-    from core.testing import jitter_seed_design
+    from core.mechanics.admissibility import check_admissible
+    from tests.support.generators import jitter_seed_design
 
     rng = np.random.default_rng(7)
     seen = 0

@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 import pytest
 
-from core.admissibility import check_admissible
-from core.design import parse_design
-from core.validation import validate_design
+from core.mechanics.admissibility import check_admissible
+from core.mechanics.design import parse_design
+from core.mechanics.validation import validate_design
 
 
 def _doc(seed_doc: dict[str, Any], **part: Any) -> dict[str, Any]:
@@ -150,9 +150,9 @@ def test_explicit_default_plate_is_valid(seed_doc: dict[str, Any]) -> None:
 
 def test_resolved_plates_equal_core_design_resolve_plate(seed_doc: dict[str, Any]) -> None:
     """Validation resolves the plates itself (reusing the final-pose vertices); every field equals
-    core.design.resolve_plate (DESIGN §2 defaults, explicit fields overriding one by one)."""
-    from core.design import resolve_plate
-    from core.testing import jitter_seed_design
+    core.mechanics.design.resolve_plate (DESIGN §2 defaults, explicit fields overriding one by one)."""
+    from core.mechanics.design import resolve_plate
+    from tests.support.generators import jitter_seed_design
 
     rng = np.random.default_rng(5)
     docs = [copy.deepcopy(seed_doc)]
@@ -178,7 +178,7 @@ def test_scalar_shortcuts_equal_the_array_values(seed_design: Any) -> None:
     """The float shortcuts of validation and part_geometry give the arrays' values exactly:
     endpoint_xz is the snapped endpoints (same order as endpoints()), d is cross2(v, e / l),
     rho is max r, and the final-pose vertices are R(theta_f) v."""
-    from core.geometry import cross2, rotate
+    from core.mechanics.geometry import cross2, rotate
 
     vd = validate_design(seed_design)
     for side in ("right", "left"):

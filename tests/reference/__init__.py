@@ -1,7 +1,7 @@
 """Independent brute-force reference of the MECHANICS.md model (§12), for tests and benchmarks.
 
-Nothing here imports core.kinematics, core.toppling, core.trajectory, core.closure,
-core.admissibility or core.tolerance_class: independence is the point. core.design is used for
+Nothing here imports core.mechanics.kinematics, core.mechanics.toppling, core.mechanics.trajectory, core.mechanics.closure,
+core.mechanics.admissibility or core.mechanics.tolerance_class: independence is the point. core.mechanics.design is used for
 parsing only and core.tolerances for the named thresholds.
 """
 

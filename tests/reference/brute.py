@@ -24,8 +24,8 @@ Method (see tests/reference/README.md for the decisions):
 * lambda_max: a scan of lambda followed by bisection, each lambda checked with the brute
   admissibility of J(lambda) (its own contact identification, trajectory, FC, EPS_FINAL, LENGTH).
 
-It never imports core.kinematics, core.toppling, core.trajectory, core.closure,
-core.admissibility or core.tolerance_class.
+It never imports core.mechanics.kinematics, core.mechanics.toppling, core.mechanics.trajectory, core.mechanics.closure,
+core.mechanics.admissibility or core.mechanics.tolerance_class.
 """
 
 from __future__ import annotations
@@ -45,7 +45,7 @@ from scipy.spatial import ConvexHull, QhullError
 from shapely.geometry import LineString, Polygon
 from shapely.ops import unary_union
 
-from core.design import Design, parse_design
+from core.mechanics.design import Design, parse_design
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = ["reference_check", "reference_jaw_at_lambda"]
@@ -1231,7 +1231,7 @@ def reference_check(
     out["length"] = {"ok": ok_len, "bounds": bounds}
     if not ok_len:
         codes.append("LENGTH")
-    # pushing, initiation, toppling. Convention (spec silent, shared with core.admissibility):
+    # pushing, initiation, toppling. Convention (spec silent, shared with core.mechanics.admissibility):
     # with a contact lost at theta = 0 pushing and initiation are not evaluated; with a contact
     # lost anywhere the trajectory is not evaluated (t_X undefined); CONTACT_LOST is reported.
     e0 = _contact_edges(ctx, 0.0)

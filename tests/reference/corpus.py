@@ -1,6 +1,6 @@
 """Generated designs the reference admits, and the §11 conditioning filter.
 
-The generators live in core.testing (shipped with the library); the rejection step that keeps
+The generators live in tests.support.generators (shipped with the library); the rejection step that keeps
 only designs the slow reference admits lives here because core must not import tests.
 """
 
@@ -12,8 +12,8 @@ from typing import Any
 
 import numpy as np
 
-from core.testing import build_jaws_for_part, jitter_seed_design, random_convex_part
 from tests.reference.brute import reference_check
+from tests.support.generators import build_jaws_for_part, jitter_seed_design, random_convex_part
 
 __all__ = [
     "admitted_random_design",

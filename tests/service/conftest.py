@@ -119,9 +119,9 @@ def svc(settings_factory: Any) -> Iterator[Svc]:
 
 @pytest.fixture(scope="session")
 def seed_tclass() -> Any:
-    """core.tolerance_class on the seed design (shared by all service tests)."""
-    from core.design import parse_design
-    from core.tolerance_class import tolerance_class
+    """core.mechanics.tolerance_class on the seed design (shared by all service tests)."""
+    from core.mechanics.design import parse_design
+    from core.mechanics.tolerance_class import tolerance_class
 
     return tolerance_class(parse_design(SEED.read_text()))
 
@@ -150,9 +150,9 @@ def install_class(rt: Runtime, tc: Any, part_name: str = "seed") -> str:
 def synth_scan_bytes(tc: Any, *, side: str = "right", n_points: int = 20_000, lam: float | None = None,
                      scale: float = 1.0, seed: int = 7, suffix: str = ".ply", tmp: Path) -> bytes:  # fmt: skip
     """A synthetic scan of J(lam) of the class (default: midway in the class) as file bytes."""
-    from core.nominal import nominal_from_class
-    from core.scan_io import write_scan
-    from core.synth import SampleOptions, sample_scan, synth_jaw
+    from core.scan.formats import write_scan
+    from core.scan.nominal import nominal_from_class
+    from core.scan.synth import SampleOptions, sample_scan, synth_jaw
 
     nominal = nominal_from_class(tc, side)  # type: ignore[arg-type]
     lam = (tc.lambda_max or 0.0) / 2 if lam is None else lam

@@ -19,7 +19,7 @@ SCANS = ROOT / "samples" / "scans"
 def CLASS(tmp_path_factory, seed_design) -> Path:
     """The seed class written fresh (as the README does), so a class-format change cannot
     leave these tests on a stale file."""
-    from core.tolerance_class import tolerance_class
+    from core.mechanics.tolerance_class import tolerance_class
 
     p = tmp_path_factory.mktemp("cls") / "seed-class.json"
     p.write_text(json.dumps(tolerance_class(seed_design).to_dict()))

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from core.tolerance_class import ToleranceClass
+from core.mechanics.tolerance_class import ToleranceClass
 from service.cli import main
 from service.commands import tolerance as cmd
 

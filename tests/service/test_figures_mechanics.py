@@ -7,9 +7,9 @@ from pathlib import Path
 
 import pytest
 
-from core.admissibility import motion_snapshots, toppling_graph_data
-from core.design import parse_design
-from core.tolerance_class import ToleranceClass, tolerance_class
+from core.mechanics.admissibility import motion_snapshots, toppling_graph_data
+from core.mechanics.design import parse_design
+from core.mechanics.tolerance_class import ToleranceClass, tolerance_class
 from service.figures import mechanics
 
 ROOT = Path(__file__).resolve().parents[2]

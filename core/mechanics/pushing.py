@@ -17,8 +17,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
-from core.design import FrictionRange
-from core.geometry import PartGeometry
+from core.mechanics.design import FrictionRange
+from core.mechanics.geometry import PartGeometry
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = ["InitiationResult", "PushingResult", "initiation_check", "pushing_check"]

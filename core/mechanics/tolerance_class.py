@@ -35,14 +35,14 @@ from typing import Any
 
 import numpy as np
 
-from core.admissibility import AdmissibilityResult, check_admissible
-from core.closure import FormClosureResult, form_closure
-from core.design import Design, JawSpec, Plate, PlateSpec, design_to_dict, parse_design
 from core.errors import ClassFileError, DesignError, GeometryError
-from core.geometry import PartGeometry
+from core.mechanics.admissibility import AdmissibilityResult, check_admissible
+from core.mechanics.closure import FormClosureResult, form_closure
+from core.mechanics.design import Design, JawSpec, Plate, PlateSpec, design_to_dict, parse_design
+from core.mechanics.geometry import PartGeometry
+from core.mechanics.validation import SIDES, ValidatedDesign, validate_design
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Side, Vec2, readonly
-from core.validation import SIDES, ValidatedDesign, validate_design
 
 __all__ = [
     "CLASS_FORMAT",

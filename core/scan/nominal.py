@@ -23,8 +23,8 @@ import numpy as np
 import shapely
 from shapely.geometry import Polygon
 
-from core.design import Design, Plate, jaw, module_polygons, resolve_plate
 from core.errors import GeometryError
+from core.mechanics.design import Design, Plate, jaw, module_polygons, resolve_plate
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Side, readonly
 
@@ -252,7 +252,7 @@ def nominal_from_design(
 
 
 def nominal_from_class(tclass: Any, side: Side, tol: Tolerances = DEFAULT_TOL) -> NominalJaw:
-    """NominalJaw of ``side`` from a ``core.tolerance_class.ToleranceClass`` (DESIGN.md §4)."""
+    """NominalJaw of ``side`` from a ``core.mechanics.tolerance_class.ToleranceClass`` (DESIGN.md §4)."""
     contact = tclass.toppling_vertex if side == "right" else tclass.pushing_vertex
     return nominal_from_design(
         tclass.design,

@@ -2,16 +2,16 @@
 
 admissible(J) = VALID ∧ PUSHING ∧ INITIATION ∧ TOPPLING ∧ TRAJECTORY ∧ FC ∧ EPS_FINAL ∧ LENGTH.
 
-``check_admissible`` runs validation (§1, core.validation), contact identification and the
-contact rules (§2.5, §1.7, core.contacts), the kinematics (§2-§3, core.kinematics), pushing and
-initiation (§7, §5.5, core.pushing), the toppling graph conditions (§5, core.toppling), the
-trajectory clearance of both jaws (§8, core.trajectory) and form closure with EPS_FINAL (§9,
-core.closure), plus LENGTH at lambda = 0 (§10). ``to_dict`` is the §11 diagnostics tree.
+``check_admissible`` runs validation (§1, core.mechanics.validation), contact identification and the
+contact rules (§2.5, §1.7, core.mechanics.contacts), the kinematics (§2-§3, core.mechanics.kinematics), pushing and
+initiation (§7, §5.5, core.mechanics.pushing), the toppling graph conditions (§5, core.mechanics.toppling), the
+trajectory clearance of both jaws (§8, core.mechanics.trajectory) and form closure with EPS_FINAL (§9,
+core.mechanics.closure), plus LENGTH at lambda = 0 (§10). ``to_dict`` is the §11 diagnostics tree.
 
 Examples
 --------
 >>> from pathlib import Path
->>> from core.design import parse_design
+>>> from core.mechanics.design import parse_design
 >>> root = Path(__file__).resolve().parents[1]
 >>> res = check_admissible(parse_design((root / "samples/seed/design.json").read_text()))
 >>> res.admissible, res.failures
@@ -28,12 +28,12 @@ import numpy as np
 from numpy.typing import NDArray
 from shapely.errors import GEOSException
 
-from core.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
-from core.contacts import ContactResult, _jaw_pieces, resolve_contacts
-from core.design import Design, Plate, module_polygons
 from core.errors import GeometryError
-from core.geometry import rotate
-from core.kinematics import (
+from core.mechanics.closure import EpsFinalResult, FormClosureResult, eps_final, form_closure
+from core.mechanics.contacts import ContactResult, build_jaw_pieces, resolve_contacts
+from core.mechanics.design import Design, Plate, module_polygons
+from core.mechanics.geometry import rotate
+from core.mechanics.kinematics import (
     ContactKinematics,
     Regime,
     contact_kinematics,
@@ -41,24 +41,24 @@ from core.kinematics import (
     normal_line_height,
     vertex_functions,
 )
-from core.pushing import InitiationResult, PushingResult, initiation_check, pushing_check
-from core.quasi_vertex import quasi_vertex_jaw
-from core.tolerances import DEFAULT_TOL, Tolerances
-from core.toppling import (
+from core.mechanics.pushing import InitiationResult, PushingResult, initiation_check, pushing_check
+from core.mechanics.quasi_vertex import quasi_vertex_jaw
+from core.mechanics.toppling import (
     ToppleInputs,
     ToppleResult,
     evaluate_conditions,
     regime_points,
     toppling_check,
 )
-from core.trajectory import (
+from core.mechanics.trajectory import (
     JawMotion,
     TrajectoryResult,
     combine_trajectories,
     trajectory_clearances,
 )
+from core.mechanics.validation import SIDES, ValidatedDesign, validate_design
+from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
-from core.validation import SIDES, ValidatedDesign, validate_design
 
 __all__ = [
     "AdmissibilityResult",
@@ -315,7 +315,7 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
                     JawMotion(
                         side,
                         cr.jaw_pieces.get(side)
-                        or _jaw_pieces(_segment_arrays(vd, side), plate, side),
+                        or build_jaw_pieces(_segment_arrays(vd, side), plate, side),
                         kin.translation(side),
                         [math.degrees(t) for t in kin.switch_angles_for(side)],
                         [s.label for s in vd.segments[side]] + ["plate"],

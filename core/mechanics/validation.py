@@ -1,4 +1,4 @@
-"""Validation of a design, MECHANICS.md §1 steps 1-6 (contacts, step 7, are in core.contacts).
+"""Validation of a design, MECHANICS.md §1 steps 1-6 (contacts, step 7, are in core.mechanics.contacts).
 
 Every failure is a *validation code* (a completed computation, verdict not admissible), never
 an exception. Order and stop rules (§1): steps 1-3b are all evaluated (a step whose inputs are
@@ -18,8 +18,8 @@ Decisions where §1 is silent (docs/mechanics.md §V):
 Implementation: the per-vertex and per-segment scalar work runs on Python floats (n, m ~ 10,
 where each numpy call costs more than the arithmetic); quantities that later stages consume
 (PartGeometry arrays, final-pose vertices, edge directions at theta_f) keep their numpy
-evaluation so their values are unchanged. Plates are resolved (``core.validation_helpers``)
-with the rules of ``core.design.resolve_plate`` from the final-pose vertices already computed.
+evaluation so their values are unchanged. Plates are resolved (``core.mechanics.validation``)
+with the rules of ``core.mechanics.design.resolve_plate`` from the final-pose vertices already computed.
 The snapped endpoints of both jaws are views of one array and are also kept as floats
 (``ValidatedDesign.endpoint_xz``) for the identification; messages are formatted only when an
 issue is reported (endpoint names are formatted once at import).
@@ -33,14 +33,19 @@ from typing import Any
 
 import numpy as np
 
-from core.design import (
+from core.errors import GeometryError
+from core.mechanics.design import (
+    DEFAULT_PLATE_DEPTH,
+    DEFAULT_PLATE_MARGIN,
+    DEFAULT_PLATE_THICKNESS,
     Design,
+    JawSpec,
     Plate,
+    PlateSpec,
 )
-from core.geometry import PartGeometry, part_geometry
+from core.mechanics.geometry import PartGeometry, part_geometry
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
-from core.validation_helpers import _edges, _plate, _point_in_polygon
 
 __all__ = [
     "SIDES",
@@ -50,6 +55,75 @@ __all__ = [
     "segment_label",
     "validate_design",
 ]
+
+
+def _edges(xs: list[float], zs: list[float]) -> tuple[list[float], list[float]]:
+    """Edge vectors e_j = v_{j+1} - v_j (cyclic) of a polygon given as coordinate lists."""
+    ex = [b - a for a, b in zip(xs, xs[1:] + xs[:1], strict=True)]
+    ez = [b - a for a, b in zip(zs, zs[1:] + zs[:1], strict=True)]
+    return ex, ez
+
+
+def _point_in_polygon(x: float, z: float, xs: list[float], zs: list[float]) -> bool:
+    inside = False
+    n = len(xs)
+    for a in range(n):
+        x1, z1 = xs[a], zs[a]
+        x2, z2 = xs[(a + 1) % n], zs[(a + 1) % n]
+        if (z1 > z) != (z2 > z):
+            xi = x1 + (z - z1) * (x2 - x1) / (z2 - z1)
+            if xi > x:
+                inside = not inside
+    return inside
+
+
+_NO_PLATE = PlateSpec()
+
+
+def _plate(jaw: JawSpec, raw: list[list[list[float]]], xs_final: list[float]) -> Plate:
+    """``core.mechanics.design.resolve_plate(design, jaw.side)`` (MECHANICS §1.6) with the final-pose vertex
+    abscissae (``xs_final``, x of R(theta_f) v_j, the same values as ``final_part_vertices``)
+    and the given endpoints (``raw``) already at hand as floats; same rules, same values.
+
+    Defaults: x_front = extreme x (max for R, min for L) over the jaw's endpoints and the
+    final-pose vertices, moved DEFAULT_PLATE_MARGIN outward; z_lo = z_min - min(margin, z_min/2),
+    z_hi = z_max + margin; thickness, depth defaults. Explicit fields override one by one.
+    """
+    spec = jaw.plate or _NO_PLATE
+    x_f, z_lo, z_hi = spec.x_front, spec.z_lo, spec.z_hi
+    if x_f is None or z_lo is None or z_hi is None:
+        if not raw:
+            raise GeometryError(f"jaw {jaw.side} has no segments: its plate defaults are undefined")
+        (px, pz), (qx, qz) = raw[0]
+        x_min = x_max = px
+        z_min = z_max = pz
+        for (px, pz), (qx, qz) in raw:
+            for x, z in ((px, pz), (qx, qz)):
+                if x < x_min:
+                    x_min = x
+                elif x > x_max:
+                    x_max = x
+                if z < z_min:
+                    z_min = z
+                elif z > z_max:
+                    z_max = z
+        if x_f is None:
+            if jaw.side == "right":
+                x_f = max(x_max, max(xs_final)) + DEFAULT_PLATE_MARGIN
+            else:
+                x_f = min(x_min, min(xs_final)) - DEFAULT_PLATE_MARGIN
+        if z_lo is None:
+            z_lo = z_min - min(DEFAULT_PLATE_MARGIN, z_min / 2.0)
+        if z_hi is None:
+            z_hi = z_max + DEFAULT_PLATE_MARGIN
+    return Plate(
+        float(x_f),
+        DEFAULT_PLATE_THICKNESS if spec.thickness is None else spec.thickness,
+        float(z_lo),
+        float(z_hi),
+        DEFAULT_PLATE_DEPTH if spec.depth is None else spec.depth,
+    )
+
 
 SIDES: tuple[Side, Side] = ("right", "left")
 

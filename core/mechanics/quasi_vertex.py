@@ -5,7 +5,7 @@ vertex q_k(theta) = R(theta) v_k + (t_X(theta), 0) (t_X of the jaw whose segment
 has coordinates Q_ik(theta). At every root of Q_ik,z the **signed** x_ik = Q_ik,x is reported;
 "no x_ik inside a module segment on e_i" is necessary for clearance but **not sufficient**: it
 ignores jaw vertices entering the part, horizontal/vertical module faces and the plate
-(``core.trajectory`` is the exact test).
+(``core.mechanics.trajectory`` is the exact test).
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ import numpy as np
 from numpy.typing import NDArray
 
 from core.errors import GeometryError
-from core.roots import _illinois
-from core.sweep import _check_polygon, _regimes
+from core.mechanics._roots import illinois
+from core.mechanics._sweep import check_polygon, translation_regimes
+from core.mechanics.trajectory import Translation
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.trajectory import Translation
 from core.typed import Array, Points2D
 
 __all__ = ["QuasiVertexCrossing", "QuasiVertexResult", "quasi_vertex_jaw", "quasi_vertex_test"]
@@ -90,7 +90,7 @@ def quasi_vertex_jaw(
     -------
     One QuasiVertexResult per edge, in edge order.
     """
-    v = _check_polygon(part_vertices, "part")
+    v = check_polygon(part_vertices, "part")
     n = len(v)
     th = math.radians(theta_f_deg)
     c, s = math.cos(th), math.sin(th)
@@ -143,7 +143,7 @@ def quasi_vertex_test(
         Module segments on e_i as along-edge coordinates from the final v_i.
     translation : callable, theta (rad) -> t (mm), as in ``trajectory_clearance``.
     """
-    v = _check_polygon(part_vertices, "part")
+    v = check_polygon(part_vertices, "part")
     n = len(v)
     if not 0 <= edge < n:
         raise GeometryError(f"edge index {edge} outside 0..{n - 1}")
@@ -164,7 +164,7 @@ def quasi_vertex_test(
         return qx * u[0] + qz * u[1], qx * nn[0] + qz * nn[1]
 
     roots: list[tuple[int, float]] = []
-    for a, b in _regimes(theta_f, breakpoints_deg):
+    for a, b in translation_regimes(theta_f, breakpoints_deg):
         grid = np.linspace(a, b, g + 1)
         th = np.repeat(grid, n)
         kk = np.tile(np.arange(n), len(grid))
@@ -176,9 +176,7 @@ def quasi_vertex_test(
             def fz(x: Array, k_idx: Any = k_idx) -> Array:
                 return q_of(x, k_idx)[1]
 
-            r = _illinois(
-                fz, grid[cell], grid[cell + 1], qz[cell, k_idx], qz[cell + 1, k_idx], xtol
-            )
+            r = illinois(fz, grid[cell], grid[cell + 1], qz[cell, k_idx], qz[cell + 1, k_idx], xtol)
             roots.extend(zip(k_idx.tolist(), r.tolist(), strict=True))
     for th0 in (0.0, theta_f):
         _, qz0 = q_of(np.full(n, th0), np.arange(n))

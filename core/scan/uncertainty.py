@@ -5,7 +5,7 @@ Model (documented in docs/inspection.md):
 * per-point noise of a fitted face ``sigma_eff = max(rms residual, scanner sigma)`` - the
   larger of what the residuals show and what the scanner states;
 * a fitted line's normal position at along-coordinate t has variance
-  ``sigma_eff² / n (1 + t² / spread²)`` (:meth:`core.fitting.LineFit.offset_variance`);
+  ``sigma_eff² / n (1 + t² / spread²)`` (:meth:`core.scan.fitting.LineFit.offset_variance`);
 * a vertex is the intersection of two lines: with N = [n1; n2] (unit normals),
   Cov(v) = N⁻¹ diag(u1², u2²) N⁻ᵀ, u_i the line's normal-position uncertainty at the vertex;
 * the datum alignment adds the uncertainty of D1 (x) and D2 (z) offsets and tilts;
@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from core.fitting import LineFit
+from core.scan.fitting import LineFit
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Vec2
 

@@ -7,11 +7,11 @@ A' = argmin over jaw L's. Uniqueness (tau_id) is checked on f(z) = X(z) - x_J(z)
 height of J_X and of the part: every near-extreme height must touch at one endpoint.
 
 Implementation: n, m ~ 10, so the identification runs on Python floats (numpy calls cost more
-than the arithmetic) with exactly the operations of ``core.geometry.extreme_abscissa`` /
-``jaw_extreme_abscissa`` and ``core.design.module_polygons`` (same values, same decisions).
+than the arithmetic) with exactly the operations of ``core.mechanics.geometry.extreme_abscissa`` /
+``jaw_extreme_abscissa`` and ``core.mechanics.design.module_polygons`` (same values, same decisions).
 The jaw pieces J_X are built once per ``resolve_contacts`` call and returned in
 ``ContactResult.jaw_pieces`` for the trajectory clearance (§8) of the same check (built in
-``core.jaw_pieces``); nothing is memoised across calls. The part's abscissae are evaluated once
+``core.mechanics.contacts``); nothing is memoised across calls. The part's abscissae are evaluated once
 at the candidate heights of both jaws; the touched endpoint is searched only at the heights
 that need it (near f* and the runner-up search in order of decreasing f).
 """
@@ -22,16 +22,111 @@ import math
 from bisect import bisect_left, bisect_right
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from itertools import chain
 from typing import Any
 
-from core.design import Plate
-from core.jaw_pieces import _jaw_pieces as _jaw_pieces
-from core.jaw_pieces import _pieces_arrays, _pieces_xz
+import numpy as np
+
+from core.mechanics.design import Plate
+from core.mechanics.validation import SIDES, ValidatedDesign, ValidationIssue
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
-from core.validation import SIDES, ValidatedDesign, ValidationIssue
 
-__all__ = ["ContactResult", "Identification", "identify_contact", "resolve_contacts"]
+__all__ = [
+    "ContactResult",
+    "Identification",
+    "build_jaw_pieces",
+    "identify_contact",
+    "resolve_contacts",
+]
+
+
+_chain = chain.from_iterable
+
+
+def _is_cw(poly: list[list[float]], bound: float) -> bool:
+    """Whether ``core.mechanics.design._ccw`` reverses this 4-gon (its shoelace area2 < 0).
+
+    The sum is taken on floats. bound (mm^2) >= 1e-13 max|x| max|z| over the vertices exceeds
+    the rounding error of any summation order of the 8 products; within it (a degenerate piece,
+    e.g. a zero-thickness plate) the sign depends on that order, so the decision is then taken
+    with ``_ccw``'s own numpy expression.
+    """
+    (x0, z0), (x1, z1), (x2, z2), (x3, z3) = poly
+    area2 = (x0 * z1 + x1 * z2 + x2 * z3 + x3 * z0) - (z0 * x1 + z1 * x2 + z2 * x3 + z3 * x0)
+    if area2 > bound or area2 < -bound:
+        return area2 < 0
+    a = np.array(poly, dtype=np.float64)
+    x, z = a[:, 0], a[:, 1]
+    nz, nx = np.concatenate((z[1:], z[:1])), np.concatenate((x[1:], x[:1]))
+    return float(np.dot(x, nz) - np.dot(z, nx)) < 0
+
+
+def _pieces_xz(
+    segments: Sequence[Sequence[Sequence[float]]],
+    plate: Plate,
+    side: Side,
+    reversed_out: list[bool] | None = None,
+) -> list[list[list[float]]]:
+    """``core.mechanics.design.module_polygons`` on Python floats (the same vertices in the same order).
+
+    segments : m x [p, q] (mm, W at the final grasp). Returns m + 1 polygons of 4 [x, z] vertices,
+    CCW: the right trapezoid (p, q, (x_f, z_q), (x_f, z_p)) per segment, then the plate rectangle
+    (MECHANICS §1.6); a polygon with negative shoelace area is reversed (as ``_ccw``).
+    reversed_out : if given, receives per module whether its trapezoid was reversed.
+    """
+    x_f = plate.x_front
+    x0, x1 = (x_f, x_f + plate.thickness) if side == "right" else (x_f - plate.thickness, x_f)
+    big_x, big_z = abs(x0) + abs(x1), abs(plate.z_lo) + abs(plate.z_hi)
+    for (px, pz), (qx, qz) in segments:
+        big_x += abs(px) + abs(qx)
+        big_z += abs(pz) + abs(qz)
+    bound = 1e-13 * big_x * big_z  # sums >= maxima: one bound for every piece of this jaw
+    out: list[list[list[float]]] = []
+    for (px, pz), (qx, qz) in segments:
+        poly = [[px, pz], [qx, qz], [x_f, qz], [x_f, pz]]
+        # _is_cw(poly, bound), its float sum written out for this vertex order
+        area2 = (px * qz + qx * qz + x_f * pz + x_f * pz) - (
+            pz * qx + qz * x_f + qz * x_f + pz * px
+        )
+        rev = area2 < 0 if (area2 > bound or area2 < -bound) else _is_cw(poly, bound)
+        if rev:
+            poly.reverse()
+        out.append(poly)
+        if reversed_out is not None:
+            reversed_out.append(rev)
+    rect = [[x0, plate.z_lo], [x1, plate.z_lo], [x1, plate.z_hi], [x0, plate.z_hi]]
+    if _is_cw(rect, bound):
+        rect.reverse()
+    out.append(rect)
+    return out
+
+
+def _pieces_arrays(*jaws: list[list[list[float]]]) -> list[tuple[Array, ...]]:
+    """Per jaw, (4, 2) float64 read-only arrays of its ``_pieces_xz`` polygons: views of one
+    (total, 4, 2) array built with a single ``np.array`` call from the flat coordinates."""
+    flat = list(_chain(_chain(_chain(jaws))))
+    arr = np.array(flat, dtype=np.float64).reshape(-1, 4, 2)
+    arr.setflags(write=False)
+    views = tuple(arr)
+    out: list[tuple[Array, ...]] = []
+    k = 0
+    for pieces in jaws:
+        out.append(views[k : k + len(pieces)])
+        k += len(pieces)
+    return out
+
+
+def build_jaw_pieces(segments: Array, plate: Plate, side: Side) -> tuple[Array, ...]:
+    """Convex pieces of J_X (MECHANICS §1.6): the values of ``core.mechanics.design.module_polygons``.
+
+    segments : (m, 2, 2) mm, ``[p, q]`` per module (W, final grasp). Returns m + 1 read-only
+    (4, 2) arrays, CCW. Not memoised: ``resolve_contacts`` builds them once per check and exposes
+    them as ``ContactResult.jaw_pieces``.
+    """
+    segs = np.asarray(segments, dtype=np.float64).reshape(-1, 2, 2).tolist()
+    return _pieces_arrays(_pieces_xz(segs, plate, side))[0]
+
 
 #: (x_a, z_a, x_b, z_b) of one polygon edge a -> b, mm.
 _Edge = tuple[float, float, float, float]
@@ -39,7 +134,7 @@ _Edge = tuple[float, float, float, float]
 
 def _signed_min(edges: list[_Edge], z: float) -> float:
     """min x over the edges spanning height z (NaN if none), a flat edge at z giving its smaller
-    end: ``core.geometry._extreme_edges`` (side "left") on Python floats, same arithmetic."""
+    end: ``core.mechanics.geometry._extreme_edges`` (side "left") on Python floats, same arithmetic."""
     best = math.nan
     for xa, za, xb, zb in edges:
         if za <= zb:
@@ -56,7 +151,7 @@ def _signed_min(edges: list[_Edge], z: float) -> float:
 
 class _Body:
     """X_R(z), X_L(z) (right-/leftmost abscissa of the part in its initial pose, P at the
-    origin, §2.5) with the arithmetic of ``core.geometry.extreme_abscissa``.
+    origin, §2.5) with the arithmetic of ``core.mechanics.geometry.extreme_abscissa``.
 
     ``fill`` evaluates a sorted list of heights in one sweep (each edge updates the heights it
     spans, found by bisection); ``table`` maps height -> (X_R, X_L) for one
@@ -105,7 +200,7 @@ class _Body:
 
 class _Jaw:
     """J_X of one jaw for the §2.5 queries: pieces (``_pieces_xz``) and x_J(z) = min x (R) /
-    max x (L) over the pieces, with the values of ``core.geometry.jaw_extreme_abscissa``.
+    max x (L) over the pieces, with the values of ``core.mechanics.geometry.jaw_extreme_abscissa``.
 
     Work is done in signed abscissae k x (k = +1 for R, -1 for L) so both jaws take a minimum
     (negation is exact). A module trapezoid spanning z contributes its segment edge at z and its
@@ -290,7 +385,7 @@ def _identify(
 
     body : the part in its initial pose. ends, pts : the jaw's snapped endpoints (name, point)
     and the same as (x, z). heights : ``_jaw_heights(body, jaw)``. The approach gaps g_w = X(z_w) - x_w and f(z) = X(z) - x_J(z) at the
-    candidate heights have the values of ``core.geometry.extreme_abscissa`` /
+    candidate heights have the values of ``core.mechanics.geometry.extreme_abscissa`` /
     ``jaw_extreme_abscissa``.
     """
     z_top = body.z_top
@@ -403,7 +498,7 @@ class ContactResult:
     """§1 step 7: identified, declared and used contacts, roles, codes.
 
     jaw_pieces : per side with a resolved plate, the convex pieces of J_X built once for the
-    identification (``_jaw_pieces(segments, plate, side)``: m + 1 read-only (4, 2) arrays, mm,
+    identification (``build_jaw_pieces(segments, plate, side)``: m + 1 read-only (4, 2) arrays, mm,
     W at the final grasp, CCW; the m module trapezoids, then the plate), for reuse by the
     trajectory clearance (§8) of the same check.
     """

@@ -2,7 +2,7 @@
 
 Only the *voxel* cloud is cleaned and gets normals: on 1 M points statistical outlier
 removal and normal estimation would cost seconds, and the full-density points enter only
-the band-limited least-squares refits of :mod:`core.fitting`. Open3D is imported inside the
+the band-limited least-squares refits of :mod:`core.scan.fitting`. Open3D is imported inside the
 functions. Its RANSAC is seeded (``o3d.utility.random.seed``) and only *finds* faces; the
 decision is a deterministic refit.
 """

@@ -5,7 +5,7 @@
    hemisphere and refined by the least eigenvector of Σ n nᵀ over those normals. An
    eigenvector of Σ n nᵀ over *all* normals is wrong: the end caps are almost half the surface.
 2. 2D match: the side-wall points projected on the plane ⟂ a are matched to the nominal's
-   class-invariant profile lines (:meth:`core.nominal.NominalJaw.invariant_lines`) over the
+   class-invariant profile lines (:meth:`core.scan.nominal.NominalJaw.invariant_lines`) over the
    discrete symmetries (mirror, 12 start rotations) and refined by point-to-line 2D ICP.
 3. Datum frame (ISO 5459, 3-2-1): D1 = plate back (primary, fixes x and the profile's
    in-plane rotation), D2 = plate bottom (secondary, z and the remaining tilt), D3 = the
@@ -21,10 +21,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from core.cloud import VoxelCloud, ransac_plane
 from core.errors import AlignmentError
-from core.fitting import FailedFit, PlaneFit
-from core.nominal import NominalJaw
+from core.scan.cloud import VoxelCloud, ransac_plane
+from core.scan.fitting import FailedFit, PlaneFit
+from core.scan.nominal import NominalJaw
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 

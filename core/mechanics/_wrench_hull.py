@@ -1,4 +1,4 @@
-"""Convex hull of contact wrenches (3-D): the machinery behind ``core.closure`` (MECHANICS.md §9).
+"""Convex hull of contact wrenches (3-D): the machinery behind ``core.mechanics.closure`` (MECHANICS.md §9).
 
 Private module. For 4..16 wrench columns every column triple gives a plane normal (cross
 products of index tables built at import); support values of the columns along those normals
@@ -23,10 +23,25 @@ from core.errors import GeometryError
 from core.tolerances import Tolerances
 from core.typed import Array
 
-__all__: list[str] = []
+__all__ = [
+    "MAX_ENUM",
+    "WrenchTerms",
+    "closure_deep",
+    "fast_ranks",
+    "fc_check",
+    "ferrari_canny_qhull",
+    "ferrari_canny_terms",
+    "lp_check",
+    "lp_rank4",
+    "lp_t_highs",
+    "lp_value",
+    "rank_svd",
+    "with_sum",
+    "wrench_scale",
+]
 
 
-def _with_sum(m: Array) -> Array:
+def with_sum(m: Array) -> Array:
     """(3, k + 1) = [M | M 1] for a (3, k) wrench matrix."""
     k = m.shape[1]
     me = np.empty((3, k + 1))
@@ -35,7 +50,7 @@ def _with_sum(m: Array) -> Array:
     return me
 
 
-def _lp_t_highs(m: Array) -> float:
+def lp_t_highs(m: Array) -> float:
     """max(t*, 0) of max t s.t. M w = 0, sum w = 1, w >= t (HiGHS via scipy)."""
     k = m.shape[1]
     c = np.zeros(k + 1)
@@ -65,7 +80,7 @@ def _lp_t_highs(m: Array) -> float:
 # import (constants of k only; no result is cached across calls). Every numpy call costs
 # ~1-2 us inside a check, so the code below is written to make few of them.
 
-_MAX_ENUM = 16
+MAX_ENUM = 16
 _ROLL1 = (1, 2, 0)  # rows (y, z, x) of the cross-product factors ...
 _ROLL2 = (2, 0, 1)  # ... and (z, x, y)
 
@@ -95,8 +110,8 @@ def _pair_table(k: int) -> NDArray[np.intp]:
     return np.ascontiguousarray(pairs.reshape(-1, 2).T)
 
 
-_GATHER: dict[int, NDArray[np.intp]] = {k: _gather_table(k) for k in range(3, _MAX_ENUM + 1)}
-_PAIRS: dict[int, NDArray[np.intp]] = {k: _pair_table(k) for k in range(3, _MAX_ENUM + 1)}
+_GATHER: dict[int, NDArray[np.intp]] = {k: _gather_table(k) for k in range(3, MAX_ENUM + 1)}
+_PAIRS: dict[int, NDArray[np.intp]] = {k: _pair_table(k) for k in range(3, MAX_ENUM + 1)}
 
 # Decision thresholds of the fast path. They are numerics, not model tolerances: whatever
 # they cannot decide goes to the reference path (SVD, HiGHS, Qhull), so they never change
@@ -106,10 +121,10 @@ _SURE = 1e3  # a rank is certain when a lower bound on sigma_min exceeds _SURE x
 _NRM_WELL = 1e-3  # |n| / scale^2 below this: thin triple, plane recomputed (_thin_triples)
 _BAND = 1e-11  # x scale: slivers thinner than this may be ignored; plane error budget
 _DECIDE = 1e-8  # x scale: |epsilon| below this (0 near the boundary) -> Qhull decides
-_CERT = 1e-6  # x scale: epsilon above this certifies every rank test (see _closure_deep)
+_CERT = 1e-6  # x scale: epsilon above this certifies every rank test (see closure_deep)
 
 
-class _Terms:
+class WrenchTerms:
     """Per-triple terms of a wrench matrix with 3 <= k <= 16 columns (see the comment above).
 
     Attributes: me (3, k + 1) = [M | s]; m (3, k) view; k; t = C(k, 3); cross (3, 3T)
@@ -144,12 +159,12 @@ class _Terms:
         return self._lp
 
 
-def _scale(terms: _Terms) -> float:
+def wrench_scale(terms: WrenchTerms) -> float:
     """max(1, |M|_F): the scale of the fast path's thresholds (bounds every |m_ij| and sigma_1)."""
     return max(math.sqrt(float(np.vdot(terms.m, terms.m))), 1.0)
 
 
-def _fast_ranks(terms: _Terms, scale: float, tol: Tolerances) -> tuple[bool, bool, bool]:
+def fast_ranks(terms: WrenchTerms, scale: float, tol: Tolerances) -> tuple[bool, bool, bool]:
     """Cheap sufficient tests: (rank M = 3, affine rank of the columns = 3, rank [M; 1'] = 4).
 
     Lower bounds on the smallest singular value: for PSD matrices lambda_3 >= det / (tr/2)^2
@@ -172,7 +187,7 @@ def _fast_ranks(terms: _Terms, scale: float, tol: Tolerances) -> tuple[bool, boo
     return rank3, affine3, lp4
 
 
-def _lp_enum(terms: _Terms, tol: Tolerances) -> float:
+def _lp_enum(terms: WrenchTerms, tol: Tolerances) -> float:
     """Exact LP value by enumerating the bases that contain t (Cramer's rule, all at once).
 
     With w = t 1 + y, y >= 0 the LP reads max t s.t. M y + t M 1 = 0, 1'y + k t = 1. Its
@@ -189,7 +204,7 @@ def _lp_enum(terms: _Terms, tol: Tolerances) -> float:
     return max(float(np.where(feasible, det / dsafe, 0.0).max()), 0.0)
 
 
-def _lp_rank4(terms: _Terms, sure: bool, tol: Tolerances) -> bool:
+def lp_rank4(terms: WrenchTerms, sure: bool, tol: Tolerances) -> bool:
     """rank [M | M 1; 1' | k] = 4 by the reference SVD test unless already certain."""
     if sure:
         return True
@@ -198,20 +213,20 @@ def _lp_rank4(terms: _Terms, sure: bool, tol: Tolerances) -> bool:
     return bool(np.linalg.matrix_rank(a, tol=tol.fc_rank_tol) >= 4)
 
 
-def _lp_check(m: Array, value: float, tol: Tolerances) -> float:
+def lp_check(m: Array, value: float, tol: Tolerances) -> float:
     """Under tol.strict: value against HiGHS (GeometryError if they differ)."""
     if tol.strict:
-        ref = _lp_t_highs(m)
+        ref = lp_t_highs(m)
         if abs(ref - value) > 1e3 * tol.fc_lp_t:
             raise GeometryError(f"LP self-check failed: fast {value!r} vs HiGHS {ref!r}")
     return value
 
 
-def _lp_value(terms: _Terms, rank4: bool, tol: Tolerances) -> float:
+def lp_value(terms: WrenchTerms, rank4: bool, tol: Tolerances) -> float:
     """lp_t from the triple terms (HiGHS when [M; 1'] is rank deficient); strict self-check."""
     if not rank4:
-        return _lp_t_highs(terms.m)
-    return _lp_check(terms.m, _lp_enum(terms, tol), tol)
+        return lp_t_highs(terms.m)
+    return lp_check(terms.m, _lp_enum(terms, tol), tol)
 
 
 def _dist_point_segment(o: Array, a: Array, b: Array) -> float:
@@ -250,7 +265,7 @@ def _dist_origin_triangles(tri: Array) -> float:
     return best
 
 
-def _dist_origin_hull(terms: _Terms, well: NDArray[np.bool_] | None) -> float:
+def _dist_origin_hull(terms: WrenchTerms, well: NDArray[np.bool_] | None) -> float:
     """dist(0, conv(columns)) for 0 outside a full-dimensional hull (all triples at once).
 
     The nearest hull point lies in a facet, hence in a triangle of columns, and every such
@@ -280,7 +295,7 @@ def _dist_origin_hull(terms: _Terms, well: NDArray[np.bool_] | None) -> float:
     return min(best, math.sqrt(float((q * q).sum(axis=0).min())))
 
 
-def _thin_triples(terms: _Terms, idx: NDArray[np.intp], scale: float) -> Array | None:
+def _thin_triples(terms: WrenchTerms, idx: NDArray[np.intp], scale: float) -> Array | None:
     """Accurate unit normals (3, q') of the usable thin triples ``idx``; None if undecidable.
 
     n = (b - a) x (c - a) is recomputed as the cross product of the two shorter rounded edge
@@ -316,7 +331,9 @@ def _thin_triples(terms: _Terms, idx: NDArray[np.intp], scale: float) -> Array |
     return unit
 
 
-def _directions(terms: _Terms, scale: float) -> tuple[Array, bool, NDArray[np.bool_] | None] | None:
+def _directions(
+    terms: WrenchTerms, scale: float
+) -> tuple[Array, bool, NDArray[np.bool_] | None] | None:
     """Unit triple normals (3, q) to probe the hull with; None if a thin triple is undecidable.
 
     Returns (units, repaired, well): the cheap normals of all triples with n != 0 (any
@@ -342,14 +359,14 @@ def _directions(terms: _Terms, scale: float) -> tuple[Array, bool, NDArray[np.bo
     return units, repaired, ~thin
 
 
-def _support(terms: _Terms, units: Array) -> tuple[Array, Array, Array]:
+def _support(terms: WrenchTerms, units: Array) -> tuple[Array, Array, Array]:
     """(max_j u . m_j, min_j u . m_j, u . s) for every probe direction u (columns of units)."""
     vals = terms.me.T @ units  # (k + 1, q): reductions over axis 0 are the fast ones
     top = vals[: terms.k]
     return top.max(axis=0), top.min(axis=0), vals[terms.k]
 
 
-def _ferrari_canny_fast(terms: _Terms, scale: float) -> float | None:
+def _ferrari_canny_fast(terms: WrenchTerms, scale: float) -> float | None:
     """Ferrari-Canny epsilon of a surely full-dimensional hull from the triple planes.
 
     For 0 inside, epsilon is the inradius about 0, min over unit u of the support value
@@ -374,7 +391,7 @@ def _ferrari_canny_fast(terms: _Terms, scale: float) -> float | None:
     return 0.0 - _dist_origin_hull(terms, well)
 
 
-def _closure_deep(terms: _Terms, scale: float) -> tuple[float, float] | None:
+def closure_deep(terms: WrenchTerms, scale: float) -> tuple[float, float] | None:
     """(epsilon, t*) when 0 is certainly deep inside the hull (epsilon > _CERT * scale).
 
     epsilon as in :func:`_ferrari_canny_fast`. Then every reference rank test passes for
@@ -398,7 +415,7 @@ def _closure_deep(terms: _Terms, scale: float) -> tuple[float, float] | None:
     return eps, 1.0 / (terms.k - q)
 
 
-def _ferrari_canny_qhull(columns: Array, tol: Tolerances) -> float:
+def ferrari_canny_qhull(columns: Array, tol: Tolerances) -> float:
     """Reference Ferrari-Canny epsilon: Qhull facets, flat hulls in their affine span."""
     pts = np.asarray(columns, dtype=np.float64).T
     centre = pts.mean(axis=0)
@@ -439,23 +456,23 @@ def _ferrari_canny_qhull(columns: Array, tol: Tolerances) -> float:
     return 0.0 - math.hypot(h, d_in)
 
 
-def _ferrari_canny_terms(terms: _Terms, scale: float, affine3: bool, tol: Tolerances) -> float:
+def ferrari_canny_terms(terms: WrenchTerms, scale: float, affine3: bool, tol: Tolerances) -> float:
     """Epsilon by the triple planes when decidable, else by Qhull; strict self-check."""
     eps = _ferrari_canny_fast(terms, scale) if affine3 else None
     if eps is None:
-        return _ferrari_canny_qhull(terms.m, tol)
-    return _fc_check(terms.m, eps, tol)
+        return ferrari_canny_qhull(terms.m, tol)
+    return fc_check(terms.m, eps, tol)
 
 
-def _fc_check(m: Array, eps: float, tol: Tolerances) -> float:
+def fc_check(m: Array, eps: float, tol: Tolerances) -> float:
     """Under tol.strict: eps against the Qhull reference (GeometryError if they differ)."""
     if tol.strict:
-        ref = _ferrari_canny_qhull(m, tol)
+        ref = ferrari_canny_qhull(m, tol)
         if abs(ref - eps) > 1e3 * tol.fc_eps * max(1.0, abs(ref)):
             raise GeometryError(f"hull self-check failed: triples {eps!r} vs Qhull {ref!r}")
     return eps
 
 
-def _rank_svd(m: Array, tol: Tolerances) -> int:
+def rank_svd(m: Array, tol: Tolerances) -> int:
     sv = np.linalg.svd(m, compute_uv=False)
     return int(np.sum(sv > tol.fc_rank_tol * max(float(sv[0]), 1.0)))

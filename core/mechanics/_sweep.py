@@ -1,12 +1,12 @@
 """Moving convex polygons: the event machinery of the trajectory clearance (MECHANICS.md §8.2).
 
-Private helpers of ``core.trajectory`` (and ``core.quasi_vertex``): the scene of the part
+Private helpers of ``core.mechanics.trajectory`` (and ``core.mechanics.quasi_vertex``): the scene of the part
 against one or more jaws (eroded part body, convex jaw pieces stacked for vectorised tests, the
 jaw index of every edge, vertex and piece), the poses R(theta) body + (t, 0), the
 separating-axis overlap test, the candidate vertex/edge pairs of each regime (bounding boxes),
 the event functions and feet of those pairs with their closed-form coefficients. The root
-machinery (brackets, dips, refinement) is ``core.roots``. All lengths mm, angles radians
-(internal module). See ``core.trajectory`` for the method.
+machinery (brackets, dips, refinement) is ``core.mechanics._roots``. All lengths mm, angles radians
+(internal module). See ``core.mechanics.trajectory`` for the method.
 """
 
 from __future__ import annotations
@@ -22,13 +22,28 @@ from numpy.typing import NDArray
 from core.errors import GeometryError
 from core.typed import Array, Points2D
 
-__all__ = ["erode_convex"]
+__all__ = [
+    "candidate_pairs",
+    "check_polygon",
+    "erode_convex",
+    "event_cs",
+    "event_values",
+    "foot_inside",
+    "foot_values",
+    "make_scene",
+    "may_meet_edge",
+    "pair_coefficients",
+    "pair_inflation",
+    "part_pose",
+    "pieces_overlap",
+    "translation_regimes",
+]
 
 
 # --------------------------------------------------------------------------- geometry
 
 
-def _check_polygon(poly: Points2D, name: str) -> Array:
+def check_polygon(poly: Points2D, name: str) -> Array:
     a = np.asarray(poly, dtype=np.float64)
     if a.ndim != 2 or a.shape[1] != 2 or len(a) < 3:
         raise GeometryError(f"{name} must have shape (k>=3, 2), got {a.shape}")
@@ -92,20 +107,20 @@ def erode_convex(vertices: Points2D, delta: float) -> Points2D:
     GeometryError
         The offset polygon degenerates (delta too large for the polygon).
     """
-    return _erode(_check_polygon(vertices, "part"), delta)[0]
+    return _erode(check_polygon(vertices, "part"), delta)[0]
 
 
 def _rot(theta: Array) -> tuple[Array, Array]:
     return np.cos(theta), np.sin(theta)
 
 
-def _pose(body: Array, theta: Array, t: Array) -> Array:
+def part_pose(body: Array, theta: Array, t: Array) -> Array:
     """(k, n, 2) positions R(theta) v + (t, 0) in the jaw frame."""
     return _pose_cs(body, np.cos(theta), np.sin(theta), t)
 
 
 def _pose_cs(body: Array, cos_t: Array, sin_t: Array, t: Array) -> Array:
-    """``_pose`` from cos/sin of theta (k,)."""
+    """``part_pose`` from cos/sin of theta (k,)."""
     c, s = cos_t[:, None], sin_t[:, None]
     bx, bz = body[None, :, 0], body[None, :, 1]
     out = np.empty((len(cos_t), len(body), 2))
@@ -114,14 +129,16 @@ def _pose_cs(body: Array, cos_t: Array, sin_t: Array, t: Array) -> Array:
     return out
 
 
-def _regimes(theta_f: float, breakpoints_deg: Sequence[float]) -> list[tuple[float, float]]:
+def translation_regimes(
+    theta_f: float, breakpoints_deg: Sequence[float]
+) -> list[tuple[float, float]]:
     cuts = sorted(math.radians(b) for b in breakpoints_deg if 0.0 < b < math.degrees(theta_f))
     edges = [0.0, *cuts, theta_f]
     return [(a, b) for a, b in itertools.pairwise(edges) if b > a]
 
 
 @dataclass(frozen=True, slots=True)
-class _Scene:
+class Scene:
     """One part against one or more jaws (each jaw: convex pieces in its own frame).
 
     Jaw-side arrays are concatenated over the jaws; ``e_jaw``/``w_jaw``/``piece_jaw`` give the
@@ -163,7 +180,7 @@ def _body(part_vertices: Array, delta: float) -> tuple[Array, ...]:
     return body, body_n, u, body_len, body_lo, proj.max(axis=1) - body_lo
 
 
-def _scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: float) -> _Scene:
+def make_scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: float) -> Scene:
     """Scene of the eroded part against the pieces of each jaw in ``jaws`` (jaw index = position).
 
     Raises
@@ -202,7 +219,7 @@ def _scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: floa
         axis_list: list[Array] = []
         starts, dirs, lens, ej, wj = [], [], [], [], []
         for k, piece in enumerate(flat):
-            pc = _check_polygon(piece, f"jaw piece {k}")
+            pc = check_polygon(piece, f"jaw piece {k}")
             if _signed_area2(pc) < 0.0:
                 pc = pc[::-1].copy()
             pe = _nxt(pc) - pc
@@ -221,7 +238,7 @@ def _scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: floa
         e_jaw, w_jaw = np.concatenate(ej), np.concatenate(wj)
         pieces, axes = tuple(piece_list), tuple(axis_list)
     je_end = ja + jd * jl[:, None]
-    return _Scene(
+    return Scene(
         body=body,
         body_n=body_n,
         ja=ja,
@@ -274,7 +291,7 @@ _PROBE_CHUNK = 256
 _PRUNE_MIN = 0  # vertex/edge pairs at or below which every pair is evaluated (no pruning)
 
 
-def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
+def pieces_overlap(sc: Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
     """(k, pieces) True where the eroded part at (theta, t) meets jaw piece p (SAT).
 
     ``t`` is the translation in the frame of the jaw being probed; the test is done against
@@ -329,19 +346,19 @@ def _overlap(sc: _Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
     return hit
 
 
-def _foot_inside(cf: Array, c: Array, s: Array, t: Array, slack: float) -> NDArray[np.bool_]:
+def foot_inside(cf: Array, c: Array, s: Array, t: Array, slack: float) -> NDArray[np.bool_]:
     """At each root: does the crossing point lie on the edge (not only on its line)?
 
-    ``cf``: the ``_coeffs`` columns of the pairs (13, k); ``c``/``s``/``t``: cos, sin and
+    ``cf``: the ``pair_coefficients`` columns of the pairs (13, k); ``c``/``s``/``t``: cos, sin and
     translation at their roots.
     """
-    foot, ln = _event_cs(cf[6:12], c, s, t), cf[12]
+    foot, ln = event_cs(cf[6:12], c, s, t), cf[12]
     out: NDArray[np.bool_] = (foot >= -slack) & (foot <= ln + slack)
     return out
 
 
-def _pair_inflation(
-    sc: _Scene,
+def pair_inflation(
+    sc: Scene,
     kind: NDArray[np.intp],
     r: NDArray[np.intp],
     i: NDArray[np.intp],
@@ -351,7 +368,7 @@ def _pair_inflation(
     slack: float,
 ) -> Array:
     """Per pair, 2 * (largest grid step of the moving point) + slack, the inflation of the
-    bounding boxes of ``_candidate_pairs``: the part vertex in the jaw frame (type 1, ``step``
+    bounding boxes of ``candidate_pairs``: the part vertex in the jaw frame (type 1, ``step``
     (R, n)) or the jaw vertex in the body frame, R^T (w - (t, 0)) (type 2), over the grid
     ``theta``/``t`` (R, G) of the pair's regime ``r``."""
     m1 = kind == 1
@@ -369,29 +386,29 @@ def _pair_inflation(
     return out
 
 
-def _may_meet_edge(
+def may_meet_edge(
     cf: Array, lo: Array, hi: Array, t_lo: Array, t_hi: Array, infl: Array
 ) -> NDArray[np.bool_]:
-    """Can a root in [lo, hi] of a pair (``_coeffs`` columns ``cf``) lie on the edge itself?
+    """Can a root in [lo, hi] of a pair (``pair_coefficients`` columns ``cf``) lie on the edge itself?
 
     Used to skip the golden-section dip search of dips whose crossing lies beyond the edge: the
-    foot of the moving point (its projection on the crossed edge, ``_coeffs`` rows 6-11) at the
+    foot of the moving point (its projection on the crossed edge, ``pair_coefficients`` rows 6-11) at the
     bracket ends, widened by ``infl`` (the
-    bounding-box inflation of ``_candidate_pairs``: twice the largest grid step of the moving
+    bounding-box inflation of ``candidate_pairs``: twice the largest grid step of the moving
     point in the edge's frame, plus the slack) for the path between the ends. A bracket whose
     foot range stays beyond one end of the edge cannot contain an event that changes the overlap
     (§8.2: a line crossing beyond the edge changes nothing).
     """
-    f_lo, ln = _foot_values(cf, lo, t_lo)
-    f_hi, _ = _foot_values(cf, hi, t_hi)
+    f_lo, ln = foot_values(cf, lo, t_lo)
+    f_hi, _ = foot_values(cf, hi, t_hi)
     out: NDArray[np.bool_] = (np.maximum(f_lo, f_hi) + infl >= 0.0) & (
         np.minimum(f_lo, f_hi) - infl <= ln
     )
     return out
 
 
-def _candidate_pairs(
-    sc: _Scene,
+def candidate_pairs(
+    sc: Scene,
     theta: Array,
     t: Array,
     rjaw: NDArray[np.intp],
@@ -412,7 +429,7 @@ def _candidate_pairs(
     proportional to the pairs that are actually near each other.
 
     The fifth array is the largest grid step of each part vertex in the jaw frame (R, n), for
-    ``_pair_inflation``.
+    ``pair_inflation``.
     """
     n, n_e, n_w = len(sc.body), len(sc.ja), len(sc.jw)
     n_r, g = theta.shape
@@ -460,40 +477,42 @@ def _candidate_pairs(
     )
 
 
-def _event_values(cf: Array, theta: Array, t: Array) -> Array:
+def event_values(cf: Array, theta: Array, t: Array) -> Array:
     """f = A cos + B sin + (C + E cos + F sin) t + D for coefficient rows ``cf[:6]`` (6, P)."""
-    return _event_cs(cf, np.cos(theta), np.sin(theta), t)
+    return event_cs(cf, np.cos(theta), np.sin(theta), t)
 
 
-def _event_cs(cf: Array, c: Array, s: Array, t: Array) -> Array:
-    """``_event_values`` from c = cos theta, s = sin theta."""
+def event_cs(cf: Array, c: Array, s: Array, t: Array) -> Array:
+    """``event_values`` from c = cos theta, s = sin theta."""
     out: Array = cf[0] * c + cf[1] * s + (cf[2] + cf[4] * c + cf[5] * s) * t + cf[3]
     return out
 
 
-def _foot_values(cf: Array, theta: Array, t: Array) -> tuple[Array, Array]:
-    """(foot, edge length) of the selected pairs from their ``_coeffs`` rows 6-12.
+def foot_values(cf: Array, theta: Array, t: Array) -> tuple[Array, Array]:
+    """(foot, edge length) of the selected pairs from their ``pair_coefficients`` rows 6-12.
 
     The foot is the abscissa of the moving point's projection along the crossed edge: kind 1
     (q_i - a_j) . d_j with q_i = R v_i + (t, 0) (jaw frame); kind 2
     (R^T (w_i - (t, 0)) - v_j) . u_j (body frame).
     """
-    return _event_values(cf[6:12], theta, t), cf[12]
+    return event_values(cf[6:12], theta, t), cf[12]
 
 
-def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]) -> Array:
-    """(13, P) coefficients of the selected event functions (see ``_event_values``).
+def pair_coefficients(
+    sc: Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[np.intp]
+) -> Array:
+    """(13, P) coefficients of the selected event functions (see ``event_values``).
 
     kind 1: eroded part vertex i against jaw edge line j; kind 2: jaw vertex i
     against eroded part edge line j. Both are written as
     f = A cos(theta) + B sin(theta) + C t + D with per-bracket constants.
-    Pairs are expected with the kind-1 pairs first (as ``_candidate_pairs`` returns them);
+    Pairs are expected with the kind-1 pairs first (as ``candidate_pairs`` returns them);
     other orders are sorted first.
     """
     n1 = int(np.count_nonzero(kind == 1))
     if n1 and not (kind[:n1] == 1).all():
         order = np.argsort(kind, kind="stable")
-        out_sorted = _coeffs(sc, kind[order], i[order], j[order])
+        out_sorted = pair_coefficients(sc, kind[order], i[order], j[order])
         out_any = np.empty_like(out_sorted)
         out_any[:, order] = out_sorted
         return out_any
@@ -501,7 +520,7 @@ def _coeffs(sc: _Scene, kind: NDArray[np.intp], i: NDArray[np.intp], j: NDArray[
     #   = d_x (s v_x + c v_z - a_z) - d_z (c v_x - s v_z + t - a_x)
     # kind 2: (w - q_j) . R n_j, q_j = R v_j + (t, 0)
     #   = R^T w . n_j - v_j . n_j - t (c n_x - s n_z)
-    # rows 0-5: the event function; rows 6-11: the foot (``_foot_values``) in the same form; row 12:
+    # rows 0-5: the event function; rows 6-11: the foot (``foot_values``) in the same form; row 12:
     # the crossed edge's length. C = 0 for kind 2, E = F = 0 for kind 1.
     out = np.zeros((13, len(kind)))
     v = sc.body[i[:n1]]

@@ -18,7 +18,7 @@ edge (a line crossing beyond the edge changes no overlap); pairs that cannot mee
 regime (bounding boxes of the sampled motion) are skipped. Roots are
 bracketed on a fixed grid of ``tol.grid_per_regime`` intervals per regime (regimes =
 [0, theta_f] split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by a
-vectorised modified regula falsi (Anderson-Björck, ``core.roots``) to ``tol.root_xtol_deg``.
+vectorised modified regula falsi (Anderson-Björck, ``core.mechanics._roots``) to ``tol.root_xtol_deg``.
 Several jaws (both, for a check) go through one sweep (``trajectory_clearances``); every
 vertex/edge pair belongs to one jaw and one of its regimes. The overlap is tested (separating-axis test of
 the convex eroded part against each convex jaw piece) at theta = 0, at theta_f and
@@ -32,9 +32,9 @@ between samples) show no sign change; at every discrete extremum toward zero a
 vectorised golden-section search on the two adjacent cells finds the extremum and,
 if it crosses zero, splits the pair into two brackets.
 
-The scene, overlap test and event functions live in ``core.sweep``, the root machinery in
-``core.roots``, the translation t_X as data in ``core.translation``. The quasi-vertex test of
-the paper (§8.3) lives in ``core.quasi_vertex`` (a
+The scene, overlap test and event functions live in ``core.mechanics._sweep``, the root machinery in
+``core.mechanics._roots``, the translation t_X as data in ``core.mechanics.kinematics``. The quasi-vertex test of
+the paper (§8.3) lives in ``core.mechanics.quasi_vertex`` (a
 diagnostic: necessary but **not sufficient** for clearance).
 """
 
@@ -50,24 +50,31 @@ import shapely
 from numpy.typing import NDArray
 
 from core.errors import GeometryError
-from core.geometry import _linspace, _sorted_unique
-from core.roots import _GOLDEN_ITERS, _brackets, _dips, _golden_extremum, _illinois, _live
-from core.sweep import (
-    _candidate_pairs,
-    _check_polygon,
-    _coeffs,
-    _event_cs,
-    _foot_inside,
-    _may_meet_edge,
-    _overlap,
-    _pair_inflation,
-    _pose,
-    _regimes,
-    _scene,
-    erode_convex,
+from core.mechanics._roots import (
+    GOLDEN_ITERS,
+    dip_brackets,
+    golden_extremum,
+    illinois,
+    live_functions,
+    sign_brackets,
 )
+from core.mechanics._sweep import (
+    candidate_pairs,
+    check_polygon,
+    erode_convex,
+    event_cs,
+    foot_inside,
+    make_scene,
+    may_meet_edge,
+    pair_coefficients,
+    pair_inflation,
+    part_pose,
+    pieces_overlap,
+    translation_regimes,
+)
+from core.mechanics.geometry import fast_linspace, sorted_unique
+from core.mechanics.kinematics import EdgeTranslation, translation_at
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.translation import EdgeTranslation, translation_at
 from core.typed import Array, Points2D, Side
 
 __all__ = [
@@ -167,7 +174,7 @@ def combine_trajectories(right: JawTrajectory, left: JawTrajectory) -> Trajector
 
 def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> float:
     """Depth proxy of §8.1 at one pose (un-eroded part)."""
-    q = _pose(part_vertices, np.array([theta]), np.array([t]))[0]
+    q = part_pose(part_vertices, np.array([theta]), np.array([t]))[0]
     poly = shapely.Polygon(q)
     inter = poly.intersection(jaw_union)
     # keep the areal parts: where the part touches a piece along an edge or at a corner the
@@ -192,10 +199,10 @@ class JawMotion:
         Label of the jaw (reported only).
     pieces : sequence of (k, 2) float, mm
         Convex pieces of J_X in the jaw frame (= W at the final grasp), e.g.
-        ``core.design.module_polygons``; orientation is normalised to CCW.
+        ``core.mechanics.design.module_polygons``; orientation is normalised to CCW.
     translation : callable
         t_X(theta): (k,) theta in **radians** -> (k,) translation in mm of the part in jaw X's
-        frame (MECHANICS §3, ``core.kinematics``); must accept arrays.
+        frame (MECHANICS §3, ``core.mechanics.kinematics``); must accept arrays.
     breakpoints_deg : sequence of float, degrees
         Regime boundaries in (0, theta_f) where dt/dtheta jumps (contact-edge switches of this
         jaw's contact); values outside are ignored.
@@ -271,8 +278,8 @@ _TrigTranslation = Callable[[Array, Array, Array], Array]
 class _Motion:
     """Translations of the part on the regimes of all jaws of one sweep.
 
-    When every jaw's translation is a :class:`core.translation.EdgeTranslation` (as
-    ``core.kinematics`` returns), t is evaluated in closed form from the cos/sin of theta that
+    When every jaw's translation is a :class:`core.mechanics.kinematics.EdgeTranslation` (as
+    ``core.mechanics.kinematics`` returns), t is evaluated in closed form from the cos/sin of theta that
     the event functions compute anyway, for any mix of jaws in one call; other callables are
     called per jaw (``t_of``).
     """
@@ -361,8 +368,8 @@ def trajectory_clearances(
     """
     if not (math.isfinite(theta_f_deg) and theta_f_deg > 0.0):
         raise GeometryError(f"theta_f_deg must be positive, got {theta_f_deg!r}")
-    part = _check_polygon(part_vertices, "part")
-    sc = _scene(part, [j.pieces for j in jaws], tol.tol_pen)
+    part = check_polygon(part_vertices, "part")
+    sc = make_scene(part, [j.pieces for j in jaws], tol.tol_pen)
     labels_all = []
     for s, jaw in enumerate(jaws):
         n_p = int(np.count_nonzero(sc.piece_jaw == s))
@@ -392,30 +399,34 @@ def trajectory_clearances(
         return out
 
     # the (R, G) sample grids of all regimes of all jaws, and the translations on them
-    regs = [(s, a, b) for s, j in enumerate(jaws) for a, b in _regimes(theta_f, j.breakpoints_deg)]
+    regs = [
+        (s, a, b)
+        for s, j in enumerate(jaws)
+        for a, b in translation_regimes(theta_f, j.breakpoints_deg)
+    ]
     rjaw = np.array([s for s, _, _ in regs], dtype=np.intp)
-    theta = np.array([_linspace(a, b, g + 1) for _, a, b in regs])
+    theta = np.array([fast_linspace(a, b, g + 1) for _, a, b in regs])
     cos_g, sin_g = np.cos(theta), np.sin(theta)
     motion = _Motion([j.translation for j in jaws], regs, t_of)
     t = motion.grid(theta, cos_g, sin_g)
     slack = max(tol.tol_pen, tol.min_segment_length)
     ev_theta, ev_jaw = np.empty(0), np.empty(0, dtype=np.intp)
-    kind_p, r_p, i_p, j_p, step = _candidate_pairs(sc, theta, t, rjaw, slack, cos_g, sin_g)
+    kind_p, r_p, i_p, j_p, step = candidate_pairs(sc, theta, t, rjaw, slack, cos_g, sin_g)
     if len(kind_p):
-        cf = _coeffs(sc, kind_p, i_p, j_p)
+        cf = pair_coefficients(sc, kind_p, i_p, j_p)
         th_p, t_p = theta[r_p].T, t[r_p].T  # (G, P) grid of each pair's regime
-        f = _event_cs(cf, cos_g[r_p].T, sin_g[r_p].T, t_p)  # (G, P)
-        live = _live(f, tol.min_segment_length)
-        cell, pb = _brackets(f, tol.min_segment_length, live)
-        pt, pd = _dips(f, tol.min_segment_length, live)
+        f = event_cs(cf, cos_g[r_p].T, sin_g[r_p].T, t_p)  # (G, P)
+        live = live_functions(f, tol.min_segment_length)
+        cell, pb = sign_brackets(f, tol.min_segment_length, live)
+        pt, pd = dip_brackets(f, tol.min_segment_length, live)
         # sign changes on the grid are refined whatever the edge (on small scenes the root
         # iterations cost less than a foot test that would drop some of them)
         lo_l, hi_l = [th_p[cell, pb]], [th_p[cell + 1, pb]]
         flo_l, fhi_l, idx_l = [f[cell, pb]], [f[cell + 1, pb]], [pb]
         if len(pd):  # dips whose crossing cannot lie on the edge need no extremum search
-            infl = _pair_inflation(sc, kind_p[pd], r_p[pd], i_p[pd], theta, t, step, slack)
+            infl = pair_inflation(sc, kind_p[pd], r_p[pd], i_p[pd], theta, t, step, slack)
             lo_d, hi_d = th_p[pt - 1, pd], th_p[pt + 1, pd]
-            on_edge = _may_meet_edge(cf[:, pd], lo_d, hi_d, t_p[pt - 1, pd], t_p[pt + 1, pd], infl)
+            on_edge = may_meet_edge(cf[:, pd], lo_d, hi_d, t_p[pt - 1, pd], t_p[pt + 1, pd], infl)
             pd_k, pt_k = pd[on_edge], pt[on_edge]
             lo_d, hi_d = lo_d[on_edge], hi_d[on_edge]
         else:
@@ -426,9 +437,9 @@ def trajectory_clearances(
 
             def fdip(th: Array, cf_d: Array = cf_d, t_d: _TrigTranslation = t_d) -> Array:
                 c, s = np.cos(th), np.sin(th)
-                return _event_cs(cf_d, c, s, t_d(th, c, s))
+                return event_cs(cf_d, c, s, t_d(th, c, s))
 
-            x, fx = _golden_extremum(fdip, lo_d, hi_d, sign, _GOLDEN_ITERS)
+            x, fx = golden_extremum(fdip, lo_d, hi_d, sign, GOLDEN_ITERS)
             c = np.sign(fx) != sign
             if c.any():
                 lo_l += [lo_d[c], x[c]]
@@ -442,9 +453,9 @@ def trajectory_clearances(
 
             def fsel(th: Array) -> Array:
                 c, s = np.cos(th), np.sin(th)
-                return _event_cs(cf_s, c, s, t_s(th, c, s))
+                return event_cs(cf_s, c, s, t_s(th, c, s))
 
-            roots = _illinois(
+            roots = illinois(
                 fsel,
                 np.concatenate(lo_l),
                 np.concatenate(hi_l),
@@ -454,12 +465,12 @@ def trajectory_clearances(
             )
             # only crossings of the edge itself change the overlap (line crossings elsewhere do not)
             c_r, s_r = np.cos(roots), np.sin(roots)
-            inside = _foot_inside(cf_s, c_r, s_r, t_s(roots, c_r, s_r), slack)
+            inside = foot_inside(cf_s, c_r, s_r, t_s(roots, c_r, s_r), slack)
             ev_theta, ev_jaw = roots[inside], jaw_s[inside]
     # per jaw: cells between events, probed at theta = 0, the midpoints and theta_f
     bounds_l, probes_l, n_ev = [], [], []
     for s in range(n_jaws):
-        ev = _sorted_unique(ev_theta[ev_jaw == s])
+        ev = sorted_unique(ev_theta[ev_jaw == s])
         ev = ev[(ev > 0.0) & (ev < theta_f)]
         n_ev.append(len(ev))
         bounds = np.concatenate([[0.0], ev, [theta_f]])
@@ -471,7 +482,7 @@ def trajectory_clearances(
         probes_l.append(np.concatenate([[0.0], 0.5 * (bounds[:-1] + bounds[1:]), [theta_f]]))
     probe_jaw = np.repeat(np.arange(n_jaws, dtype=np.intp), [len(p) for p in probes_l])
     probe = np.concatenate(probes_l)
-    hit_all = _overlap(sc, probe, t_of(probe, probe_jaw))
+    hit_all = pieces_overlap(sc, probe, t_of(probe, probe_jaw))
     out = []
     for s, jaw in enumerate(jaws):
         hit_pieces = hit_all[probe_jaw == s][:, sc.piece_jaw == s]

@@ -9,7 +9,7 @@ Characteristics (names in docs/formats.md):
 * ``profile:R1`` - max distance of the fitted contact line from the nominal line over the
   measured segment (ISO 1101 line profile, datums D1|D2); limit t_profile / 2;
 * ``admissibility`` - Problem (1) on the measured jaw (value 1 = admissible), see
-  :mod:`core.pipeline`.
+  :mod:`core.scan.pipeline`.
 
 Decision rule (ISO 14253-1) with expanded uncertainty U (k = 2): conform if the value lies
 inside the limits shrunk by U, nonconform if outside the limits widened by U, else
@@ -26,11 +26,11 @@ from typing import Any
 
 import numpy as np
 
-from core.fitting import LineFit
-from core.measurement import MeasuredJaw
-from core.nominal import NominalJaw
+from core.scan.fitting import LineFit
+from core.scan.measurement import MeasuredJaw
+from core.scan.nominal import NominalJaw
+from core.scan.uncertainty import expanded, line_u_at, projected_u
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.uncertainty import expanded, line_u_at, projected_u
 
 __all__ = [
     "Characteristic",

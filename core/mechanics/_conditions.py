@@ -1,11 +1,11 @@
 """Condition functions of the toppling phase on theta points (MECHANICS.md §2.2, §2.4, §5.1-§5.4, §6).
 
-The evaluation kernel of ``core.toppling``: for theta points with their contact edges and slip
+The evaluation kernel of ``core.mechanics.toppling``: for theta points with their contact edges and slip
 signs (one regime, or per point), the vertex functions V_j, the toppling function u_L, the
 normal forces of the intended motion at the friction corners, the closed-form jam margin and
-the contact/clearance conditions, all vectorised over theta. ``core.toppling`` brackets their
-sign changes, finds roots and margins; ``core.admissibility`` draws the toppling graph from
-them. See ``core.toppling`` for the condition functions and docs/mechanics.md §F, §J, §E.
+the contact/clearance conditions, all vectorised over theta. ``core.mechanics.toppling`` brackets their
+sign changes, finds roots and margins; ``core.mechanics.admissibility`` draws the toppling graph from
+them. See ``core.mechanics.toppling`` for the condition functions and docs/mechanics.md §F, §J, §E.
 """
 
 from __future__ import annotations
@@ -17,13 +17,26 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from core.design import FrictionRange
-from core.geometry import PartGeometry, jam_margin
-from core.kinematics import Regime
+from core.mechanics.design import FrictionRange
+from core.mechanics.geometry import PartGeometry, jam_margin
+from core.mechanics.kinematics import Regime
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array
 
-__all__ = ["ALL_PARTS", "ToppleInputs", "evaluate_conditions", "regime_points"]
+__all__ = [
+    "ALL_PARTS",
+    "NROWS",
+    "R_G",
+    "R_MJAM",
+    "R_N",
+    "ToppleInputs",
+    "evaluate",
+    "evaluate_conditions",
+    "evaluate_grids",
+    "evaluate_regime",
+    "friction_corners",
+    "regime_points",
+]
 
 ALL_PARTS = frozenset({"forces", "jam", "eps", "contact"})  # "corners": per-corner N on request
 
@@ -43,7 +56,7 @@ class ToppleInputs:
     eps: float
 
 
-def _corners(inp: ToppleInputs) -> tuple[Array, Array, Array, Array]:
+def friction_corners(inp: ToppleInputs) -> tuple[Array, Array, Array, Array]:
     g, s = inp.mu_g, inp.mu_s
     rows = list(itertools.product((g.lo, g.hi), (g.lo, g.hi), (s.lo, s.hi), (1.0, -1.0)))
     c = np.array(rows)
@@ -109,7 +122,7 @@ def _point_rows(
     return rows, valid
 
 
-def _eval_regime(
+def evaluate_regime(
     inp: ToppleInputs,
     reg: Regime,
     theta: Array,
@@ -147,7 +160,7 @@ _SEL = {
 _TRIG_PARTS = frozenset({"forces", "jam", "eps", "contact"})
 
 #: Rows of the stacked (NROWS, p) result array of ``_conditions``: the condition functions g in
-#: the order of ``core.toppling.TOPPLING_CODES`` (CONTACT_LOST, EPS_MOVING, TOPPLE_KIN,
+#: the order of ``core.mechanics.toppling.TOPPLING_CODES`` (CONTACT_LOST, EPS_MOVING, TOPPLE_KIN,
 #: SEPARATION, LIFTOFF, JAM), so that ``buf[:6]`` is the (codes, theta) array of the fail tests;
 #: then N_A, N_A', N_P (min over the applicable corners, W), the corner minima of
 #: min(Delta_A Delta, Delta_A' Delta), Delta_P Delta, Delta Delta_ref and |Delta|, and m_jam.
@@ -174,7 +187,7 @@ def _conditions(
     rows = (psi, d, sigma) of the two contacts, each (2, p) (row 0: A on edge i, row 1: A' on
     edge k) or (2, 1) (one regime, broadcast over theta). Friction corners are indexed
     (ia, ib, q): mu_A, mu_A' in (lo, hi) and q over (mu_s, sigma_P) = (lo, +1), (lo, -1),
-    (hi, +1), (hi, -1), i.e. corner 8 ia + 4 ib + q of ``_corners``. valid : (4, p)
+    (hi, +1), (hi, -1), i.e. corner 8 ia + 4 ib + q of ``friction_corners``. valid : (4, p)
     applicability of q per point, or None with ``sel`` = the applicable q. Corners that repeat
     another (mu range lo = hi) are evaluated once. Every value is produced by the same IEEE
     operations as the per-corner formulas of §F, so mins, signs and margins equal those of
@@ -322,7 +335,9 @@ def _forces(
     np.multiply(d_p, det, out=b[4])
     np.multiply(det, det_ref, out=b[5])
     if corners:
-        assert valid is not None  # per-point masks only (the 16 corners in ``_corners`` order)
+        assert (
+            valid is not None
+        )  # per-point masks only (the 16 corners in ``friction_corners`` order)
         out["corner_N"] = b[:3].reshape(3, 16, p).transpose(2, 1, 0).copy()  # (p, 16, 3)
         out["corner_valid"] = (
             np.broadcast_to(valid, (2, 2, 4, p)).reshape(16, p).T.astype(np.float64)
@@ -358,14 +373,14 @@ def regime_points(reg: Regime, theta: Array) -> tuple[Array, ...]:
     )
 
 
-def _eval(
+def evaluate(
     inp: ToppleInputs, arr: tuple[Array, ...], tol: Tolerances, need: frozenset[str] | None = None
 ) -> dict[str, Array]:
     th, i, k, s_a, s_a2, sh_a, sh_a2 = arr
     return evaluate_conditions(inp, th, i, k, s_a, s_a2, sh_a, sh_a2, tol=tol, need=need)
 
 
-def _eval_grids(
+def evaluate_grids(
     inp: ToppleInputs,
     regs: list[Regime],
     grids: list[Array],
@@ -379,7 +394,7 @@ def _eval_grids(
     receives the stacked rows of ``_conditions``."""
     if all(r is regs[0] for r in regs):
         th = grids[0] if len(grids) == 1 else np.concatenate(grids)
-        return _eval_regime(inp, regs[0], th, tol, need, buf)
+        return evaluate_regime(inp, regs[0], th, tol, need, buf)
     parts = [regime_points(r, gr) for r, gr in zip(regs, grids, strict=True)]
     th, i, k, s_a, s_a2, sh_a, sh_a2 = (np.concatenate([pa[j] for pa in parts]) for j in range(7))
     rows, valid = _point_rows(inp, th, i, k, s_a, s_a2, sh_a, sh_a2)

@@ -1,6 +1,6 @@
 """The toppling phase: conditions of MECHANICS.md §2.2, §2.4, §5.1-§5.4, §5.6 and §6.
 
-Everything is vectorised over theta. Per regime (core.kinematics) a fixed grid of
+Everything is vectorised over theta. Per regime (core.mechanics.kinematics) a fixed grid of
 ``tol.grid_per_regime`` intervals is evaluated; every sign change of a condition function is
 bracketed, the brackets are narrowed together by vectorised sub-grids and each root is finished
 with Brent (scipy.optimize.brentq) inside its regime. Both one-sided limits at regime boundaries
@@ -19,7 +19,7 @@ Condition functions g (fail where g <= 0, or g < 0 for the clearance-type condit
 Friction (§6): 8 corners (mu_A, mu_A', mu_s) x the table slip signs sigma_P in
 {sign h_A, sign h_A'} (mode any), jam at (mu_g,max, mu_s,max).
 
-The functions themselves are evaluated by ``core.conditions`` (``ToppleInputs``,
+The functions themselves are evaluated by ``core.mechanics._conditions`` (``ToppleInputs``,
 ``evaluate_conditions`` and ``regime_points`` are re-exported here).
 """
 
@@ -35,24 +35,24 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.optimize import brentq
 
-from core.conditions import (
+from core.errors import GeometryError
+from core.mechanics._conditions import (
     ALL_PARTS,
     NROWS,
     R_G,
     R_MJAM,
     R_N,
     ToppleInputs,
-    _corners,
-    _eval,
-    _eval_grids,
-    _eval_regime,
+    evaluate,
     evaluate_conditions,
+    evaluate_grids,
+    evaluate_regime,
+    friction_corners,
     regime_points,
 )
-from core.design import FrictionRange
-from core.errors import GeometryError
-from core.geometry import _linspace, jam_margin
-from core.kinematics import (
+from core.mechanics.design import FrictionRange
+from core.mechanics.geometry import fast_linspace, jam_margin
+from core.mechanics.kinematics import (
     ContactKinematics,
     Regime,
     edge_abscissa,
@@ -138,7 +138,7 @@ _MARGIN_KEYS = {
     "eps": "g_EPS_MOVING",  # eps_dist - eps
     "contact": "contact",
 }
-#: row of each margin in the stacked (NROWS, P) evaluation (core.conditions)
+#: row of each margin in the stacked (NROWS, P) evaluation (core.mechanics._conditions)
 _MARGIN_ROWS = {
     "u_L": R_G + 2,
     "N_A": R_N,
@@ -159,17 +159,17 @@ def toppling_check(
     xtol = math.radians(tol.root_xtol_deg)
     regs = kin.regimes
     live = [r for r in regs if not r.lost]
-    grids = [_linspace(r.lo, r.hi, g + 1) for r in live]
+    grids = [fast_linspace(r.lo, r.hi, g + 1) for r in live]
     # all rows of all grid points in one (NROWS, P) array: g rows in TOPPLING_CODES order, margins
     buf = np.empty((NROWS, (g + 1) * len(live)))
     if live:
-        _eval_grids(inp, live, grids, tol, ALL_PARTS, buf)
+        evaluate_grids(inp, live, grids, tol, ALL_PARTS, buf)
     intervals: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
     geom = inp.geom
 
     def scalar(reg: Regime, key: str) -> Any:
         def f(t: float) -> float:
-            out = _eval_regime(inp, reg, np.array([t]), tol, _NEEDS[key])
+            out = evaluate_regime(inp, reg, np.array([t]), tol, _NEEDS[key])
             return float(out[key][0])
 
         return f
@@ -289,7 +289,7 @@ def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances)
 
     geom = inp.geom
     th = grid[[0, len(grid) // 2, -1]]
-    ev = _eval(inp, regime_points(reg, th), tol)
+    ev = evaluate(inp, regime_points(reg, th), tol)
     mu, mus = inp.mu_g.hi, inp.mu_s.hi
     for j, t in enumerate(th):
         cols, wr = [], []
@@ -317,7 +317,7 @@ def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances)
         )
         xc = geom.com[0] * math.cos(t) - geom.com[1] * math.sin(t)
         n_dir = np.linalg.solve(m, [0.0, 1.0, xc])
-        corner = _eval(
+        corner = evaluate(
             ToppleInputs(
                 geom, inp.z_a, inp.z_a2, FrictionRange(mu, mu), FrictionRange(mus, mus), inp.eps
             ),
@@ -360,7 +360,7 @@ def _critical(
     out: dict[str, dict[str, Any]] = {}
     if not (merged.get("SEPARATION") or merged.get("LIFTOFF")):
         return out
-    m_a, m_a2, m_s, sig_p = _corners(inp)
+    m_a, m_a2, m_s, sig_p = friction_corners(inp)
     for code, cols in (("SEPARATION", (0, 1)), ("LIFTOFF", (2,))):
         ivs = merged.get(code) or []
         if not ivs:
@@ -370,7 +370,7 @@ def _critical(
         reg = next((r for r in kin.regimes if r.lo <= t <= r.hi and not r.lost), None)
         if reg is None:
             continue
-        ev = _eval(inp, regime_points(reg, np.array([t])), tol, frozenset({"forces", "corners"}))
+        ev = evaluate(inp, regime_points(reg, np.array([t])), tol, frozenset({"forces", "corners"}))
         n = ev["corner_N"][0][:, list(cols)]  # (16, c)
         n = np.where(ev["corner_valid"][0][:, None] > 0, n, np.inf)
         c, col = np.unravel_index(int(np.argmin(n)), n.shape)
@@ -419,7 +419,9 @@ def _refine(
         frac = np.linspace(0.0, 1.0, _NARROW + 1)
         pts = lo[:, None] + frac[None, :] * (hi - lo)[:, None]  # (nb, 17), ok -> fail
         parts = [regime_points(b[1], pts[j]) for j, b in enumerate(brackets)]
-        ev = _eval(inp, tuple(np.concatenate([pa[c] for pa in parts]) for c in range(7)), tol, need)
+        ev = evaluate(
+            inp, tuple(np.concatenate([pa[c] for pa in parts]) for c in range(7)), tol, need
+        )
         g = np.stack([ev[keys[j]][j * (_NARROW + 1) : (j + 1) * (_NARROW + 1)] for j in range(nb)])
         fail = np.where(strict[:, None], g < 0, g <= 0)
         fail[:, 0], fail[:, -1] = False, True  # the bracket's known states
@@ -460,7 +462,7 @@ def _margins(
 ) -> dict[str, float]:
     """Minimum over theta of each margin: grid argmin, refined on a 33-point local grid.
 
-    buf : (NROWS, P) stacked rows of the grid evaluation (core.conditions). All local grids
+    buf : (NROWS, P) stacked rows of the grid evaluation (core.mechanics._conditions). All local grids
     are evaluated in one vectorised call.
     """
     offs = list(itertools.accumulate((len(g) for g in grids), initial=0))
@@ -480,12 +482,12 @@ def _margins(
         gr = grids[r]
         if 0 < loc < len(gr) - 1:
             fine_regs.append(live[r])
-            fine_th.append(_linspace(gr[loc - 1], gr[loc + 1], 33))
+            fine_th.append(fast_linspace(gr[loc - 1], gr[loc + 1], 33))
             wanted.append((name, key, start))
             start += 33
     if wanted:
         need = frozenset().union(*(_NEEDS[key] for _, key, _ in wanted))
-        sub = _eval_grids(inp, fine_regs, fine_th, tol, need)
+        sub = evaluate_grids(inp, fine_regs, fine_th, tol, need)
         for name, key, s0 in wanted:
             best[name] = min(best[name], float(sub[key][s0 : s0 + 33].min()))
     return best

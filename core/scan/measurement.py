@@ -2,7 +2,7 @@
 
 Every face is *found* by seeded Open3D RANSAC (``segment_plane``) on the voxel points near
 its nominal place whose normals agree with it, and *decided* by least-squares refits on the
-full-density points in a band (:func:`core.fitting.band_refit_line`), trimmed by
+full-density points in a band (:func:`core.scan.fitting.band_refit_line`), trimmed by
 ``tol.corner_trim`` at both ends. Measured vertices (§5 step 4):
 
 * a tip (or a fixed A / A' not at a shared corner) = its contact line ∩ the horizontal face
@@ -19,12 +19,12 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from core.cloud import ransac_plane
-from core.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
-from core.nominal import NominalJaw, endpoint_label
+from core.scan.cloud import ransac_plane
+from core.scan.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
+from core.scan.nominal import NominalJaw, endpoint_label
+from core.scan.uncertainty import DatumUncertainty, vertex_covariance
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
-from core.uncertainty import DatumUncertainty, vertex_covariance
 
 __all__ = ["MeasuredJaw", "MeasuredVertex", "measure_jaw"]
 

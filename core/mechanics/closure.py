@@ -46,24 +46,24 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.errors import GeometryError
+from core.mechanics._wrench_hull import (
+    MAX_ENUM,
+    WrenchTerms,
+    closure_deep,
+    fast_ranks,
+    fc_check,
+    ferrari_canny_qhull,
+    ferrari_canny_terms,
+    lp_check,
+    lp_rank4,
+    lp_t_highs,
+    lp_value,
+    rank_svd,
+    with_sum,
+    wrench_scale,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D
-from core.wrench_hull import (
-    _MAX_ENUM,
-    _closure_deep,
-    _fast_ranks,
-    _fc_check,
-    _ferrari_canny_qhull,
-    _ferrari_canny_terms,
-    _lp_check,
-    _lp_rank4,
-    _lp_t_highs,
-    _lp_value,
-    _rank_svd,
-    _scale,
-    _Terms,
-    _with_sum,
-)
 
 __all__ = [
     "EpsFinalResult",
@@ -189,11 +189,11 @@ def lp_t(m: Array, tol: Tolerances = DEFAULT_TOL) -> float:
         (and as a fall-back for rank-deficient M).
     """
     m = np.asarray(m, dtype=np.float64)
-    if 3 <= m.shape[1] <= _MAX_ENUM:
-        terms = _Terms(_with_sum(m))
-        sure = _fast_ranks(terms, _scale(terms), tol)[2]
-        return _lp_value(terms, _lp_rank4(terms, sure, tol), tol)
-    return _lp_t_highs(m)
+    if 3 <= m.shape[1] <= MAX_ENUM:
+        terms = WrenchTerms(with_sum(m))
+        sure = fast_ranks(terms, wrench_scale(terms), tol)[2]
+        return lp_value(terms, lp_rank4(terms, sure, tol), tol)
+    return lp_t_highs(m)
 
 
 def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
@@ -220,12 +220,12 @@ def ferrari_canny(columns: Array, tol: Tolerances = DEFAULT_TOL) -> float:
     boundary, m > 16).
     """
     m = np.asarray(columns, dtype=np.float64)
-    if m.ndim == 2 and m.shape[0] == 3 and 4 <= m.shape[1] <= _MAX_ENUM:
-        terms = _Terms(_with_sum(m))
-        scale = _scale(terms)
-        affine3 = _fast_ranks(terms, scale, tol)[1]
-        return _ferrari_canny_terms(terms, scale, affine3, tol)
-    return _ferrari_canny_qhull(m, tol)
+    if m.ndim == 2 and m.shape[0] == 3 and 4 <= m.shape[1] <= MAX_ENUM:
+        terms = WrenchTerms(with_sum(m))
+        scale = wrench_scale(terms)
+        affine3 = fast_ranks(terms, scale, tol)[1]
+        return ferrari_canny_terms(terms, scale, affine3, tol)
+    return ferrari_canny_qhull(m, tol)
 
 
 def form_closure(
@@ -252,7 +252,7 @@ def form_closure(
     -----
     For 4 <= m <= 16 contacts with 0 deep inside the wrench hull (the usual grasp), one batch
     of per-triple normals gives epsilon, t* (a ray shot) and certifies rank 3
-    (:func:`_closure_deep`). Otherwise the rank comes from cheap bounds or the SVD, t* from
+    (:func:`closure_deep`). Otherwise the rank comes from cheap bounds or the SVD, t* from
     the basis enumeration or HiGHS, epsilon from the triple planes or Qhull
     (docs/mechanics.md B1).
     """
@@ -261,21 +261,21 @@ def form_closure(
     if k == 0:
         return FormClosureResult(ok=False, rank=0, lp_t=0.0, margin=-math.inf)
     m = me[:, :k]
-    if 3 <= k <= _MAX_ENUM:
-        terms = _Terms(me)
-        scale = _scale(terms)
-        deep = _closure_deep(terms, scale) if k >= 4 else None
+    if 3 <= k <= MAX_ENUM:
+        terms = WrenchTerms(me)
+        scale = wrench_scale(terms)
+        deep = closure_deep(terms, scale) if k >= 4 else None
         if deep is not None:
-            margin = _fc_check(m, deep[0], tol)
-            t_star = _lp_check(m, deep[1], tol)
+            margin = fc_check(m, deep[0], tol)
+            t_star = lp_check(m, deep[1], tol)
             rank = 3
         else:
-            rank3, affine3, lp4 = _fast_ranks(terms, scale, tol)
-            rank = 3 if rank3 else _rank_svd(m, tol)
-            t_star = _lp_value(terms, _lp_rank4(terms, lp4, tol), tol)
-            margin = _ferrari_canny_terms(terms, scale, affine3, tol)
+            rank3, affine3, lp4 = fast_ranks(terms, scale, tol)
+            rank = 3 if rank3 else rank_svd(m, tol)
+            t_star = lp_value(terms, lp_rank4(terms, lp4, tol), tol)
+            margin = ferrari_canny_terms(terms, scale, affine3, tol)
     else:
-        rank = _rank_svd(m, tol)
+        rank = rank_svd(m, tol)
         t_star = lp_t(m, tol)
         margin = ferrari_canny(m, tol)
     ok = rank == 3 and t_star > tol.fc_lp_t and margin > tol.fc_eps

@@ -1,6 +1,6 @@
 """Vectorised root machinery on theta grids (MECHANICS.md §5.6, §8.2).
 
-Private helpers of ``core.trajectory`` and ``core.quasi_vertex``: sign-change brackets of many
+Private helpers of ``core.mechanics.trajectory`` and ``core.mechanics.quasi_vertex``: sign-change brackets of many
 functions sampled on one grid, the dip test (two roots inside a grid cell), a vectorised
 golden-section extremum search and a vectorised modified regula falsi (Anderson-Björck) that
 refines every bracket at once. Angles are radians; the functions are given as callables
@@ -17,13 +17,20 @@ from numpy.typing import NDArray
 
 from core.typed import Array
 
-__all__: list[str] = []
+__all__ = [
+    "GOLDEN_ITERS",
+    "dip_brackets",
+    "golden_extremum",
+    "illinois",
+    "live_functions",
+    "sign_brackets",
+]
 
 _BISECT_MAX = 60
-_GOLDEN_ITERS = 40  # 0.618^40 ~ 4e-9 of two grid cells
+GOLDEN_ITERS = 40  # 0.618^40 ~ 4e-9 of two grid cells
 
 
-def _illinois(
+def illinois(
     f: Callable[[Array], Array], lo: Array, hi: Array, f_lo: Array, f_hi: Array, xtol: float
 ) -> Array:
     """Vectorised modified regula falsi (Anderson-Björck) on brackets with a sign change.
@@ -85,24 +92,24 @@ def _ab_factor(f_new: Array, f_replaced: Array) -> Array:
     return out
 
 
-def _live(f: Array, zero: float) -> NDArray[np.bool_]:
+def live_functions(f: Array, zero: float) -> NDArray[np.bool_]:
     """(P,) True for the event functions that are not identically zero on the grid (§8.2)."""
     out: NDArray[np.bool_] = np.abs(f).max(axis=0) > zero
     return out
 
 
-def _brackets(
+def sign_brackets(
     f: Array, zero: float, live: NDArray[np.bool_] | None = None
 ) -> tuple[NDArray[np.intp], ...]:
     """Grid cells (cell, *index) with a sign change of a not-identically-zero function."""
     if live is None:
-        live = _live(f, zero)
+        live = live_functions(f, zero)
     sg = np.sign(f)
     change = (sg[:-1] != sg[1:]) & live[None, ...]
     return tuple(np.nonzero(change))
 
 
-def _dips(
+def dip_brackets(
     f: Array, zero: float, live: NDArray[np.bool_] | None = None
 ) -> tuple[NDArray[np.intp], ...]:
     """Interior grid points (j, *index) where f may touch zero without a sign change on the grid.
@@ -115,7 +122,7 @@ def _dips(
     rejects almost every point); the sign and extremum conditions only on what passes.
     """
     if live is None:
-        live = _live(f, zero)
+        live = live_functions(f, zero)
     d = np.diff(f, axis=0)
     ad = np.abs(d)
     mid = f[1:-1]
@@ -139,7 +146,7 @@ def _dips(
     return (j[keep] + 1, *(r[keep] for r in rest))
 
 
-def _golden_extremum(
+def golden_extremum(
     f: Callable[[Array], Array], lo: Array, hi: Array, sign: Array, iters: int
 ) -> tuple[Array, Array]:
     """Vectorised golden-section search of min sign * f on [lo, hi]: (theta, f(theta))."""

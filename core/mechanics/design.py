@@ -4,7 +4,7 @@
 *malformed* input (not JSON, unknown key, wrong type, non-finite number, wrong shape) with a
 :class:`core.errors.DesignError` whose ``path`` is a JSON pointer. Geometric validity (convexity,
 COM, segments on edges, friction bounds, ...) is **not** checked here: it yields the validation
-codes of MECHANICS.md §1 inside ``core.admissibility.check_admissible``.
+codes of MECHANICS.md §1 inside ``core.mechanics.admissibility.check_admissible``.
 
 Examples
 --------

@@ -20,16 +20,17 @@ from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import NDArray
 
-from core.geometry import PartGeometry
-from core.translation import EdgeTranslation
+from core.mechanics.geometry import PartGeometry
 from core.typed import Array, Side, Vec2
 
 __all__ = [
     "ContactKinematics",
+    "EdgeTranslation",
     "Regime",
     "Switch",
     "contact_edges",
@@ -37,8 +38,97 @@ __all__ = [
     "edge_abscissa",
     "normal_line_height",
     "switch_angles",
+    "translation_at",
     "vertex_functions",
 ]
+
+
+@dataclass(frozen=True, slots=True, eq=False)
+class EdgeTranslation:
+    """t_X(theta) of one contact sliding on part edges (MECHANICS.md §3), vectorised.
+
+    Attributes
+    ----------
+    x, z : float, mm
+        The contact point in jaw X's frame (= W at the final grasp).
+    starts : (r,) float, rad
+        Start angle of each regime (ascending, ``starts[0]`` = 0); regime k covers
+        [starts[k], starts[k + 1]) and the last one extends to theta_f and beyond.
+    edges : (r,) int
+        Contact edge of each regime (0-based), -1 where the contact is lost (t is NaN there).
+    d, psi : (r,) float, mm and rad
+        Line parameters of each regime's edge (0 where the edge is -1).
+    """
+
+    x: float
+    z: float
+    starts: Array
+    edges: NDArray[np.intp]
+    d: Array
+    psi: Array
+    _table: Array = field(init=False, repr=False)  # (5, r) rows of coefficients()
+
+    def __post_init__(self) -> None:
+        # a handful of regimes: the rows are built from Python floats in one array call
+        r = len(self.edges)
+        psi = self.psi.tolist()
+        table = np.array(
+            [
+                [self.x] * r,
+                self.d.tolist(),
+                [self.z] * r,
+                [math.cos(p) for p in psi],
+                [math.sin(p) for p in psi],
+            ]
+        )
+        if min(self.edges.tolist()) < 0:
+            table[:, self.edges < 0] = np.nan
+        object.__setattr__(self, "_table", table)
+
+    def regime(self, theta: Array) -> NDArray[np.intp]:
+        """(k,) regime index of each theta (rad); below 0 -> regime 0."""
+        if len(self.starts) == 1:
+            return np.zeros(np.shape(theta), dtype=np.intp)
+        reg = np.searchsorted(self.starts, theta, side="right") - 1
+        out: NDArray[np.intp] = np.clip(reg, 0, len(self.starts) - 1)
+        return out
+
+    def __call__(self, theta: Array) -> Array:
+        """t_X(theta): (k,) rad -> (k,) mm; NaN where the contact is lost."""
+        th = np.asarray(theta, dtype=np.float64)
+        if len(self.edges) == 1 and self.edges[0] >= 0:
+            phi = th + float(self.psi[0])
+            return np.asarray(self.x - (float(self.d[0]) + self.z * np.cos(phi)) / np.sin(phi))
+        reg = self.regime(th)
+        phi = self.psi[reg] + th
+        with np.errstate(divide="ignore", invalid="ignore"):  # lost regimes are masked
+            x = (self.d[reg] + self.z * np.cos(phi)) / np.sin(phi)
+        return np.asarray(np.where(self.edges[reg] >= 0, self.x - x, np.nan))
+
+    def coefficients(self, reg: NDArray[np.intp]) -> Array:
+        """(5, k) rows (x, d, z, cos psi, sin psi) of regimes ``reg`` for :func:`translation_at`
+        (NaN columns where the contact is lost)."""
+        out: Array = self._table[:, reg]
+        return out
+
+
+def translation_at(coef: Array, c: Array, s: Array) -> Array:
+    """t = x - (d + z cos phi) / sin phi from cos/sin of theta (phi = theta + psi by the angle sum).
+
+    Parameters
+    ----------
+    coef : (5, ...) rows (x, d, z, cos psi, sin psi) (``EdgeTranslation.coefficients``), each
+        broadcastable with ``c``.
+    c, s : arrays, cos and sin of theta.
+
+    Returns
+    -------
+    t, mm, the broadcast shape.
+    """
+    cp, sp = coef[3], coef[4]
+    out: Array = coef[0] - (coef[1] + coef[2] * (c * cp - s * sp)) / (s * cp + c * sp)
+    return out
+
 
 _PROBE = 1e-7  # rad: one-sided probe distance of a switch angle
 _MERGE = 1e-10  # rad: breakpoints closer than this (also to 0, theta_f) are one (round-off)
@@ -227,7 +317,7 @@ class ContactKinematics:
         """t_X(theta): (k,) rad -> (k,) mm, vectorised; NaN where the contact is lost (§3).
 
         t_R = x_A - X_i(theta, z_A), t_L = x_A' - X_k(theta, z_A'); t_X(theta_f) = 0 when the
-        contact lies on the final-pose boundary. Returned as data (``core.translation``): the
+        contact lies on the final-pose boundary. Returned as data (``core.mechanics.kinematics``): the
         contact point and the contact edge of each run of regimes (consecutive regimes with the
         same edge merged: only switches change t's formula), callable like a function.
         """

@@ -24,12 +24,14 @@ __all__ = [
     "PartGeometry",
     "cross2",
     "extreme_abscissa",
+    "fast_linspace",
     "jam_margin",
     "jaw_extreme_abscissa",
     "part_geometry",
     "polygon_area",
     "rotate",
     "rotation",
+    "sorted_unique",
 ]
 
 
@@ -184,7 +186,7 @@ def extreme_abscissa(poly: Points2D, z: Array, side: str) -> Array:
     return _extreme_edges(a, _next(a), z, side)
 
 
-def _linspace(a: float, b: float, num: int) -> Array:
+def fast_linspace(a: float, b: float, num: int) -> Array:
     """``np.linspace(a, b, num)`` for float endpoints, num >= 2: the same operations (and values)
     without its argument handling (it runs a dozen times per check)."""
     a, b = float(a), float(b)
@@ -202,7 +204,7 @@ def _linspace(a: float, b: float, num: int) -> Array:
     return y
 
 
-def _sorted_unique(a: Array) -> Array:
+def sorted_unique(a: Array) -> Array:
     """``np.unique`` of a 1-D float array without NaN (same values, less call overhead)."""
     s = np.sort(a)
     if len(s) < 2:
@@ -219,7 +221,7 @@ def jaw_extreme_abscissa(pieces: Sequence[Points2D], z: Array, side: str) -> Arr
 
     Parameters
     ----------
-    pieces : convex pieces of J_X (core.design.module_polygons).
+    pieces : convex pieces of J_X (core.mechanics.design.module_polygons).
     z : (k,) mm.
 
     Returns

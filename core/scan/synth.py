@@ -19,8 +19,8 @@ import shapely
 from scipy.spatial.transform import Rotation
 from shapely.geometry import Polygon
 
-from core.fitting import LineFit, intersect_lines
-from core.nominal import NominalJaw, endpoint_label, profile_polygon
+from core.scan.fitting import LineFit, intersect_lines
+from core.scan.nominal import NominalJaw, endpoint_label, profile_polygon
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 
@@ -323,7 +323,7 @@ def write_sample(
     import json
     from pathlib import Path
 
-    from core.scan_io import write_mesh, write_scan
+    from core.scan.formats import write_mesh, write_scan
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)

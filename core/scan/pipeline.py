@@ -1,8 +1,8 @@
 """Scan inspection: file -> verdict (DESIGN.md §5; the single entry for CLI and jobs).
 
-``inspect_scan(scan, tclass, side)`` reads (``core.scan_io``), cleans (``core.cloud``),
-aligns (``core.registration``), fits (``core.measurement``), judges (``core.inspection``)
-and runs Problem (1) on the measured jaw (``core.admissibility``). Errors are raised only
+``inspect_scan(scan, tclass, side)`` reads (``core.scan.formats``), cleans (``core.scan.cloud``),
+aligns (``core.scan.registration``), fits (``core.scan.measurement``), judges (``core.scan.judgement``)
+and runs Problem (1) on the measured jaw (``core.mechanics.admissibility``). Errors are raised only
 when the scan cannot be read or aligned at all; every other shortfall is an inconclusive
 characteristic with its reason.
 
@@ -23,11 +23,12 @@ from typing import Any, Literal
 
 import numpy as np
 
-from core.cloud import voxel_cloud
-from core.design import Design, JawSpec, PlateSpec
 from core.errors import AlignmentError, ScanSideError
-from core.fitting import LineFit
-from core.inspection import (
+from core.mechanics.design import Design, JawSpec, PlateSpec
+from core.scan.cloud import voxel_cloud
+from core.scan.fitting import LineFit
+from core.scan.formats import ScanCloud, check_scan_extent, read_scan
+from core.scan.judgement import (
     Characteristic,
     Decision,
     InspectionVerdict,
@@ -35,9 +36,9 @@ from core.inspection import (
     judge_measurement,
     verdict_of,
 )
-from core.measurement import MeasuredJaw, measure_jaw
-from core.nominal import NominalJaw, nominal_from_class
-from core.registration import (
+from core.scan.measurement import MeasuredJaw, measure_jaw
+from core.scan.nominal import NominalJaw, nominal_from_class
+from core.scan.registration import (
     InvariantProfile,
     Pose,
     apply,
@@ -48,10 +49,9 @@ from core.registration import (
     match_profile,
     profile_basis,
 )
-from core.scan_io import ScanCloud, check_scan_extent, read_scan
+from core.scan.uncertainty import DatumUncertainty
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Side
-from core.uncertainty import DatumUncertainty
 
 __all__ = [
     "InspectOptions",
@@ -343,7 +343,7 @@ def _measured_design(
             if mv.point is None:
                 return None, f"{mv.label} unmeasured: {mv.reason}"
             segs[k, end] = p0 + float((mv.point - p0) @ e) * e
-    from core.design import resolve_plate
+    from core.mechanics.design import resolve_plate
 
     base: Design = tclass.design
     jaws: dict[str, JawSpec] = {}
@@ -376,7 +376,7 @@ def _admissibility(
             None,
             None,
         )
-    from core.admissibility import check_admissible
+    from core.mechanics.admissibility import check_admissible
 
     res = check_admissible(design, tol)
     doc = res.to_dict()

@@ -1,4 +1,4 @@
-"""Generators (and, later, assertions) that jawqc ships for its own tests (STYLE.md §17).
+"""Design generators (and assertions) for the tests and the benchmarks (STYLE.md §17).
 
 The generators return design documents in the JSON format of docs/formats.md (plain dicts,
 ``parse_design``-ready), so that the fast implementation and the brute-force reference in
@@ -340,7 +340,7 @@ def assert_jaw_close(actual: Any, desired: Any, tol: float = 1e-9) -> None:
     AssertionError
         Different segment counts, sides, or an endpoint farther apart than ``tol`` (mm).
     """
-    from core.design import Design, JawSpec
+    from core.mechanics.design import Design, JawSpec
 
     if isinstance(actual, Design) and isinstance(desired, Design):
         assert_jaw_close(actual.right, desired.right, tol)

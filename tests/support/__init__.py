@@ -1,0 +1,1 @@
+"""Test support shared by the tests and the benchmarks (library code never imports it)."""
