@@ -18,7 +18,7 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
@@ -34,23 +34,120 @@ from core.typed import Array, Points3D
 
 __all__ = [
     "FORMATS",
+    "GENERIC_MEDIA_TYPES",
+    "SCAN_FORMATS",
     "ScanCloud",
+    "ScanFormat",
     "check_scan_extent",
+    "file_extensions",
+    "format_for_media_type",
+    "format_for_path",
+    "format_names",
+    "raw_media_types",
     "read_scan",
+    "scan_format",
     "scan_from_points",
     "write_mesh",
     "write_scan",
 ]
 
-#: extension -> format name accepted by ``read_scan(fmt=...)``.
-FORMATS: dict[str, str] = {
-    ".ply": "ply",
-    ".pcd": "pcd",
-    ".xyz": "xyz",
-    ".pts": "pts",
-    ".stl": "stl",
-    ".obj": "obj",
-}
+
+@dataclass(frozen=True, slots=True)
+class ScanFormat:
+    """One entry of the scan-format registry: everything else derives from :data:`SCAN_FORMATS`.
+
+    Attributes
+    ----------
+    name : the format's name (``read_scan(fmt=...)``, the API's ``format``, ``--scan-format``).
+    extensions : file-name suffixes, lower case with the dot, the first one canonical.
+    media_types : MIME types of a raw upload that imply this format (may be empty).
+    content : ``"points"``, ``"mesh"`` or ``"points-or-mesh"`` (PLY: a mesh when it has faces).
+    multi_scan : True when one file can carry several scans (merged on reading).
+    description : one line for people (CLI help, API docs).
+    """
+
+    name: str
+    extensions: tuple[str, ...]
+    media_types: tuple[str, ...]
+    content: Literal["points", "mesh", "points-or-mesh"]
+    multi_scan: bool
+    description: str
+
+
+#: The registry of readable scan formats, in the order they are listed to people.
+SCAN_FORMATS: tuple[ScanFormat, ...] = (
+    ScanFormat("ply", (".ply",), ("application/x-ply",), "points-or-mesh", False,
+               "PLY, ASCII or binary; with faces it is a mesh"),
+    ScanFormat("pcd", (".pcd",), ("application/x-pcd",), "points", False,
+               "Point Cloud Library PCD, ascii/binary/binary_compressed"),
+    ScanFormat("xyz", (".xyz",), (), "points", False, "text, one 'x y z' per line"),
+    ScanFormat("pts", (".pts",), (), "points", False,
+               "text with an optional point-count first line"),
+    ScanFormat("stl", (".stl",), ("model/stl", "application/sla"), "mesh", False,
+               "STL mesh, ASCII or binary (sampled to points)"),
+    ScanFormat("obj", (".obj",), ("model/obj",), "mesh", False,
+               "Wavefront OBJ mesh (sampled to points)"),
+)  # fmt: skip
+
+#: raw-body media types that name no format (give ``format`` or a file name with its extension)
+GENERIC_MEDIA_TYPES: tuple[str, ...] = ("application/octet-stream", "text/plain")
+
+
+def format_names() -> tuple[str, ...]:
+    """The registered format names, in registry order."""
+    return tuple(f.name for f in SCAN_FORMATS)
+
+
+def scan_format(name: str) -> ScanFormat:
+    """The registry entry called ``name`` (case-insensitive, a leading dot ignored).
+
+    Raises
+    ------
+    ScanFormatError
+        No such format (the message lists the known ones).
+    """
+    key = name.lower().lstrip(".")
+    for f in SCAN_FORMATS:
+        if f.name == key:
+            return f
+    raise ScanFormatError(f"unknown scan format {name!r} (known: {', '.join(format_names())})")
+
+
+def format_for_path(path: str | Path) -> ScanFormat | None:
+    """The format a file name's extension names (the longest matching suffix), else None."""
+    low = Path(path).name.lower()
+    best: tuple[int, ScanFormat] | None = None
+    for f in SCAN_FORMATS:
+        for ext in f.extensions:
+            if low.endswith(ext) and (best is None or len(ext) > best[0]):
+                best = (len(ext), f)
+    return None if best is None else best[1]
+
+
+def format_for_media_type(media_type: str) -> ScanFormat | None:
+    """The format a raw upload's media type implies (None for generic or unknown types)."""
+    mt = media_type.split(";")[0].strip().lower()
+    for f in SCAN_FORMATS:
+        if mt in f.media_types:
+            return f
+    return None
+
+
+def raw_media_types() -> tuple[str, ...]:
+    """Every media type accepted as a raw scan body: the generic ones, then each format's."""
+    out = list(GENERIC_MEDIA_TYPES)
+    for f in SCAN_FORMATS:
+        out.extend(m for m in f.media_types if m not in out)
+    return tuple(out)
+
+
+def file_extensions() -> tuple[str, ...]:
+    """Every registered extension, in registry order (a file picker's filter)."""
+    return tuple(e for f in SCAN_FORMATS for e in f.extensions)
+
+
+#: extension -> format name (derived from :data:`SCAN_FORMATS`; kept for the readers below).
+FORMATS: dict[str, str] = {e: f.name for f in SCAN_FORMATS for e in f.extensions}
 
 _PLY_SIZES = {
     "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
