@@ -84,9 +84,11 @@ case "$cmd" in
         setup
         # the operator-page browser test drives Debian's Chromium (never a downloaded browser)
         apt_install chromium
-        "$VENV/bin/ruff" check core service tests benchmarks
-        "$VENV/bin/ruff" format --check core service tests benchmarks
+        "$VENV/bin/ruff" check core service tests benchmarks tools
+        "$VENV/bin/ruff" format --check core service tests benchmarks tools
         "$VENV/bin/mypy" core
+        "$VENV/bin/lint-imports" --no-cache >/dev/null || "$VENV/bin/lint-imports" --no-cache
+        "$VENV/bin/python" tools/check_imports.py
         exec "$VENV/bin/pytest" "$@" ;;
     openapi)
         setup

@@ -17,7 +17,7 @@ import sys
 from functools import cache
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[1]  # set by main(--root) for the checker's own tests
 SCANNED = ("core", "service", "benchmarks", "tests", "tools")
 
 
@@ -83,8 +83,10 @@ def check_file(path: Path) -> list[str]:
                 if my_pkg != owner:
                     out.append(f"{where}: {mod} is private to package {owner}")
             for name in names:
-                if module_file(f"{mod}.{name}") is not None:
-                    continue  # a submodule
+                if module_file(f"{mod}.{name}") is not None:  # a submodule
+                    if name.startswith("_") and not in_tests and my_pkg != mod:
+                        out.append(f"{where}: {mod}.{name} is private to package {mod}")
+                    continue
                 if name.startswith("_"):
                     if not in_tests:
                         out.append(f"{where}: imports private name {name} from {mod}")
@@ -97,10 +99,17 @@ def check_file(path: Path) -> list[str]:
     return out
 
 
-def main() -> int:
+def main(argv: list[str] | None = None) -> int:
+    global ROOT
+    args = sys.argv[1:] if argv is None else argv
+    if args[:1] == ["--root"] and len(args) == 2:
+        ROOT = Path(args[1]).resolve()
+        exported.cache_clear()
     problems: list[str] = []
     for top in SCANNED:
         for path in sorted((ROOT / top).rglob("*.py")):
+            if ".venv" in path.parts:
+                continue
             problems.extend(check_file(path))
     for p in problems:
         print(p)
