@@ -111,15 +111,15 @@ class LineFit:
         if float(np.dot(self.normal, normal)) >= 0:
             return self
         return LineFit(
-            self.centroid,
-            readonly(-self.direction),
-            readonly(-self.normal),
-            self.n_points,
-            self.rms,
-            -self.t_max,
-            -self.t_min,
-            self.spread,
-            self.peak,
+            centroid=self.centroid,
+            direction=readonly(-self.direction),
+            normal=readonly(-self.normal),
+            n_points=self.n_points,
+            rms=self.rms,
+            t_min=-self.t_max,
+            t_max=-self.t_min,
+            spread=self.spread,
+            peak=self.peak,
         )
 
     def signed_distance(self, pts: Points2D) -> Array:
@@ -183,12 +183,12 @@ class PlaneFit:
         ax = v[:, 1:].T
         sp = np.sqrt(np.maximum(w[1:], 0.0) / len(p))
         return cls(
-            readonly(c),
-            readonly(n),
-            len(p),
-            float(np.sqrt(np.mean(r * r))),
-            readonly(sp),
-            readonly(ax),
+            centroid=readonly(c),
+            normal=readonly(n),
+            n_points=len(p),
+            rms=float(np.sqrt(np.mean(r * r))),
+            spread=readonly(sp),
+            axes=readonly(ax),
         )
 
     def orient(self, normal: Array) -> PlaneFit:
@@ -196,7 +196,12 @@ class PlaneFit:
         if float(np.dot(self.normal, normal)) >= 0:
             return self
         return PlaneFit(
-            self.centroid, readonly(-self.normal), self.n_points, self.rms, self.spread, self.axes
+            centroid=self.centroid,
+            normal=readonly(-self.normal),
+            n_points=self.n_points,
+            rms=self.rms,
+            spread=self.spread,
+            axes=self.axes,
         )
 
     def signed_distance(self, pts: Points3D) -> Array:

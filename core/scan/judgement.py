@@ -34,6 +34,7 @@ from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = [
     "Characteristic",
+    "CharacteristicKind",
     "Decision",
     "InspectionVerdict",
     "SegmentFinding",
@@ -59,6 +60,15 @@ class InspectionVerdict(StrEnum):
     INCONCLUSIVE = "inconclusive"
 
 
+class CharacteristicKind(StrEnum):
+    """What a characteristic measures (the names in the module docstring; docs/formats.md)."""
+
+    LAMBDA = "lambda"
+    VERTEX_POSITION = "vertex_position"
+    PROFILE = "profile"
+    ADMISSIBILITY = "admissibility"
+
+
 def decide(value: float | None, lower: float | None, upper: float | None, U: float) -> Decision:
     """ISO 14253-1 decision of ``value`` against [lower, upper] with expanded uncertainty U.
 
@@ -81,7 +91,7 @@ class Characteristic:
     """One judged characteristic (DESIGN.md §4); ``reason`` says why it is inconclusive."""
 
     name: str
-    kind: str
+    kind: CharacteristicKind
     feature: str
     value: float | None
     lower: float | None
@@ -94,7 +104,7 @@ class Characteristic:
         """The issue-4 JSON row."""
         return {
             "name": self.name,
-            "kind": self.kind,
+            "kind": str(self.kind),
             "feature": self.feature,
             "value": self.value,
             "lower": self.lower,
@@ -138,8 +148,9 @@ class SegmentFinding:
 
 def _char(
     name: str,
-    kind: str,
+    kind: CharacteristicKind,
     feature: str,
+    *,
     value: float | None,
     lower: float | None,
     upper: float | None,
@@ -149,7 +160,10 @@ def _char(
     dec = decide(value, lower, upper, U)
     if value is None and not reason:
         reason = "not measured"
-    return Characteristic(name, kind, feature, value, lower, upper, float(U), dec, reason)
+    return Characteristic(
+        name=name, kind=kind, feature=feature, value=value, lower=lower, upper=upper,
+        U=float(U), decision=dec, reason=reason,
+    )  # fmt: skip
 
 
 def judge_measurement(
@@ -175,13 +189,13 @@ def judge_measurement(
                     chars.append(
                         _char(
                             f"vertex:{mv.label}",
-                            "vertex_position",
+                            CharacteristicKind.VERTEX_POSITION,
                             mv.label,
-                            None,
-                            None,
-                            nominal.t_vertex,
-                            0.0,
-                            f"{role}: {mv.reason}",
+                            value=None,
+                            lower=None,
+                            upper=nominal.t_vertex,
+                            U=0.0,
+                            reason=f"{role}: {mv.reason}",
                         )
                     )
                     continue
@@ -194,12 +208,12 @@ def judge_measurement(
                 chars.append(
                     _char(
                         f"vertex:{mv.label}",
-                        "vertex_position",
+                        CharacteristicKind.VERTEX_POSITION,
                         mv.label,
-                        dist,
-                        None,
-                        nominal.t_vertex,
-                        expanded(u, tol),
+                        value=dist,
+                        lower=None,
+                        upper=nominal.t_vertex,
+                        U=expanded(u, tol),
                     )
                 )
                 continue
@@ -207,7 +221,14 @@ def judge_measurement(
             if mv.point is None or mv.cov is None:
                 chars.append(
                     _char(
-                        f"lambda:{mv.label}", "lambda", mv.label, None, 0.0, lam_max, 0.0, mv.reason
+                        f"lambda:{mv.label}",
+                        CharacteristicKind.LAMBDA,
+                        mv.label,
+                        value=None,
+                        lower=0.0,
+                        upper=lam_max,
+                        U=0.0,
+                        reason=mv.reason,
                     )
                 )
                 continue
@@ -218,30 +239,41 @@ def judge_measurement(
             chars.append(
                 _char(
                     f"lambda:{mv.label}",
-                    "lambda",
+                    CharacteristicKind.LAMBDA,
                     mv.label,
-                    lam if lam_max is not None else None,
-                    0.0,
-                    lam_max,
-                    U,
-                    reason,
+                    value=lam if lam_max is not None else None,
+                    lower=0.0,
+                    upper=lam_max,
+                    U=U,
+                    reason=reason,
                 )
             )
         # profile of the contact face over the measured segment
         if not isinstance(fit, LineFit):
             segs.append(
-                SegmentFinding(lab, None, None, None, None, None, None, None, 0, fit.reason)
+                SegmentFinding(
+                    label=lab,
+                    p=None,
+                    q=None,
+                    lambda_p=None,
+                    lambda_q=None,
+                    profile_dev=None,
+                    U=None,
+                    rms=None,
+                    n_points=0,
+                    reason=fit.reason,
+                )
             )
             chars.append(
                 _char(
                     f"profile:{lab}",
-                    "profile",
+                    CharacteristicKind.PROFILE,
                     lab,
-                    None,
-                    None,
-                    nominal.t_profile / 2,
-                    0.0,
-                    fit.reason,
+                    value=None,
+                    lower=None,
+                    upper=nominal.t_profile / 2,
+                    U=0.0,
+                    reason=fit.reason,
                 )
             )
             continue
@@ -263,21 +295,27 @@ def judge_measurement(
         U_prof = expanded(best_u, tol)
         segs.append(
             SegmentFinding(
-                lab,
-                None if ends[0] is None else [float(x) for x in ends[0]],
-                None if ends[1] is None else [float(x) for x in ends[1]],
-                lams[0],
-                lams[1],
-                abs(best_dev),
-                U_prof,
-                fit.rms,
-                fit.n_points,
-                "; ".join(v.reason for v in meas.vertices[k] if v.reason),
+                label=lab,
+                p=None if ends[0] is None else [float(x) for x in ends[0]],
+                q=None if ends[1] is None else [float(x) for x in ends[1]],
+                lambda_p=lams[0],
+                lambda_q=lams[1],
+                profile_dev=abs(best_dev),
+                U=U_prof,
+                rms=fit.rms,
+                n_points=fit.n_points,
+                reason="; ".join(v.reason for v in meas.vertices[k] if v.reason),
             )
         )
         chars.append(
             _char(
-                f"profile:{lab}", "profile", lab, abs(best_dev), None, nominal.t_profile / 2, U_prof
+                f"profile:{lab}",
+                CharacteristicKind.PROFILE,
+                lab,
+                value=abs(best_dev),
+                lower=None,
+                upper=nominal.t_profile / 2,
+                U=U_prof,
             )
         )
     return segs, chars

@@ -44,7 +44,7 @@ class MeasuredVertex:
     @classmethod
     def unmeasured(cls, label: str, reason: str) -> MeasuredVertex:
         """The endpoint ``label`` left unmeasured (method "none") because of ``reason``."""
-        return cls(label, None, None, "none", reason, None)
+        return cls(label=label, point=None, cov=None, method="none", reason=reason, horizontal=None)
 
 
 @dataclass(frozen=True, slots=True)
@@ -185,7 +185,16 @@ def measure_jaw(
                 v = intersect_lines(cf, hz)
                 if v is not None:
                     cov = vertex_covariance(cf, hz, v, sigma) + datum_u.covariance(v) + floor
-                    pair.append(MeasuredVertex(lab, v, cov, "horizontal", "", hz))
+                    pair.append(
+                        MeasuredVertex(
+                            label=lab,
+                            point=v,
+                            cov=cov,
+                            method="horizontal",
+                            reason="",
+                            horizontal=hz,
+                        )
+                    )
                     continue
             r2 = rough[other[0]][other[1]] if other is not None else None
             if other is not None and isinstance(contacts[other[0]], LineFit) and r2 is not None:
@@ -195,7 +204,11 @@ def measure_jaw(
                 # a closed corner: the two faces' point sets meet (within the corner trim)
                 if v is not None and float(np.hypot(*(r - r2))) <= tol.corner_trim:
                     cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v) + floor
-                    pair.append(MeasuredVertex(lab, v, cov, "corner", "", None))
+                    pair.append(
+                        MeasuredVertex(
+                            label=lab, point=v, cov=cov, method="corner", reason="", horizontal=None
+                        )
+                    )
                     continue
             why = (
                 hz.reason

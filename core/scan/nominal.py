@@ -17,7 +17,7 @@ profile face points away from the jaw material.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import shapely
@@ -27,6 +27,9 @@ from core.errors import GeometryError
 from core.mechanics.design import Design, Plate, jaw, module_polygons, resolve_plate
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Side, readonly
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 __all__ = [
     "NominalJaw",
@@ -251,7 +254,9 @@ def nominal_from_design(
     )
 
 
-def nominal_from_class(tclass: Any, side: Side, tol: Tolerances = DEFAULT_TOL) -> NominalJaw:
+def nominal_from_class(
+    tclass: ToleranceClass, side: Side, tol: Tolerances = DEFAULT_TOL
+) -> NominalJaw:
     """NominalJaw of ``side`` from a ``core.mechanics.tolerance_class.ToleranceClass`` (DESIGN.md §4)."""
     contact = tclass.toppling_vertex if side == "right" else tclass.pushing_vertex
     return nominal_from_design(

@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -30,6 +30,7 @@ from core.scan.fitting import LineFit
 from core.scan.formats import ScanCloud, check_scan_extent, read_scan
 from core.scan.judgement import (
     Characteristic,
+    CharacteristicKind,
     Decision,
     InspectionVerdict,
     SegmentFinding,
@@ -53,7 +54,11 @@ from core.scan.uncertainty import DatumUncertainty
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Side
 
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
+
 __all__ = [
+    "AlignmentMode",
     "InspectOptions",
     "InspectionResult",
     "Measurement",
@@ -64,6 +69,10 @@ __all__ = [
 
 Progress = Callable[[float, str], None]
 
+#: How the scan is put into the W frame: the datum frame D1|D2|D3 or a best fit on the
+#: class-invariant faces (``InspectOptions.alignment``, the result's ``alignment``).
+AlignmentMode = Literal["datum", "best-fit"]
+
 
 @dataclass(frozen=True, slots=True)
 class InspectOptions:
@@ -71,7 +80,7 @@ class InspectOptions:
     the class-invariant faces, reported); fmt: scan format override; check_side: compare
     the match with the other jaw's nominal and reject a scan of the other side."""
 
-    alignment: Literal["datum", "best-fit"] = "datum"
+    alignment: AlignmentMode = "datum"
     fmt: str | None = None
     check_side: bool = True
 
@@ -85,7 +94,7 @@ class Measurement:
     points_used: int
     n_points: int
     match_fraction: float
-    alignment: str
+    alignment: AlignmentMode
     datum: dict[str, Any]
     profile_xz: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
@@ -180,8 +189,10 @@ def measure_scan(
     s1, s2 = max(d1.rms, sig), max(d2.rms, sig)
     u_rot = s1 / (np.sqrt(d1.n_points) * max(float(d1.spread.max()), 1e-9))
     piv = np.array([nominal.x_back, 0.5 * (nominal.plate.z_lo + nominal.plate.z_hi)])
-    du = DatumUncertainty(s1 / np.sqrt(d1.n_points), s2 / np.sqrt(d2.n_points), float(u_rot), piv)
-    alignment = "datum"
+    du = DatumUncertainty(
+        u_x=s1 / np.sqrt(d1.n_points), u_z=s2 / np.sqrt(d2.n_points), u_rot=float(u_rot), pivot=piv
+    )
+    alignment: AlignmentMode = "datum"
     if opt.alignment == "best-fit":
         full_xz, vox_w = _best_fit(full_xz, vox_w, nominal, tol)
         alignment = "best-fit"
@@ -202,15 +213,15 @@ def measure_scan(
         "u_x": du.u_x, "u_z": du.u_z, "u_rot_rad": du.u_rot,
     }  # fmt: skip
     return Measurement(
-        pose,
-        meas,
-        len(full_xz),
-        cloud.n_points,
-        match.inlier_fraction,
-        alignment,
-        datum,
-        full_xz,
-        tm,
+        pose=pose,
+        measured=meas,
+        points_used=len(full_xz),
+        n_points=cloud.n_points,
+        match_fraction=match.inlier_fraction,
+        alignment=alignment,
+        datum=datum,
+        profile_xz=full_xz,
+        timings=tm,
     )
 
 
@@ -244,7 +255,7 @@ class InspectionResult:
     characteristics: tuple[Characteristic, ...]
     admissible: bool | None
     admissibility: dict[str, Any] | None
-    alignment: str
+    alignment: AlignmentMode
     points_used: int
     n_points: int
     class_revision: str
@@ -272,7 +283,9 @@ class InspectionResult:
             "notes": list(self.notes),
         }
 
-    def overlay_data(self, tclass: Any = None, max_points: int = 4000) -> dict[str, Any]:
+    def overlay_data(
+        self, tclass: ToleranceClass | None = None, max_points: int = 4000
+    ) -> dict[str, Any]:
         """Data for the overlay picture (no plotting in core): nominal J_max and J_min
         outlines, tolerance zones of the contact faces, the measured profile points with
         their signed residuals, the measured vertices and the failing features."""
@@ -332,7 +345,7 @@ class InspectionResult:
 
 
 def _measured_design(
-    tclass: Any, nominal: NominalJaw, meas: MeasuredJaw
+    tclass: ToleranceClass, nominal: NominalJaw, meas: MeasuredJaw
 ) -> tuple[Design | None, str]:
     """Design with the measured jaw (endpoints projected on the nominal lines), or a reason."""
     segs = np.array(nominal.segments, dtype=np.float64)
@@ -349,7 +362,9 @@ def _measured_design(
     jaws: dict[str, JawSpec] = {}
     for s in ("right", "left"):
         pl = resolve_plate(base, s)
-        spec = PlateSpec(pl.x_front, pl.thickness, pl.z_lo, pl.z_hi, pl.depth)
+        spec = PlateSpec(
+            x_front=pl.x_front, thickness=pl.thickness, z_lo=pl.z_lo, z_hi=pl.z_hi, depth=pl.depth
+        )
         src = segs if s == nominal.side else np.asarray(getattr(base, s).segments)
         jaws[s] = JawSpec(side=s, segments=src, plate=spec)
     d = Design(
@@ -364,14 +379,22 @@ def _measured_design(
 
 
 def _admissibility(
-    tclass: Any, nominal: NominalJaw, meas: MeasuredJaw, tol: Tolerances
+    tclass: ToleranceClass, nominal: NominalJaw, meas: MeasuredJaw, tol: Tolerances
 ) -> tuple[Characteristic, bool | None, dict[str, Any] | None]:
     name = "admissibility"
     design, why = _measured_design(tclass, nominal, meas)
     if design is None:
         return (
             Characteristic(
-                name, "admissibility", "jaw", None, 1.0, None, 0.0, Decision.INCONCLUSIVE, why
+                name=name,
+                kind=CharacteristicKind.ADMISSIBILITY,
+                feature="jaw",
+                value=None,
+                lower=1.0,
+                upper=None,
+                U=0.0,
+                decision=Decision.INCONCLUSIVE,
+                reason=why,
             ),
             None,
             None,
@@ -410,7 +433,15 @@ def _admissibility(
     dec = Decision.CONFORM if ok else Decision.NONCONFORM
     return (
         Characteristic(
-            name, "admissibility", "jaw", 1.0 if ok else 0.0, 1.0, None, 0.0, dec, reason
+            name=name,
+            kind=CharacteristicKind.ADMISSIBILITY,
+            feature="jaw",
+            value=1.0 if ok else 0.0,
+            lower=1.0,
+            upper=None,
+            U=0.0,
+            decision=dec,
+            reason=reason,
         ),
         ok,
         doc,
@@ -419,7 +450,7 @@ def _admissibility(
 
 def inspect_scan(
     scan: str | Path | ScanCloud,
-    tclass: Any,
+    tclass: ToleranceClass,
     side: Side,
     *,
     options: InspectOptions | None = None,
@@ -468,7 +499,7 @@ def inspect_scan(
         alignment=meas.alignment,
         points_used=meas.points_used,
         n_points=meas.n_points,
-        class_revision=str(getattr(tclass, "revision", "")),
+        class_revision=str(tclass.revision),
         datum=meas.datum,
         notes=tuple(notes),
         timings=tm,

@@ -289,7 +289,13 @@ def match_profile(
             cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
     cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
     if coarse_only:
-        return ProfileMatch(cands[0][3], cands[0][4], cands[0][0], float("nan"), cands[0][0])
+        return ProfileMatch(
+            M=cands[0][3],
+            c=cands[0][4],
+            inlier_fraction=cands[0][0],
+            rms=float("nan"),
+            coarse_fraction=cands[0][0],
+        )
     pre = []
     for i, (frac0, _, _, M, c) in enumerate(cands[:4]):
         if frac0 <= 0.0:
@@ -308,7 +314,9 @@ def match_profile(
         frac = float(inl.mean())
         rms = float(np.sqrt(np.mean(d[inl] ** 2))) if inl.any() else float("inf")
         if best is None or (frac, -rms) > (best.inlier_fraction, -best.rms):
-            best = ProfileMatch(M, c, frac, rms, cands[0][0])
+            best = ProfileMatch(
+                M=M, c=c, inlier_fraction=frac, rms=rms, coarse_fraction=cands[0][0]
+            )
     if best is None:
         raise AlignmentError("the scan's profile matches the nominal jaw nowhere")
     return best

@@ -72,7 +72,17 @@ def _line_of(p: Array, q: Array) -> LineFit:
         e = -e
     c = 0.5 * (p + q)
     half = float(np.hypot(d[0], d[1])) / 2
-    return LineFit(c, e, np.array([-e[1], e[0]]), 1000, 0.0, -half, half, half / np.sqrt(3), 0.0)
+    return LineFit(
+        centroid=c,
+        direction=e,
+        normal=np.array([-e[1], e[0]]),
+        n_points=1000,
+        rms=0.0,
+        t_min=-half,
+        t_max=half,
+        spread=half / np.sqrt(3),
+        peak=0.0,
+    )
 
 
 def synth_jaw(
@@ -124,7 +134,14 @@ def synth_jaw(
                 into = nominal.direction(k) * (1.0 if end == 0 else -1.0)
                 lambdas[lab] = float((w - nominal.segments[k, end]) @ into)
     return SynthJaw(
-        nominal, float(lam), segs, poly, _edge_labels(poly, nominal, segs), verts, lambdas, offs
+        nominal=nominal,
+        lam=float(lam),
+        segments=segs,
+        polygon=poly,
+        labels=_edge_labels(poly, nominal, segs),
+        vertices=verts,
+        lambdas=lambdas,
+        offsets=offs,
     )
 
 
