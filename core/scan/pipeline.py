@@ -26,6 +26,7 @@ import numpy as np
 from core.errors import AlignmentError, ScanSideError
 from core.mechanics.design import Design, JawSpec, PlateSpec
 from core.scan.cloud import voxel_cloud
+from core.scan.disposition import dispose
 from core.scan.fitting import LineFit
 from core.scan.formats import ScanCloud, check_scan_extent, read_scan
 from core.scan.judgement import (
@@ -267,8 +268,8 @@ class InspectionResult:
     profile_xz: np.ndarray
 
     def to_dict(self) -> dict[str, Any]:
-        """The JSON of issue 4 (W frame, mm), plus provenance."""
-        return {
+        """The JSON of issue 4 (W frame, mm), plus provenance; ``disposition`` on a FAIL."""
+        out: dict[str, Any] = {
             "verdict": self.verdict,
             "side": self.side,
             "segments": [s.to_dict() for s in self.segments],
@@ -282,6 +283,10 @@ class InspectionResult:
             "datum": self.datum,
             "notes": list(self.notes),
         }
+        disposition = dispose(out, self.nominal) if self.verdict == "fail" else None
+        if disposition is not None:
+            out["disposition"] = disposition.to_dict()
+        return out
 
     def overlay_data(
         self, tclass: ToleranceClass | None = None, max_points: int = 4000
