@@ -21,11 +21,15 @@ None and the FC + length bound is reported as ``lambda_fc_length_diagnostic`` on
 
 The class file (``to_dict``) is format ``jawqc.tolerance-class/1``; its ``revision`` is
 the sha256 of the canonical JSON (sorted keys, no whitespace, UTF-8, no NaN) of every
-other field. ``from_dict`` verifies it.
+other field except the optional labels ``part_name`` and ``design_name``: they name the class
+for reports, are not inputs of Problem (2) and do not change what an inspection is judged
+against, so labelling or renaming keeps the revision (docs/decisions.md). ``from_dict``
+verifies the revision; files without the labels read as before.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import json
 import math
@@ -46,6 +50,7 @@ from core.typed import Side, Vec2, readonly
 
 __all__ = [
     "CLASS_FORMAT",
+    "LABEL_KEYS",
     "ClassSegment",
     "ToleranceClass",
     "canonical_json",
@@ -253,9 +258,14 @@ def canonical_json(doc: Any) -> str:
     )
 
 
+#: Optional keys of the class file that label it and are not hashed into the revision.
+LABEL_KEYS = ("part_name", "design_name")
+
+
 def class_revision(content: Mapping[str, Any]) -> str:
-    """sha256 hex of the canonical JSON of the class content (every field but ``revision``)."""
-    body = {k: v for k, v in content.items() if k != "revision"}
+    """sha256 hex of the canonical JSON of the class content (every field but ``revision``
+    and the labels ``part_name``, ``design_name``)."""
+    body = {k: v for k, v in content.items() if k != "revision" and k not in LABEL_KEYS}
     return hashlib.sha256(canonical_json(body).encode("utf-8")).hexdigest()
 
 
@@ -295,6 +305,8 @@ class ToleranceClass:
         Problem (1) on J_max.
     revision : str
         sha256 hex of the canonical JSON of the class content.
+    part_name, design_name : str | None
+        Labels for reports (``jawqc tolerance --part-name --design-name``); not hashed.
     """
 
     design: Design
@@ -314,6 +326,8 @@ class ToleranceClass:
     tau_lambda: float
     check: AdmissibilityResult
     revision: str = field(default="")
+    part_name: str | None = None
+    design_name: str | None = None
 
     @property
     def admissible(self) -> bool:
@@ -347,10 +361,23 @@ class ToleranceClass:
         }
 
     def to_dict(self) -> dict[str, Any]:
-        """The class file: ``content()`` plus ``"revision"``."""
+        """The class file: ``content()`` plus ``"revision"`` and the labels that are set."""
         out = self.content()
         out["revision"] = self.revision
+        for key in LABEL_KEYS:
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
         return out
+
+    def labelled(
+        self, *, part_name: str | None = None, design_name: str | None = None
+    ) -> ToleranceClass:
+        """The same class (same revision) with the report labels set (None keeps a label)."""
+        return dataclasses.replace(
+            self,
+            part_name=self.part_name if part_name is None else part_name,
+            design_name=self.design_name if design_name is None else design_name,
+        )
 
     @classmethod
     def from_dict(
@@ -378,7 +405,10 @@ class ToleranceClass:
                 f"format must be {CLASS_FORMAT!r}, got {doc.get('format')!r}", "/format"
             )
         expected = set(_EMPTY_KEYS)
-        keys = set(doc)
+        keys = set(doc) - set(LABEL_KEYS)
+        for key in LABEL_KEYS:
+            if key in doc and not (isinstance(doc[key], str) and doc[key].strip()):
+                raise ClassFileError(f"{key} must be a non-empty string", f"/{key}")
         if keys != expected:
             extra, missing = sorted(keys - expected), sorted(expected - keys)
             raise ClassFileError(f"unknown keys {extra}, missing keys {missing}")
@@ -419,6 +449,8 @@ class ToleranceClass:
                 tau_lambda=float(doc["tau_lambda"]),
                 check=check,
                 revision=str(doc["revision"]),
+                part_name=doc.get("part_name"),
+                design_name=doc.get("design_name"),
             )
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ClassFileError(f"malformed class content: {exc!r}") from None

@@ -1,4 +1,5 @@
-"""``jawqc tolerance DESIGN.json [-o CLASS.json] [--format json|text] [--svg DIR]``.
+"""``jawqc tolerance DESIGN.json [-o CLASS.json] [--format json|text] [--svg DIR]
+[--part-name NAME] [--design-name NAME]``.
 
 Problem (2) (MECHANICS.md §10): the tolerance class [J_min, J_max] of a design. Exit 0 on a
 completed computation (also when J_max is not admissible: lambda_max is then null), 2 with one
@@ -31,6 +32,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--t-profile", type=float, default=0.10, help="line-profile zone width, mm")
     parser.add_argument(
         "--scanner-sigma", type=float, default=None, help="scanner 1-sigma accuracy, mm"
+    )
+    parser.add_argument(
+        "--part-name", default=None, help="part name printed on reports (not in the revision)"
+    )
+    parser.add_argument(
+        "--design-name", default=None, help="design name printed on reports (not in the revision)"
     )
 
 
@@ -99,6 +106,8 @@ def text_report(tclass: Any) -> str:
         f"scanner sigma {tclass.scanner_sigma} mm"
     )
     lines.append(f"revision: {tclass.revision}")
+    if tclass.part_name or tclass.design_name:
+        lines.append(f"part: {tclass.part_name or '-'}, design: {tclass.design_name or '-'}")
     return "\n".join(lines) + "\n"
 
 
@@ -123,6 +132,10 @@ def run(args: argparse.Namespace) -> int:
         return cli_error(f"{args.design}: {exc}")
     except JawqcError as exc:
         return cli_error(exc, 1)
+    for flag, name in (("--part-name", args.part_name), ("--design-name", args.design_name)):
+        if name is not None and not name.strip():
+            return cli_error(f"{flag} must not be empty")
+    tclass = tclass.labelled(part_name=args.part_name, design_name=args.design_name)
     if args.output:
         out = Path(args.output)
         if not out.parent.is_dir():

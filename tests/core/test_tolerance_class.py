@@ -266,3 +266,25 @@ def test_lambda_max_scales_with_the_design(s: float, seed_class: ToleranceClass)
     assert tc.lambda_max is not None and seed_class.lambda_max is not None
     assert tc.lambda_max == pytest.approx(s * seed_class.lambda_max, rel=1e-9)
     assert tc.j_min_check is not None and tc.j_min_check["admissible"] is True
+
+
+def test_part_and_design_names_label_the_file_without_changing_the_revision(
+    seed_class: ToleranceClass,
+) -> None:
+    named = seed_class.labelled(part_name="gear blank 7", design_name="seed J_max rev B")
+    doc = named.to_dict()
+    assert (doc["part_name"], doc["design_name"]) == ("gear blank 7", "seed J_max rev B")
+    # the labels are not inputs of Problem (2): the same content keeps its revision
+    assert named.revision == seed_class.revision == class_revision(doc)
+    back = ToleranceClass.from_dict(json.dumps(doc))
+    assert (back.part_name, back.design_name) == ("gear blank 7", "seed J_max rev B")
+    assert back.to_dict() == doc
+    # an old class file (no labels) still loads, with no names
+    old = seed_class.to_dict()
+    assert "part_name" not in old and ToleranceClass.from_dict(old).part_name is None
+
+
+def test_a_label_that_is_not_a_string_is_rejected(seed_class: ToleranceClass) -> None:
+    doc = seed_class.to_dict() | {"part_name": 7}
+    with pytest.raises(ClassFileError, match="part_name must be a non-empty string"):
+        ToleranceClass.from_dict(doc)

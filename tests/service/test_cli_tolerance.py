@@ -119,3 +119,18 @@ def test_console_entry_in_a_subprocess(tmp_path: Path) -> None:
     )
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["binding"] == "LENGTH(R1)"
+
+
+def test_part_and_design_names_go_into_the_class_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plain, named = tmp_path / "plain.json", tmp_path / "named.json"
+    assert main(["tolerance", str(SEED), "-o", str(plain)]) == 0
+    args = ["--part-name", "seed part", "--design-name", "seed J_max"]
+    assert main(["tolerance", str(SEED), "-o", str(named), *args]) == 0
+    capsys.readouterr()
+    a, b = ToleranceClass.from_dict(plain.read_text()), ToleranceClass.from_dict(named.read_text())
+    assert (b.part_name, b.design_name) == ("seed part", "seed J_max")
+    assert a.part_name is None and a.revision == b.revision  # labels are not in the revision
+    assert main(["tolerance", str(SEED), "--part-name", " "]) == 2
+    assert "--part-name must not be empty" in capsys.readouterr().err
