@@ -9,9 +9,10 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     JAWQC_HOST=0.0.0.0 \
     JAWQC_PORT=8000
 
-# Open3D (even headless) loads libGL/libEGL, OpenMP and libusb when imported.
+# Open3D (even headless) loads libGL/libEGL, OpenMP and libusb when imported; poppler-utils
+# (pdftotext, pdfinfo) lets an operator check a PDF report's text inside the container.
 RUN apt-get update \
- && apt-get install -y --no-install-recommends libgl1 libegl1 libgomp1 libusb-1.0-0 \
+ && apt-get install -y --no-install-recommends libgl1 libegl1 libgomp1 libusb-1.0-0 poppler-utils \
  && rm -rf /var/lib/apt/lists/*
 
 WORKDIR /app

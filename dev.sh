@@ -82,8 +82,9 @@ case "$cmd" in
         exec "$VENV/bin/jawqc" serve "$@" ;;
     test)
         setup
-        # the operator-page browser test drives Debian's Chromium (never a downloaded browser)
-        apt_install chromium
+        # the operator-page browser test drives Debian's Chromium (never a downloaded browser);
+        # the report tests read PDF text with poppler's pdftotext
+        apt_install chromium poppler-utils
         "$VENV/bin/ruff" check core service tests benchmarks tools
         "$VENV/bin/ruff" format --check core service tests benchmarks tools
         "$VENV/bin/mypy" core

@@ -1256,6 +1256,165 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}/report.pdf:
+    get:
+      tags:
+      - inspections
+      summary: Get Report Pdf
+      description: The inspection's report as one-page A4 report with sign-off block (PDF) (409 until
+        the inspection is completed).
+      operationId: inspections-get_report_pdf
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: one-page A4 report with sign-off block (PDF)
+          content:
+            application/pdf: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}/report.csv:
+    get:
+      tags:
+      - inspections
+      summary: Get Report Csv
+      description: The inspection's report as one row per characteristic (CSV, docs/formats.md) (409 until
+        the inspection is completed).
+      operationId: inspections-get_report_csv
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: one row per characteristic (CSV, docs/formats.md)
+          content:
+            text/csv: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/inspections/{inspection_id}/report.qif:
+    get:
+      tags:
+      - inspections
+      summary: Get Report Qif
+      description: The inspection's report as QIF 3.0 Results document (ISO 23952), valid against the
+        official schema (409 until the inspection is completed).
+      operationId: inspections-get_report_qif
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: inspection_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Inspection Id
+      responses:
+        '200':
+          description: QIF 3.0 Results document (ISO 23952), valid against the official schema
+          content:
+            application/xml: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/jobs/{job_id}:
     get:
       tags:

@@ -4,7 +4,18 @@ from __future__ import annotations
 
 from fastapi import APIRouter
 
-from service.api import admissibility, classes, designs, health, inspections, jobs, keys, parts, web
+from service.api import (
+    admissibility,
+    classes,
+    designs,
+    health,
+    inspections,
+    jobs,
+    keys,
+    parts,
+    reports,
+    web,
+)
 
 __all__ = ["api_router", "root_router"]
 
@@ -19,6 +30,7 @@ for _r in (
     classes.router,
     admissibility.router,
     inspections.router,
+    reports.router,
     jobs.router,
     keys.router,
 ):

@@ -33,6 +33,7 @@ from service.storage.models import (
 __all__ = [
     "InvalidCursor",
     "Page",
+    "ReportRows",
     "add_scan",
     "authenticate",
     "count_api_keys",
@@ -55,6 +56,7 @@ __all__ = [
     "list_inspections",
     "list_parts",
     "new_id",
+    "report_rows",
     "revoke_api_key",
     "store_class",
 ]
@@ -355,3 +357,30 @@ def list_inspections(
 
 def job_for_inspection(*, session: Session, inspection_id: str) -> JobRow | None:
     return session.scalar(select(JobRow).where(JobRow.inspection_id == inspection_id))
+
+
+# --- per-inspection reports -----------------------------------------------------------------
+
+
+@dataclass(slots=True)
+class ReportRows:
+    """An inspection with the class it was judged against and that class's design and part
+    (the part and design names a report prints come from these records)."""
+
+    inspection: InspectionRow
+    tolerance_class: ToleranceClassRow
+    design: DesignRow | None
+    part: PartRow | None
+
+
+def report_rows(*, session: Session, inspection_id: str) -> ReportRows | None:
+    """The rows a per-inspection report needs (None when there is no such inspection)."""
+    row = session.get(InspectionRow, inspection_id)
+    if row is None:
+        return None
+    tclass = session.get(ToleranceClassRow, row.class_revision)
+    if tclass is None:  # the foreign key makes this impossible; say so rather than guess
+        raise LookupError(f"inspection {inspection_id} references a missing class")
+    design = session.get(DesignRow, tclass.design_id)
+    part = None if design is None else session.get(PartRow, design.part_id)
+    return ReportRows(row, tclass, design, part)
