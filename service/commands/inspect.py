@@ -3,7 +3,8 @@
 Exit 0 whenever a verdict was reached (pass, fail or inconclusive, including characteristics
 that could not be measured); 2 with one line ``jawqc: error: ...`` when the scan or the class
 file cannot be read (unreadable, truncated, NaN, wrong units, other jaw side, ...); 1 when the
-scan cannot be aligned at all or on any other failure.
+scan cannot be aligned at all or on any other failure. ``--format pdf|csv|qif`` and ``-o``:
+:mod:`service.commands.report_output`.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from service.commands._common import cli_error
+from service.commands.report_output import REPORT_NAMES, add_report_arguments, write_output
 
 __all__ = ["add_arguments", "run", "text_report"]
 
@@ -32,7 +34,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--side", required=True, choices=("left", "right"), help="which jaw was scanned"
     )
-    parser.add_argument("--format", choices=("json", "text"), default="json", help="stdout format")
+    parser.add_argument(
+        "--format",
+        choices=("json", "text", *REPORT_NAMES),
+        default="json",
+        help="json or text, or a report: pdf (the A4 page to sign), csv, qif (QIF 3 Results)",
+    )
+    add_report_arguments(parser)
     parser.add_argument(
         "--svg", metavar="PATH", help="write the overlay picture (.svg, or .png by extension)"
     )
@@ -111,6 +119,8 @@ def run(args: argparse.Namespace) -> int:
             write_overlay(data, args.svg)
         if args.png:
             write_overlay(data, Path(args.png).with_suffix(".png"))
+    if args.format in REPORT_NAMES or args.output:
+        return write_output(args, result, tclass, text=text_report)
     if args.format == "json":
         sys.stdout.write(json.dumps(doc, indent=2) + "\n")
     else:
