@@ -117,6 +117,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - parts
@@ -168,6 +174,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/parts/{part_id}:
     get:
       tags:
@@ -211,6 +223,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -278,6 +296,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
         '200':
           description: The same design was already stored
     get:
@@ -339,6 +363,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/designs/{design_id}:
     get:
       tags:
@@ -382,6 +412,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -445,6 +481,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -518,6 +560,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}:
     get:
       tags:
@@ -561,6 +609,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -611,6 +665,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}/figure.svg:
     get:
       tags:
@@ -653,6 +713,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -715,6 +781,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -875,6 +947,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1111,6 +1189,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}:
     get:
       tags:
@@ -1158,6 +1242,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}/scan:
     get:
       tags:
@@ -1200,6 +1290,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1252,6 +1348,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1309,6 +1411,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}/report.csv:
     get:
       tags:
@@ -1358,6 +1466,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1415,6 +1529,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/jobs/{job_id}:
     get:
       tags:
@@ -1460,6 +1580,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1525,6 +1651,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/api-keys:
     post:
       tags:
@@ -1573,6 +1705,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:
@@ -1628,6 +1766,12 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/api-keys/{key_id}:
     delete:
       tags:
@@ -1635,7 +1779,7 @@ paths:
       summary: Revoke Api Key
       description: 'Revoke a key (it stays listed with ``revoked_at``). Other server processes stop
 
-        accepting it within their 5 s key cache.'
+        accepting it within their key cache time (``JAWQC_AUTH_CACHE_SECONDS``, at most 1 s).'
       operationId: api-keys-revoke_api_key
       security:
       - APIKeyHeader: []
@@ -1674,6 +1818,12 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '422':
           description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
           content:
             application/problem+json:
               schema:

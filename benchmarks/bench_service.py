@@ -52,6 +52,10 @@ def _start(data: Path, port: int, workers: int, log: Path) -> subprocess.Popen[b
         "JAWQC_DATA_DIR": str(data),
         "JAWQC_PORT": str(port),
         "JAWQC_LOG_LEVEL": "WARNING",
+        # one key from one address: raise the rates so the load is measured, not refused
+        # (bursts and leases stay at their defaults, so the limiter still runs as deployed)
+        "JAWQC_RATE_LIMIT_KEY_PER_SECOND": "1000000",
+        "JAWQC_RATE_LIMIT_CLIENT_PER_SECOND": "1000000",
     }
     env.pop("JAWQC_DATABASE_URL", None)
     with open(log, "wb") as out:

@@ -70,11 +70,18 @@ class Principal:
 
 
 class AuthCache:
-    """Verified keys of this process for ``ttl`` seconds, keyed by the key's SHA-256."""
+    """Verified keys of this process for ``ttl`` seconds, keyed by the key's SHA-256.
 
-    def __init__(self, ttl: float = 5.0, size: int = 1024) -> None:
-        self.ttl, self.size = ttl, size
+    It also remembers, for ``seen_ttl`` seconds, which keys were verified at all: such a key
+    is still looked up again after ``ttl`` (so a revocation counts), but it is exempt from
+    the refusal of a client whose failed-authentication bucket is empty, so a station
+    sharing an address with a misbehaving client keeps working (service/deps.py).
+    """
+
+    def __init__(self, ttl: float = 0.5, size: int = 1024, seen_ttl: float = 3600.0) -> None:
+        self.ttl, self.size, self.seen_ttl = ttl, size, seen_ttl
         self._items: dict[str, tuple[float, Principal]] = {}
+        self._seen: dict[str, float] = {}
         self._lock = threading.Lock()
 
     def get(self, key: str) -> Principal | None:
@@ -86,12 +93,24 @@ class AuthCache:
                 return None
             return hit[1]
 
+    def recently_verified(self, key: str) -> bool:
+        """True when this process verified ``key`` within ``seen_ttl`` seconds."""
+        h = hash_key(key)
+        with self._lock:
+            return self._seen.get(h, 0.0) >= time.monotonic()
+
     def put(self, key: str, principal: Principal) -> None:
+        h = hash_key(key)
+        now = time.monotonic()
         with self._lock:
             if len(self._items) >= self.size:
                 self._items.clear()
-            self._items[hash_key(key)] = (time.monotonic() + self.ttl, principal)
+            if len(self._seen) >= 16 * self.size:
+                self._seen.clear()
+            self._items[h] = (now + self.ttl, principal)
+            self._seen[h] = now + self.seen_ttl
 
     def clear(self) -> None:
+        """Forget the verified keys (after a revocation); the seen set stays."""
         with self._lock:
             self._items.clear()

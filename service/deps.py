@@ -1,4 +1,5 @@
-"""FastAPI dependencies as ``Annotated`` aliases: settings, session, blobs, current key, roles."""
+"""FastAPI dependencies as ``Annotated`` aliases: settings, session, blobs, current key (with
+its rate limits), roles."""
 
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from sqlalchemy.orm import Session
 
 from service.auth import Principal, Role, role_at_least
 from service.problems import ProblemError
+from service.ratelimit import client_address, rate_limited
 from service.runtime import Runtime
 from service.settings import Settings
 from service.storage import repo
@@ -65,34 +67,60 @@ async def get_current_key(
     x_api_key: Annotated[str | None, Security(_api_key_header)],
     bearer: Annotated[HTTPAuthorizationCredentials | None, Security(_bearer)],
 ) -> Principal:
-    """The authenticated key (401 problem when missing or unknown).
+    """The authenticated key (401 problem when missing or unknown, 429 when rate-limited).
 
-    Verified keys are cached in the process for ``AuthCache.ttl`` seconds (a revocation
-    is effective at once in the revoking process, within the TTL in the others); a miss
-    looks the key up in a worker thread, never on the event loop.
+    Verified keys are cached in the process for ``JAWQC_AUTH_CACHE_SECONDS`` (a revocation
+    is effective at once in the revoking process, within that time in the others); a miss
+    looks the key up in a worker thread, never on the event loop. Failed authentications
+    spend the client's ``auth`` bucket: once it is empty the client gets 429 without a
+    lookup (so guessing learns nothing), except with a key this process verified within the
+    last hour (``AuthCache.recently_verified``: still looked up, so a revocation counts). A
+    verified key then spends its ``key`` bucket (service/ratelimit.py).
     """
+    limits, limiter = rt.limits, rt.limiter
     presented = x_api_key or (bearer.credentials if bearer is not None else None)
+    principal = rt.auth_cache.get(presented) if presented else None
+    if principal is None:
+        client = client_address(request.scope)
+        known = presented is not None and rt.auth_cache.recently_verified(presented)
+        if (
+            limits.auth is not None
+            and not known
+            and (refused := limiter.blocked(limits.auth, client))
+        ):
+            raise rate_limited(limits.auth, refused)
+        if presented:
+            principal = await run_in_threadpool(_lookup, rt, presented)
+        if principal is None:
+            if limits.auth is not None:
+                decision = await limiter.hit(limits.auth, client)
+                if not decision.allowed:
+                    raise rate_limited(limits.auth, decision)
+            raise _unauthenticated(bool(presented))
+    request.state.api_key_id = principal.id
+    if limits.key is not None:
+        decision = await limiter.hit(limits.key, principal.id)
+        if not decision.allowed:
+            raise rate_limited(limits.key, decision)
+    return principal
+
+
+def _unauthenticated(presented: bool) -> ProblemError:
     if not presented:
-        raise ProblemError(
+        return ProblemError(
             401,
             "unauthenticated",
             "Authentication required",
             "send an API key as 'X-API-Key: <key>' or 'Authorization: Bearer <key>'",
             headers={"WWW-Authenticate": 'Bearer realm="jawqc"'},
         )
-    principal = rt.auth_cache.get(presented)
-    if principal is None:
-        principal = await run_in_threadpool(_lookup, rt, presented)
-    if principal is None:
-        raise ProblemError(
-            401,
-            "unauthenticated",
-            "Authentication required",
-            "unknown or revoked API key",
-            headers={"WWW-Authenticate": 'Bearer realm="jawqc", error="invalid_token"'},
-        )
-    request.state.api_key_id = principal.id
-    return principal
+    return ProblemError(
+        401,
+        "unauthenticated",
+        "Authentication required",
+        "unknown or revoked API key",
+        headers={"WWW-Authenticate": 'Bearer realm="jawqc", error="invalid_token"'},
+    )
 
 
 def _lookup(rt: Runtime, presented: str) -> Principal | None:

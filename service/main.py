@@ -82,7 +82,12 @@ def create_app(settings: Settings | None = None) -> FastAPI:
     install_handlers(app)
 
     app.add_middleware(
-        RequestContextMiddleware, metrics=runtime.metrics, max_json_bytes=settings.max_json_bytes
+        RequestContextMiddleware,
+        metrics=runtime.metrics,
+        max_json_bytes=settings.max_json_bytes,
+        max_upload_bytes=settings.max_upload_bytes,
+        limiter=runtime.limiter,
+        client_limit=runtime.limits.client,
     )
 
     app.include_router(root_router)

@@ -2,7 +2,8 @@
 
 Exposed at ``/metrics``: request count and latency per route template, inspections by
 verdict (``rejected`` for accepted scans that failed), job queue depth (read from the
-job table at scrape time, so it is correct across processes), and fit duration.
+job table at scrape time, so it is correct across processes), fit duration, and requests
+refused by the rate limits (service/ratelimit.py).
 """
 
 from __future__ import annotations
@@ -61,6 +62,19 @@ class Metrics:
             registry=self.registry,
         )
         self.in_flight = Gauge("jawqc_http_in_flight", "Requests in flight", registry=self.registry)
+        self.rate_limited = Counter(
+            "jawqc_rate_limited",
+            "Requests refused with 429 by limit (key, client, auth = failed authentications)",
+            ["limit"],
+            registry=self.registry,
+        )
+        for limit in ("key", "client", "auth"):
+            self.rate_limited.labels(limit)
+        self.rate_limit_store_errors = Counter(
+            "jawqc_rate_limit_store_errors",
+            "Shared rate-limit store calls that failed (this process fell back to local buckets)",
+            registry=self.registry,
+        )
 
     def watch_queue(self, depth: Callable[[], dict[str, int]]) -> None:
         self.registry.register(_QueueCollector(depth))

@@ -1,4 +1,4 @@
-"""Pure-ASGI request middleware: request id, JSON body cap, metrics and the access log line."""
+"""Pure-ASGI request middleware: request id, client rate limit, body caps, metrics, access log."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from service.logs import request_id_var
 from service.metrics import Metrics
 from service.problems import PROBLEM_MEDIA_TYPE, ProblemError
+from service.ratelimit import Policy, RateLimiter, client_address, rate_limited
 
 __all__ = ["RequestContextMiddleware"]
 
@@ -21,15 +22,38 @@ _access = logging.getLogger("jawqc.access")
 _RID = re.compile(r"^[A-Za-z0-9._:-]{1,128}$")
 
 
-class RequestContextMiddleware:
-    """Give each request an id (``X-Request-ID``, echoed), refuse oversized JSON bodies with
-    413 (uploads have their own cap), count and time it per route template, and log one
-    structured line."""
+#: operations endpoints are never rate-limited (probes and scrapes must always answer)
+_UNLIMITED = frozenset({"/healthz", "/readyz", "/metrics"})
 
-    def __init__(self, app: ASGIApp, *, metrics: Metrics, max_json_bytes: int) -> None:
+
+class RequestContextMiddleware:
+    """Give each request an id (``X-Request-ID``, echoed), apply the per-client rate limit
+    (429), cap request bodies (413), count and time each request per route template, and log
+    one structured line.
+
+    The body cap is ``max_upload_bytes`` for the scan upload and ``max_json_bytes`` for every
+    other route. A ``Content-Length`` above it is refused before the app runs; otherwise the
+    bytes are counted as the app reads them (chunked bodies included), and the moment the
+    count passes the cap the 413 is sent, the app sees ``http.disconnect`` and anything it
+    sends afterwards is dropped.
+    """
+
+    def __init__(
+        self,
+        app: ASGIApp,
+        *,
+        metrics: Metrics,
+        max_json_bytes: int,
+        max_upload_bytes: int | None = None,
+        limiter: RateLimiter | None = None,
+        client_limit: Policy | None = None,
+    ) -> None:
         self.app = app
         self.metrics = metrics
         self.max_json_bytes = max_json_bytes
+        self.max_upload_bytes = max_upload_bytes or max_json_bytes
+        self.limiter = limiter
+        self.client_limit = client_limit if limiter is not None else None
 
     async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
         if scope["type"] != "http":
@@ -42,25 +66,60 @@ class RequestContextMiddleware:
         path, method = scope["path"], scope["method"]
         raw_rid = rid.encode()
         status = 500
+        started = False
+        answered = False  # this middleware sent the response; the app's messages are dropped
+        is_upload = path == "/v1/inspections" and method == "POST"
+        cap = self.max_upload_bytes if is_upload else self.max_json_bytes
+        seen = 0
 
         async def send_wrapper(message: Message) -> None:
-            nonlocal status
+            nonlocal status, started
             if message["type"] == "http.response.start":
                 status = int(message["status"])
+                started = True
                 message.setdefault("headers", [])
                 message["headers"] = [*message["headers"], (b"x-request-id", raw_rid)]
             await send(message)
 
+        async def app_send(message: Message) -> None:
+            if not answered:
+                await send_wrapper(message)
+
+        async def counting_receive() -> Message:
+            nonlocal seen, answered
+            if answered:
+                return {"type": "http.disconnect"}
+            message = await receive()
+            if message["type"] == "http.request":
+                seen += len(message.get("body", b""))
+                if seen > cap:
+                    if not started:
+                        await self._problem(_too_large(cap, is_upload), path, rid, send_wrapper)
+                    answered = True
+                    return {"type": "http.disconnect"}
+            return message
+
         length = headers.get("content-length", "")
-        is_upload = path == "/v1/inspections" and method == "POST"
         token = request_id_var.set(rid)
         t0 = time.perf_counter()
         self.metrics.in_flight.inc()
         try:
-            if not is_upload and length.isdigit() and int(length) > self.max_json_bytes:
-                await self._too_large(path, rid, send_wrapper)
+            refusal = None
+            if self.client_limit is not None and path not in _UNLIMITED:
+                assert self.limiter is not None
+                decision = await self.limiter.hit(self.client_limit, client_address(scope))
+                if not decision.allowed:
+                    refusal = rate_limited(self.client_limit, decision)
+            if refusal is None and length.isdigit() and int(length) > cap:
+                refusal = _too_large(cap, is_upload)
+            if refusal is not None:
+                await self._problem(refusal, path, rid, send_wrapper)
             else:
-                await self.app(scope, receive, send_wrapper)
+                try:
+                    await self.app(scope, counting_receive, app_send)
+                except Exception:
+                    if not answered:
+                        raise  # after our 413 the app's reaction to the disconnect is noise
         finally:
             dt = time.perf_counter() - t0
             self.metrics.in_flight.dec()
@@ -87,24 +146,29 @@ class RequestContextMiddleware:
             )
             request_id_var.reset(token)
 
-    async def _too_large(self, path: str, rid: str, send: Send) -> None:
-        cap = self.max_json_bytes
-        err = ProblemError(
-            413,
-            "payload-too-large",
-            "Payload too large",
-            f"request bodies are limited to {cap} bytes",
-            limit=cap,
-        )
+    @staticmethod
+    async def _problem(err: ProblemError, path: str, rid: str, send: Send) -> None:
+        """Answer ``err`` as problem+json; the connection is closed afterwards (the rest of
+        the body is never read)."""
         body = json.dumps(err.to_dict(instance=path) | {"request_id": rid}).encode()
-        await send(
-            {
-                "type": "http.response.start",
-                "status": 413,
-                "headers": [
-                    (b"content-type", PROBLEM_MEDIA_TYPE.encode()),
-                    (b"content-length", str(len(body)).encode()),
-                ],
-            }
-        )
+        headers = [
+            (b"content-type", PROBLEM_MEDIA_TYPE.encode()),
+            (b"content-length", str(len(body)).encode()),
+            (b"connection", b"close"),
+        ]
+        headers += [
+            (k.lower().encode("latin-1"), v.encode("latin-1")) for k, v in err.headers.items()
+        ]
+        await send({"type": "http.response.start", "status": err.status, "headers": headers})
         await send({"type": "http.response.body", "body": body})
+
+
+def _too_large(cap: int, upload: bool) -> ProblemError:
+    what = "uploads" if upload else "request bodies"
+    return ProblemError(
+        413,
+        "payload-too-large",
+        "Payload too large",
+        f"{what} are limited to {cap} bytes",
+        limit=cap,
+    )

@@ -1,4 +1,4 @@
-"""The per-app runtime: settings, database, blob store, metrics, job pool.
+"""The per-app runtime: settings, database, blob store, metrics, rate limiter, job pool.
 
 Built by ``create_app(settings)`` (no I/O); :meth:`Runtime.start` migrates the
 database, seeds it, and starts the job threads; :meth:`Runtime.stop` ends them.
@@ -14,6 +14,7 @@ from service.auth import AuthCache
 from service.jobs import queue
 from service.jobs.worker import LeaseRegistry, WorkerPool
 from service.metrics import Metrics
+from service.ratelimit import RateLimiter, RateLimits, build_store
 from service.settings import Settings
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
@@ -42,7 +43,9 @@ class Runtime:
             settings_json=settings.model_dump_json(),
         )
         self.bootstrap_key: str | None = None
-        self.auth_cache = AuthCache()
+        self.auth_cache = AuthCache(ttl=settings.auth_cache_seconds)
+        self.limits = RateLimits.from_settings(settings)
+        self.limiter = RateLimiter(build_store(settings, self.db), metrics=self.metrics)
         self._celery: Any = None
         self.metrics.watch_queue(self._depth)
 
@@ -98,4 +101,5 @@ class Runtime:
             self._celery.close()
         self.pool.stop()
         self.leases.stop()
+        self.limiter.close()
         self.db.dispose()

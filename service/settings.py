@@ -64,6 +64,35 @@ class Settings(BaseSettings):
         "jawqc", min_length=1, max_length=100, description="Celery queue name."
     )
 
+    redis_url: str | None = Field(
+        None,
+        description="Redis for the shared rate-limit buckets; unset = the broker when it is "
+        "redis://, else the database.",
+    )
+    auth_cache_seconds: float = Field(
+        0.5,
+        ge=0,
+        le=1.0,
+        description="Verified keys are cached per process this long: a revoked key stops "
+        "working in every process within it.",
+    )
+    rate_limit_key_per_second: float = Field(
+        50.0, ge=0, description="Sustained requests/s per API key (0 = no per-key limit)."
+    )
+    rate_limit_key_burst: int = Field(1000, ge=1, description="Burst of requests per API key.")
+    rate_limit_client_per_second: float = Field(
+        100.0, ge=0, description="Sustained requests/s per client address (0 = no limit)."
+    )
+    rate_limit_client_burst: int = Field(
+        2000, ge=1, description="Burst of requests per client address."
+    )
+    rate_limit_auth_failures_per_second: float = Field(
+        1.0, ge=0, description="Sustained failed authentications/s per client (0 = no limit)."
+    )
+    rate_limit_auth_failures_burst: int = Field(
+        60, ge=1, description="Burst of failed authentications per client address."
+    )
+
     seed: bool = Field(True, description="Preload samples/seed/design.json on start (idempotent).")
     seed_path: Path | None = Field(
         None,
@@ -83,6 +112,15 @@ class Settings(BaseSettings):
             return None
         if not (v.startswith("sqlite") or v.startswith("postgresql")):
             raise ValueError("only sqlite:// and postgresql+psycopg:// URLs are supported")
+        return v
+
+    @field_validator("redis_url")
+    @classmethod
+    def _redis_scheme(cls, v: str | None) -> str | None:
+        if v is None or v == "":
+            return None
+        if not v.startswith(("redis://", "rediss://", "unix://")):
+            raise ValueError("a Redis URL starts with redis://, rediss:// or unix://")
         return v
 
     @field_validator("database_schema")
@@ -106,6 +144,16 @@ class Settings(BaseSettings):
         if self.database_url:
             return self.database_url
         return f"sqlite:///{(self.data_dir / 'jawqc.sqlite3').resolve()}"
+
+    @property
+    def effective_redis_url(self) -> str | None:
+        """Where the rate-limit buckets live: ``redis_url``, else a redis:// broker, else None
+        (the database)."""
+        if self.redis_url:
+            return self.redis_url
+        if self.broker_url and self.broker_url.startswith(("redis://", "rediss://")):
+            return self.broker_url
+        return None
 
     @property
     def effective_seed_path(self) -> Path:

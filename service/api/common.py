@@ -35,13 +35,14 @@ _DESCRIPTIONS = {
     413: "Upload larger than the configured cap",
     415: "Unsupported media type (JSON operations take application/json)",
     422: "Validation failed or the input was refused (the `type` says why)",
+    429: "Rate limit of the key or client exhausted (`Retry-After` says when to retry)",
 }
 
 
 def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
-    """OpenAPI ``responses`` for problem+json answers (always 401/403/422)."""
+    """OpenAPI ``responses`` for problem+json answers (always 401/403/422/429)."""
     out: dict[int | str, dict[str, Any]] = {}
-    for code in sorted({401, 403, 422, *codes}):
+    for code in sorted({401, 403, 422, 429, *codes}):
         out[code] = {
             "description": _DESCRIPTIONS.get(code, "Problem"),
             "content": {

@@ -45,7 +45,7 @@ def list_api_keys(
 @router.delete("/{key_id}", response_model=ApiKeyPublic, responses=problems(404))
 def revoke_api_key(key_id: str, session: SessionDep, rt: RuntimeDep) -> ApiKeyPublic:
     """Revoke a key (it stays listed with ``revoked_at``). Other server processes stop
-    accepting it within their 5 s key cache."""
+    accepting it within their key cache time (``JAWQC_AUTH_CACHE_SECONDS``, at most 1 s)."""
     row = repo.revoke_api_key(session=session, key_id=key_id)
     if row is None:
         raise not_found("API key", key_id)

@@ -1,6 +1,7 @@
 """ORM rows (SQLAlchemy 2 ``Mapped``). Kept apart from the pydantic schemas in service/schemas.
 
-Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs.
+Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs,
+rate_limit_buckets.
 Tolerance classes and scans are immutable; an inspection changes state only
 together with its job row, in one transaction (service/jobs/queue.py).
 """
@@ -35,6 +36,7 @@ __all__ = [
     "InspectionRow",
     "JobRow",
     "PartRow",
+    "RateBucketRow",
     "ScanRow",
     "ToleranceClassRow",
     "UTCDateTime",
@@ -182,3 +184,18 @@ class JobRow(Base):
     started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class RateBucketRow(Base):
+    """A shared token bucket of the rate limiter (service/ratelimit.py); no row = a full bucket.
+
+    Times are Unix seconds of the server clocks; ``full_at`` is when the bucket will be full
+    again, so rows past it can be deleted without changing any answer.
+    """
+
+    __tablename__ = "rate_limit_buckets"
+    bucket: Mapped[str] = mapped_column(String(200), primary_key=True)
+    tokens: Mapped[float] = mapped_column(Float)
+    taken: Mapped[float] = mapped_column(Float)  # by the last take (returned by it)
+    updated_at: Mapped[float] = mapped_column(Float)
+    full_at: Mapped[float] = mapped_column(Float, index=True)
