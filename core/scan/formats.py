@@ -1,9 +1,13 @@
-"""Reading and writing jaw scans (DESIGN.md §5 step 1).
+"""Reading and writing jaw scans (DESIGN.md §5 step 1): the scan-format registry.
 
-Formats: PLY (ASCII and binary; with faces it is a mesh), PCD (ascii/binary/compressed),
-XYZ / PTS text, STL and OBJ meshes. Meshes are sampled to points (seeded, so the same file
-gives the same cloud). Open3D does the parsing (imported lazily); it is lenient with broken
-files, so this module checks headers, sizes and counts itself and raises
+:data:`SCAN_FORMATS` is the one list of scan formats. Each :class:`ScanFormat` carries its
+name, extensions, media types, what it holds (points, a mesh, or either), its reader and what
+the writers can produce in it; the API's media types and ``format`` enum, the CLI's
+``--scan-format`` and ``jawqc sample --formats``, the operator page's file filter and the
+generator all derive from it. :func:`read_scan` reads by the declared format, never by the file
+name (the file name's extension only names the format when none is declared). Meshes are
+sampled to points (seeded, so the same file gives the same cloud). The readers (in
+``core.scan._readers``) check headers, sizes and counts themselves and raise
 
 * :class:`~core.errors.ScanFormatError` - missing, unreadable, truncated, empty or unknown;
 * :class:`~core.errors.ScanValueError` - NaN / inf coordinates;
@@ -15,8 +19,7 @@ files, so this module checks headers, sizes and counts itself and raises
 from __future__ import annotations
 
 import os
-import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
 
@@ -29,15 +32,26 @@ from core.errors import (
     ScanUnitsError,
     ScanValueError,
 )
+from core.scan._readers import (
+    HEAD_BYTES,
+    ScanReader,
+    ScanSource,
+    read_obj,
+    read_pcd,
+    read_ply,
+    read_pts,
+    read_stl,
+    read_xyz,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points3D
 
 __all__ = [
-    "FORMATS",
     "GENERIC_MEDIA_TYPES",
     "SCAN_FORMATS",
     "ScanCloud",
     "ScanFormat",
+    "WriteKind",
     "check_scan_extent",
     "file_extensions",
     "format_for_media_type",
@@ -50,6 +64,10 @@ __all__ = [
     "write_mesh",
     "write_scan",
 ]
+
+#: what a writer can produce in a format: binary or ASCII points (:func:`write_scan`), a mesh
+#: (:func:`write_mesh`)
+WriteKind = Literal["binary", "ascii", "mesh"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -64,6 +82,10 @@ class ScanFormat:
     content : ``"points"``, ``"mesh"`` or ``"points-or-mesh"`` (PLY: a mesh when it has faces).
     multi_scan : True when one file can carry several scans (merged on reading).
     description : one line for people (CLI help, API docs).
+    reader : ``reader(source, tol) -> RawScan`` (``core.scan._readers``); it goes by this
+        format whatever the file is called.
+    writes : what :func:`write_scan` / :func:`write_mesh` can write in this format, the first
+        the canonical one (``jawqc sample --formats`` names its variants after these).
     """
 
     name: str
@@ -72,21 +94,44 @@ class ScanFormat:
     content: Literal["points", "mesh", "points-or-mesh"]
     multi_scan: bool
     description: str
+    reader: ScanReader = field(repr=False, compare=False)
+    writes: tuple[WriteKind, ...] = ()
 
 
 #: The registry of readable scan formats, in the order they are listed to people.
 SCAN_FORMATS: tuple[ScanFormat, ...] = (
-    ScanFormat("ply", (".ply",), ("application/x-ply",), "points-or-mesh", False,
-               "PLY, ASCII or binary; with faces it is a mesh"),
-    ScanFormat("pcd", (".pcd",), ("application/x-pcd",), "points", False,
-               "Point Cloud Library PCD, ascii/binary/binary_compressed"),
-    ScanFormat("xyz", (".xyz",), (), "points", False, "text, one 'x y z' per line"),
-    ScanFormat("pts", (".pts",), (), "points", False,
-               "text with an optional point-count first line"),
-    ScanFormat("stl", (".stl",), ("model/stl", "application/sla"), "mesh", False,
-               "STL mesh, ASCII or binary (sampled to points)"),
-    ScanFormat("obj", (".obj",), ("model/obj",), "mesh", False,
-               "Wavefront OBJ mesh (sampled to points)"),
+    ScanFormat(
+        name="ply", extensions=(".ply",), media_types=("application/x-ply",),
+        content="points-or-mesh", multi_scan=False,
+        description="PLY, ASCII or binary; with faces it is a mesh",
+        reader=read_ply, writes=("binary", "ascii", "mesh"),
+    ),
+    ScanFormat(
+        name="pcd", extensions=(".pcd",), media_types=("application/x-pcd",),
+        content="points", multi_scan=False,
+        description="Point Cloud Library PCD, ascii/binary/binary_compressed",
+        reader=read_pcd, writes=("binary", "ascii"),
+    ),
+    ScanFormat(
+        name="xyz", extensions=(".xyz",), media_types=(), content="points", multi_scan=False,
+        description="text, one 'x y z' per line", reader=read_xyz, writes=("ascii",),
+    ),
+    ScanFormat(
+        name="pts", extensions=(".pts",), media_types=(), content="points", multi_scan=False,
+        description="text with an optional point-count first line",
+        reader=read_pts, writes=("ascii",),
+    ),
+    ScanFormat(
+        name="stl", extensions=(".stl",), media_types=("model/stl", "application/sla"),
+        content="mesh", multi_scan=False,
+        description="STL mesh, ASCII or binary (sampled to points)",
+        reader=read_stl, writes=("mesh",),
+    ),
+    ScanFormat(
+        name="obj", extensions=(".obj",), media_types=("model/obj",), content="mesh",
+        multi_scan=False, description="Wavefront OBJ mesh (sampled to points)",
+        reader=read_obj, writes=("mesh",),
+    ),
 )  # fmt: skip
 
 #: raw-body media types that name no format (give ``format`` or a file name with its extension)
@@ -146,16 +191,6 @@ def file_extensions() -> tuple[str, ...]:
     return tuple(e for f in SCAN_FORMATS for e in f.extensions)
 
 
-#: extension -> format name (derived from :data:`SCAN_FORMATS`; kept for the readers below).
-FORMATS: dict[str, str] = {e: f.name for f in SCAN_FORMATS for e in f.extensions}
-
-_PLY_SIZES = {
-    "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
-    "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
-    "double": 8, "float64": 8,
-}  # fmt: skip
-
-
 @dataclass(frozen=True, slots=True)
 class ScanCloud:
     """A scan as points in the scanner's frame.
@@ -163,8 +198,10 @@ class ScanCloud:
     Attributes
     ----------
     points : (n, 3) float64, scanner units (mm expected), read-only.
-    normals : (n, 3) float64 or None (as stored in the file; unused by the pipeline).
-    fmt : format name (``FORMATS`` values), ``"array"`` when built from memory.
+    normals : (n, 3) float64 or None: as stored in the file where the reader keeps them (not
+        for binary vertex-only PLY, nor meshes); unused by the pipeline.
+    fmt : the registry name of the format read (:func:`format_names`), ``"array"`` when built
+        from memory.
     source : file path as given, ``""`` for arrays.
     mesh : True when the points were sampled from a mesh.
     """
@@ -194,9 +231,8 @@ def scan_from_points(points: Points3D, tol: Tolerances = DEFAULT_TOL) -> ScanClo
 def _check_values(pts: Array, name: str, tol: Tolerances) -> None:
     if len(pts) == 0:
         raise ScanFormatError(f"{name}: the scan holds no points")
-    bad = ~np.isfinite(pts).all(axis=1)
-    nbad = int(bad.sum())
-    if nbad:
+    if not np.isfinite(pts).all():
+        nbad = int((~np.isfinite(pts).all(axis=1)).sum())
         raise ScanValueError(
             f"{name}: {nbad} of {len(pts)} points have NaN or infinite coordinates"
         )
@@ -206,182 +242,27 @@ def _check_values(pts: Array, name: str, tol: Tolerances) -> None:
         )
 
 
-def _fmt_of(path: Path, fmt: str | None) -> str:
-    if fmt is not None:
-        f = fmt.lower().lstrip(".")
-        if f not in FORMATS.values():
-            raise ScanFormatError(
-                f"unknown scan format {fmt!r} (known: {', '.join(sorted(set(FORMATS.values())))})"
-            )
-        return f
-    ext = path.suffix.lower()
-    if ext not in FORMATS:
+def _format_of_name(path: Path) -> ScanFormat:
+    """The format a file name's extension names, when none was declared."""
+    f = format_for_path(path)
+    if f is None:
         raise ScanFormatError(
-            f"{path.name}: unknown scan format {ext or '(no extension)'!r} "
-            f"(known: {', '.join(sorted(FORMATS))})"
+            f"{path.name}: unknown scan format {path.suffix.lower() or '(no extension)'!r} "
+            f"(known: {', '.join(file_extensions())}; or declare the format)"
         )
-    return FORMATS[ext]
+    return f
 
 
-def _ply_header(
-    data: bytes, name: str
-) -> tuple[str, int, list[tuple[str, int, list[str]]], dict[str, list[str]]]:
-    """(format, header length, elements [(name, count, property types)], property names)."""
-    if not (data.startswith(b"ply\n") or data.startswith(b"ply\r\n")):
-        raise ScanFormatError(f"{name}: not a PLY file (no 'ply' magic)")
-    m = re.search(rb"end_header\r?\n", data[: 1 << 20])
-    if m is None:
-        raise ScanFormatError(f"{name}: PLY header is truncated (no end_header)")
-    fmt = ""
-    elements: list[tuple[str, int, list[str]]] = []
-    names: dict[str, list[str]] = {}
-    for raw in data[: m.start()].decode("ascii", "replace").splitlines()[1:]:
-        tok = raw.split()
-        if not tok or tok[0] in ("comment", "obj_info"):
-            continue
-        if tok[0] == "format" and len(tok) >= 2:
-            fmt = tok[1]
-        elif tok[0] == "element" and len(tok) == 3 and tok[2].isdigit():
-            elements.append((tok[1], int(tok[2]), []))
-        elif tok[0] == "property" and elements:
-            elements[-1][2].append(" ".join(tok[1:-1]))
-            names.setdefault(elements[-1][0], []).append(tok[-1])
-        else:
-            raise ScanFormatError(f"{name}: malformed PLY header line {raw!r}")
-    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
-        raise ScanFormatError(f"{name}: unknown PLY format {fmt!r}")
-    return fmt, m.end(), elements, names
-
-
-def _check_ply(data: bytes, name: str) -> bool:
-    """Validate a PLY file's size against its header; True when it has faces (a mesh)."""
-    fmt, hlen, elements, _ = _ply_header(data, name)
-    counts = {e[0]: e[1] for e in elements}
-    nv, nf = counts.get("vertex", 0), counts.get("face", 0)
-    if nv == 0:
-        raise ScanFormatError(f"{name}: the PLY header declares no vertices")
-    body = data[hlen:]
-    if fmt == "ascii":
-        lines = body.count(b"\n") + (0 if body.endswith(b"\n") or not body else 1)
-        need = sum(e[1] for e in elements)
-        if lines < need:
-            raise ScanFormatError(
-                f"{name}: truncated PLY: {lines} data lines, header declares {need}"
-            )
-        if nf == 0:
-            first = body.split(b"\n", nv)[:nv]
-            last = first[-1].split() if first else []
-            nprops = len(elements[[e[0] for e in elements].index("vertex")][2])
-            if len(last) < nprops:
-                raise ScanFormatError(
-                    f"{name}: truncated PLY: last vertex line has {len(last)} of {nprops} values"
-                )
-        return nf > 0
-    need_b = 0
-    for el, count, props in elements:
-        if any(p.startswith("list") for p in props):
-            parts = props[0].split()
-            if el == "face" and len(parts) == 3:
-                need_b += count * (_PLY_SIZES.get(parts[1], 1) + 3 * _PLY_SIZES.get(parts[2], 4))
-            continue
-        try:
-            need_b += count * sum(_PLY_SIZES[p] for p in props)
-        except KeyError as exc:
-            raise ScanFormatError(f"{name}: unknown PLY property type {exc.args[0]!r}") from None
-    if len(body) < need_b:
-        raise ScanFormatError(
-            f"{name}: truncated PLY: {len(body)} data bytes, header needs at least {need_b}"
-        )
-    return nf > 0
-
-
-_NP_TYPES = {
-    "char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
-    "int16": "i2", "uint16": "u2", "int": "i4", "uint": "u4", "int32": "i4", "uint32": "u4",
-    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
-}  # fmt: skip
-
-
-def _fast_binary_ply(data: bytes, name: str) -> Array | None:
-    """(n, 3) x, y, z of a vertex-only binary PLY straight from the bytes (numpy), else None.
-
-    Open3D's reader costs ~0.1 s per million points; the header was validated already, so
-    a plain structured view of the vertex block gives the same numbers faster.
-    """
-    fmt, hlen, elements, names = _ply_header(data, name)
-    props = names.get("vertex", [])
-    if fmt == "ascii" or len(elements) != 1 or elements[0][0] != "vertex":
-        return None
-    types = elements[0][2]
-    if any(t not in _NP_TYPES for t in types) or not {"x", "y", "z"} <= set(props):
-        return None
-    end = "<" if fmt == "binary_little_endian" else ">"
-    dt = np.dtype([(nm, end + _NP_TYPES[t]) for nm, t in zip(props, types, strict=True)])
-    rec = np.frombuffer(data, dtype=dt, count=elements[0][1], offset=hlen)
-    return np.column_stack([rec["x"], rec["y"], rec["z"]]).astype(np.float64)
-
-
-def _check_pcd(data: bytes, name: str) -> None:
-    m = re.search(rb"^DATA\s+(\S+)[^\n]*\n", data[: 1 << 16], re.M)
-    if m is None:
-        raise ScanFormatError(f"{name}: PCD header is truncated or malformed (no DATA line)")
-    head = data[: m.start()].decode("ascii", "replace")
-    kind = m.group(1).decode()
-    pts = re.search(r"^POINTS\s+(\d+)", head, re.M)
-    if pts is None:
-        raise ScanFormatError(f"{name}: PCD header has no POINTS line")
-    n = int(pts.group(1))
-    if n == 0:
-        raise ScanFormatError(f"{name}: the PCD header declares no points")
-    body = data[m.end() :]
-    if kind == "ascii":
-        lines = len([ln for ln in body.split(b"\n") if ln.strip()])
-        if lines < n:
-            raise ScanFormatError(f"{name}: truncated PCD: {lines} data lines, header declares {n}")
-    elif kind == "binary":
-        size = re.search(r"^SIZE\s+(.+)$", head, re.M)
-        count = re.search(r"^COUNT\s+(.+)$", head, re.M)
-        if size is None:
-            raise ScanFormatError(f"{name}: PCD header has no SIZE line")
-        sizes = [int(s) for s in size.group(1).split()]
-        counts = [int(c) for c in count.group(1).split()] if count else [1] * len(sizes)
-        need = n * sum(s * c for s, c in zip(sizes, counts, strict=False))
-        if len(body) < need:
-            raise ScanFormatError(f"{name}: truncated PCD: {len(body)} data bytes, need {need}")
-
-
-def _check_text(data: bytes, name: str, n_read: int, pts_header: bool) -> None:
-    lines = [ln for ln in data.split(b"\n") if ln.strip()]
-    if pts_header and lines and len(lines[0].split()) == 1:
-        declared = int(lines[0]) if lines[0].strip().isdigit() else -1
-        lines = lines[1:]
-        got = min(n_read, len(lines))
-        if declared >= 0 and got < declared:
-            raise ScanFormatError(
-                f"{name}: truncated PTS: {got} points, header declares {declared}"
-            )
-    if lines and len(lines[-1].split()) < 3:
-        raise ScanFormatError(f"{name}: truncated: the last line {lines[-1][:40]!r} is not 'x y z'")
-    if n_read < len(lines):
-        raise ScanFormatError(
-            f"{name}: {len(lines) - n_read} of {len(lines)} lines are not 'x y z' points (truncated or malformed)"
-        )
-
-
-def _check_stl(data: bytes, name: str) -> None:
-    if data[:5].lower() == b"solid" and b"facet" in data[:4096]:
-        if b"endsolid" not in data[-4096:]:
-            raise ScanFormatError(f"{name}: truncated ASCII STL (no endsolid)")
-        return
-    if len(data) < 84:
-        raise ScanFormatError(f"{name}: truncated STL ({len(data)} bytes)")
-    n = int(np.frombuffer(data[80:84], dtype="<u4")[0])
-    if n == 0:
-        raise ScanFormatError(f"{name}: the STL holds no triangles")
-    if len(data) < 84 + 50 * n:
-        raise ScanFormatError(
-            f"{name}: truncated binary STL: {len(data)} bytes, {84 + 50 * n} declared"
-        )
+def _open(path: Path, name: str) -> ScanSource:
+    try:
+        with open(path, "rb") as fh:
+            size = os.fstat(fh.fileno()).st_size
+            head = fh.read(HEAD_BYTES)
+    except OSError as exc:
+        raise ScanFormatError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
+    if not head:
+        raise ScanFormatError(f"{name}: the file is empty")
+    return ScanSource(path=path, name=name, head=head, size=size)
 
 
 def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAULT_TOL) -> ScanCloud:
@@ -389,74 +270,27 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
 
     Parameters
     ----------
-    path : the file. Its extension names the format unless ``fmt`` is given.
-    fmt : one of ``ply, pcd, xyz, pts, stl, obj``.
-    tol : ``min_scan_points``, ``mesh_sample_density``, ``mesh_max_points``.
+    path : the file, under any name when ``fmt`` is given.
+    fmt : a registered format name (:func:`format_names`); None: the extension names it.
+    tol : ``min_scan_points``, ``mesh_sample_density``, ``mesh_min_points``, ``mesh_max_points``.
 
     Raises
     ------
     ScanFormatError, ScanValueError, InsufficientPointsError
     """
-    import open3d as o3d
-
     p = Path(path)
     name = p.name
-    kind = _fmt_of(p, fmt)
-    try:
-        data = p.read_bytes()
-    except OSError as exc:
-        raise ScanFormatError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
-    if not data:
-        raise ScanFormatError(f"{name}: the file is empty")
-    mesh = kind in ("stl", "obj")
-    if kind == "ply":
-        mesh = _check_ply(data, name)
-    elif kind == "pcd":
-        _check_pcd(data, name)
-    elif kind == "stl":
-        _check_stl(data, name)
-    if kind == "ply" and not mesh:
-        fast = _fast_binary_ply(data, name)
-        if fast is not None:
-            _check_values(fast, name, tol)
-            fast.setflags(write=False)
-            return ScanCloud(fast, None, kind, os.fspath(path), False)
-    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
-        if mesh:
-            m = o3d.io.read_triangle_mesh(p)
-            if len(m.triangles) == 0:
-                raise ScanFormatError(
-                    f"{name}: the mesh holds no triangles (unreadable or truncated)"
-                )
-            verts = np.asarray(m.vertices)
-            if not np.isfinite(verts).all():
-                bad = int((~np.isfinite(verts).all(axis=1)).sum())
-                raise ScanValueError(
-                    f"{name}: {bad} mesh vertices have NaN or infinite coordinates"
-                )
-            area = float(m.get_surface_area())
-            n = int(
-                np.clip(area * tol.mesh_sample_density, tol.mesh_min_points, tol.mesh_max_points)
-            )
-            o3d.utility.random.seed(0)
-            pc = m.sample_points_uniformly(number_of_points=n)
-        else:
-            pc = o3d.io.read_point_cloud(
-                p, format=kind, remove_nan_points=False, remove_infinite_points=False
-            )
-    pts = np.asarray(pc.points, dtype=np.float64)
-    if kind in ("xyz", "pts"):
-        _check_text(data, name, len(pts), kind == "pts")
+    entry = scan_format(fmt) if fmt is not None else _format_of_name(p)
+    raw = entry.reader(_open(p, name), tol)
+    pts = raw.points
     if len(pts) == 0:
         raise ScanFormatError(f"{name}: no points could be read (unreadable, truncated or empty)")
     _check_values(pts, name, tol)
-    pts = np.array(pts)
     pts.setflags(write=False)
-    nrm: Array | None = None
-    if pc.has_normals() and not mesh:
-        nrm = np.array(pc.normals, dtype=np.float64)
+    nrm = raw.normals
+    if nrm is not None:
         nrm.setflags(write=False)
-    return ScanCloud(pts, nrm, kind, os.fspath(path), mesh)
+    return ScanCloud(pts, nrm, entry.name, os.fspath(path), raw.mesh)
 
 
 def check_scan_extent(
@@ -499,15 +333,16 @@ def check_scan_extent(
 def write_scan(
     points: Points3D, path: str | Path, *, normals: Points3D | None = None, ascii: bool = False
 ) -> Path:
-    """Write points as PLY/PCD/XYZ/PTS (by extension; ``ascii`` for PLY/PCD)."""
+    """Write points in the point format the extension names (``ascii`` where the format has both
+    encodings, :attr:`ScanFormat.writes`)."""
     import open3d as o3d
 
     p = Path(path)
-    kind = _fmt_of(p, None)
-    if kind in ("stl", "obj"):
-        raise ScanFormatError(f"{p.name}: use write_mesh for {kind} files")
+    f = _format_of_name(p)
+    if not {"binary", "ascii"} & set(f.writes):
+        raise ScanFormatError(f"{p.name}: use write_mesh for {f.name} files")
     pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, dtype=np.float64)))
-    if normals is not None and kind in ("ply", "pcd"):
+    if normals is not None:  # stored where the format has them (PLY, PCD), else ignored
         pc.normals = o3d.utility.Vector3dVector(np.asarray(normals, dtype=np.float64))
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
         ok = o3d.io.write_point_cloud(p, pc, write_ascii=ascii)
@@ -517,7 +352,7 @@ def write_scan(
 
 
 def write_mesh(vertices: Points3D, triangles: Any, path: str | Path) -> Path:
-    """Write a triangle mesh as STL, OBJ or PLY (by extension)."""
+    """Write a triangle mesh in the mesh format the extension names (STL, OBJ or PLY)."""
     import open3d as o3d
 
     p = Path(path)

@@ -20,6 +20,7 @@ from scipy.spatial.transform import Rotation
 from shapely.geometry import Polygon
 
 from core.scan.fitting import LineFit, intersect_lines
+from core.scan.formats import SCAN_FORMATS, WriteKind, write_mesh, write_scan
 from core.scan.nominal import NominalJaw, endpoint_label, profile_polygon
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
@@ -313,18 +314,24 @@ def jaw_mesh(jaw: SynthJaw, pose: tuple[Array, Array] | None = None) -> tuple[Po
     return V, np.asarray(tris, dtype=np.int64)
 
 
-#: sample formats: name -> (file suffix, kind)
-SAMPLE_FORMATS: dict[str, tuple[str, str]] = {
-    "ply": (".ply", "points-binary"),
-    "ply-ascii": (".ascii.ply", "points-ascii"),
-    "pcd": (".pcd", "points-binary"),
-    "pcd-ascii": (".ascii.pcd", "points-ascii"),
-    "xyz": (".xyz", "points-ascii"),
-    "pts": (".pts", "points-ascii"),
-    "stl": (".stl", "mesh"),
-    "obj": (".obj", "mesh"),
-    "ply-mesh": (".mesh.ply", "mesh"),
-}
+def _sample_formats() -> dict[str, tuple[str, WriteKind]]:
+    """``jawqc sample --formats`` variants, derived from the registry: each format's writer
+    kinds (:attr:`~core.scan.formats.ScanFormat.writes`); the first is named after the format
+    and written as ``<name><ext>``, the others ``<format>-<kind>`` as ``<name>.<kind><ext>``
+    (``ply-ascii`` -> ``.ascii.ply``, ``ply-mesh`` -> ``.mesh.ply``)."""
+    out: dict[str, tuple[str, WriteKind]] = {}
+    for f in SCAN_FORMATS:
+        ext = f.extensions[0]
+        for i, kind in enumerate(f.writes):
+            out[f.name if i == 0 else f"{f.name}-{kind}"] = (
+                ext if i == 0 else f".{kind}{ext}",
+                kind,
+            )
+    return out
+
+
+#: sample format variant -> (file suffix, writer kind); derived from ``SCAN_FORMATS``
+SAMPLE_FORMATS: dict[str, tuple[str, WriteKind]] = _sample_formats()
 
 
 def write_sample(
@@ -340,8 +347,6 @@ def write_sample(
     import json
     from pathlib import Path
 
-    from core.scan.formats import write_mesh, write_scan
-
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     paths: list[Any] = []
@@ -356,7 +361,7 @@ def write_sample(
             V, T = jaw_mesh(jaw, (np.asarray(pose["R"]), np.asarray(pose["t"])))
             write_mesh(V * scale, T, p)
         else:
-            write_scan(points, p, ascii=kind == "points-ascii")
+            write_scan(points, p, ascii=kind == "ascii")
         paths.append(p)
     tp = out / f"{name}.truth.json"
     tp.write_text(json.dumps(truth | {"files": [p.name for p in paths]}, indent=1) + "\n")

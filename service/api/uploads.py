@@ -17,21 +17,17 @@ from fastapi.concurrency import run_in_threadpool
 from starlette.datastructures import Headers, UploadFile
 from starlette.formparsers import MultiPartException, MultiPartParser
 
+from core.scan.formats import format_for_media_type, raw_media_types
 from service.deps import RuntimeDep
 from service.problems import ProblemError
 from service.storage.blobs import TempUpload
 
 __all__ = ["RAW_MEDIA_TYPES", "ScanUpload", "UploadDep"]
 
-#: raw-body media types -> implied scan format (None = give ?format= or it is inferred)
+#: raw-body media types -> the scan format they imply (None = give ?format= or a file name);
+#: derived from the scan-format registry (core.scan.formats)
 RAW_MEDIA_TYPES: dict[str, str | None] = {
-    "application/octet-stream": None,
-    "text/plain": None,
-    "model/stl": "stl",
-    "model/obj": "obj",
-    "application/sla": "stl",
-    "application/x-ply": "ply",
-    "application/x-pcd": "pcd",
+    m: (f.name if (f := format_for_media_type(m)) is not None else None) for m in raw_media_types()
 }
 _CHUNK = 1 << 20
 

@@ -23,7 +23,9 @@ __all__ = ["add_arguments", "run", "text_report"]
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``jawqc inspect``."""
-    parser.add_argument("scan", metavar="SCAN", help="scan file: .ply .pcd .xyz .pts .stl .obj")
+    from core.scan.formats import file_extensions, format_names
+
+    parser.add_argument("scan", metavar="SCAN", help=f"scan file: {' '.join(file_extensions())}")
     parser.add_argument(
         "--class",
         dest="tclass",
@@ -52,7 +54,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="datum alignment D1|D2|D3 (default) or best fit on the invariant faces",
     )
     parser.add_argument(
-        "--scan-format", default=None, help="override the format given by the extension"
+        "--scan-format",
+        default=None,
+        type=str.lower,
+        choices=format_names(),
+        help="read the file as this format whatever its name (default: the extension's)",
     )
     parser.add_argument(
         "--seed", type=int, default=None, help="RANSAC seed (default fixed: reproducible)"

@@ -26,6 +26,8 @@ _SEED = Path(__file__).resolve().parents[2] / "samples" / "seed" / "design.json"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     """Arguments of ``jawqc sample``."""
+    from core.scan.synth import SAMPLE_FORMATS
+
     src = parser.add_mutually_exclusive_group()
     src.add_argument("--class", dest="tclass", metavar="CLASS.json", help="tolerance-class file")
     src.add_argument(
@@ -75,7 +77,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--formats",
         default="ply",
-        help="comma list: ply,ply-ascii,pcd,pcd-ascii,xyz,pts,stl,obj,ply-mesh",
+        help=f"comma list of {','.join(SAMPLE_FORMATS)} (meshes are the noise-free solid)",
     )
     parser.add_argument("--name", default=None, help="file stem (default <side>-<state>)")
     parser.add_argument("--seed", type=int, default=0, help="random seed")

@@ -1,0 +1,451 @@
+"""The readers behind the scan-format registry of :mod:`core.scan.formats` (DESIGN.md §5 step 1).
+
+One function per format, ``reader(source, tol) -> RawScan``. Each checks the file against its
+own header (sizes, counts, truncation) and returns raw arrays; :func:`core.scan.formats.read_scan`
+opens the file, dispatches through the registry and checks the values. A reader goes by the
+format it was chosen for, never by the file's name: the service keeps uploads and blobs under
+names without an extension.
+
+Who parses what:
+
+* binary vertex-only PLY: numpy, the vertex block read at the offset the validated header gives
+  (docs/decisions.md "PLY reading" has the measurement against ``plyfile``);
+* ASCII PLY, PCD, XYZ, PTS: Open3D's point-cloud reader, told the format explicitly;
+* meshes (STL, OBJ, PLY with faces): Open3D's mesh reader, then seeded uniform sampling.
+
+Open3D is lenient with broken files, so the header checks here are what turns a truncated or
+malformed file into a :class:`~core.errors.ScanFormatError` that names the problem. Every number
+read from a header goes through :func:`_count`, so a malformed one is such an error too.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+
+from core.errors import ScanFormatError, ScanValueError
+from core.tolerances import Tolerances
+from core.typed import Array
+
+__all__ = [
+    "HEAD_BYTES",
+    "RawScan",
+    "ScanReader",
+    "ScanSource",
+    "read_obj",
+    "read_pcd",
+    "read_ply",
+    "read_pts",
+    "read_stl",
+    "read_xyz",
+]
+
+#: bytes of a file read before dispatching: every header must end within them
+HEAD_BYTES = 1 << 20
+_PCD_HEAD = 1 << 16
+_STL_PROBE = 4096  # ASCII STL: "facet" near the start, "endsolid" near the end
+_MAX_DIGITS = 18  # a header count longer than this is malformed (and would overflow int64)
+
+
+@dataclass(frozen=True, slots=True)
+class ScanSource:
+    """An opened scan file, as handed to a reader.
+
+    Attributes
+    ----------
+    path : the file (its name may have any or no extension).
+    name : the name used in error messages (the file's name).
+    head : the first :data:`HEAD_BYTES` bytes (all of a smaller file), never empty.
+    size : the file's size in bytes.
+    """
+
+    path: Path
+    name: str
+    head: bytes
+    size: int
+
+    def read_all(self) -> bytes:
+        """The whole file (for formats whose checks count lines or records in the body)."""
+        try:
+            return self.path.read_bytes()
+        except OSError as exc:
+            raise ScanFormatError(
+                f"{self.name}: cannot read the file ({exc.strerror or exc})"
+            ) from None
+
+
+class RawScan(NamedTuple):
+    """What a reader returns: points (n, 3) float64 (scanner units, a fresh array), normals as
+    stored in the file or None, and whether the points were sampled from a mesh."""
+
+    points: Array
+    normals: Array | None
+    mesh: bool
+
+
+#: the reader of one registry entry: ``reader(source, tol) -> RawScan``
+ScanReader = Callable[[ScanSource, Tolerances], RawScan]
+
+
+def _count(token: str | bytes) -> int | None:
+    """A non-negative header count written in ASCII digits, else None."""
+    if isinstance(token, bytes):
+        token = token.decode("ascii", "replace")
+    token = token.strip()
+    if not (token.isascii() and token.isdigit() and len(token) <= _MAX_DIGITS):
+        return None
+    return int(token)
+
+
+def _shown(line: str, limit: int = 60) -> str:
+    """A header line for an error message (repr, cut to ``limit`` characters)."""
+    line = line.strip()
+    return repr(line if len(line) <= limit else line[:limit] + "...")
+
+
+# --- Open3D adapters ------------------------------------------------------------------------
+
+
+def _o3d_points(src: ScanSource, fmt: str) -> RawScan:
+    """Points (and stored normals) by Open3D's point-cloud reader, the format given explicitly."""
+    import open3d as o3d
+
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+        pc = o3d.io.read_point_cloud(
+            src.path, format=fmt, remove_nan_points=False, remove_infinite_points=False
+        )
+    pts = np.array(pc.points, dtype=np.float64)
+    nrm = np.array(pc.normals, dtype=np.float64) if pc.has_normals() else None
+    return RawScan(pts, nrm, False)
+
+
+@contextmanager
+def _with_suffix(path: Path, ext: str) -> Iterator[Path]:
+    """``path`` under a name ending in ``ext``, for the duration of the block.
+
+    Open3D's ``read_triangle_mesh`` has no format argument: it picks its parser by the file
+    name's suffix, and an upload or a blob has none ("the mesh holds no triangles"). We could
+    parse STL, OBJ and PLY meshes ourselves, but the sampled points must stay those of Open3D's
+    parse (its vertex order, OBJ polygon triangulation, PLY list handling), or every stored
+    mesh result would change. So Open3D reads a hard link named ``scan<ext>`` in a private
+    temporary directory: no bytes are copied and the inode stays alive while it reads. Across
+    file systems (the data directory is rarely on the temp file system) a symbolic link does
+    the same; only where neither can be made is the file copied.
+    """
+    if path.suffix.lower() == ext:
+        yield path
+        return
+    with tempfile.TemporaryDirectory(prefix="jawqc-scan-") as tmp:
+        alias = Path(tmp) / f"scan{ext}"
+        try:
+            os.link(path, alias)
+        except OSError:
+            try:
+                os.symlink(path.resolve(), alias)
+            except OSError:
+                shutil.copyfile(path, alias)
+        yield alias
+
+
+def _o3d_mesh(src: ScanSource, ext: str, tol: Tolerances) -> RawScan:
+    """A mesh read by Open3D (as a file ending in ``ext``), sampled uniformly with seed 0.
+
+    The number of points is the surface area times ``tol.mesh_sample_density``, clipped to
+    ``[tol.mesh_min_points, tol.mesh_max_points]``; the same file gives the same points.
+    """
+    import open3d as o3d
+
+    with (
+        _with_suffix(src.path, ext) as named,
+        o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error),
+    ):
+        m = o3d.io.read_triangle_mesh(named)
+    if len(m.triangles) == 0:
+        raise ScanFormatError(f"{src.name}: the mesh holds no triangles (unreadable or truncated)")
+    verts = np.asarray(m.vertices)
+    if not np.isfinite(verts).all():
+        bad = int((~np.isfinite(verts).all(axis=1)).sum())
+        raise ScanValueError(f"{src.name}: {bad} mesh vertices have NaN or infinite coordinates")
+    area = float(m.get_surface_area())
+    n = int(np.clip(area * tol.mesh_sample_density, tol.mesh_min_points, tol.mesh_max_points))
+    o3d.utility.random.seed(0)
+    with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
+        pc = m.sample_points_uniformly(number_of_points=n)
+    return RawScan(np.array(pc.points, dtype=np.float64), None, True)
+
+
+# --- PLY ------------------------------------------------------------------------------------
+
+_PLY_SIZES = {
+    "char": 1, "uchar": 1, "int8": 1, "uint8": 1, "short": 2, "ushort": 2, "int16": 2,
+    "uint16": 2, "int": 4, "uint": 4, "int32": 4, "uint32": 4, "float": 4, "float32": 4,
+    "double": 8, "float64": 8,
+}  # fmt: skip
+_NP_TYPES = {
+    "char": "i1", "uchar": "u1", "int8": "i1", "uint8": "u1", "short": "i2", "ushort": "u2",
+    "int16": "i2", "uint16": "u2", "int": "i4", "uint": "u4", "int32": "i4", "uint32": "u4",
+    "float": "f4", "float32": "f4", "double": "f8", "float64": "f8",
+}  # fmt: skip
+
+
+class _PlyHeader(NamedTuple):
+    fmt: str  # ascii | binary_little_endian | binary_big_endian
+    length: int  # bytes up to and including the end_header line
+    elements: list[tuple[str, int, list[str]]]  # (name, count, property types)
+    names: dict[str, list[str]]  # element -> property names
+
+
+def _ply_header(head: bytes, name: str) -> _PlyHeader:
+    if not (head.startswith(b"ply\n") or head.startswith(b"ply\r\n")):
+        raise ScanFormatError(f"{name}: not a PLY file (no 'ply' magic)")
+    m = re.search(rb"end_header\r?\n", head[:HEAD_BYTES])
+    if m is None:
+        raise ScanFormatError(f"{name}: PLY header is truncated (no end_header)")
+    fmt = ""
+    elements: list[tuple[str, int, list[str]]] = []
+    names: dict[str, list[str]] = {}
+    for raw in head[: m.start()].decode("ascii", "replace").splitlines()[1:]:
+        tok = raw.split()
+        if not tok or tok[0] in ("comment", "obj_info"):
+            continue
+        if tok[0] == "format" and len(tok) >= 2:
+            fmt = tok[1]
+        elif tok[0] == "element" and len(tok) == 3 and (count := _count(tok[2])) is not None:
+            elements.append((tok[1], count, []))
+        elif tok[0] == "property" and elements:
+            elements[-1][2].append(" ".join(tok[1:-1]))
+            names.setdefault(elements[-1][0], []).append(tok[-1])
+        else:
+            raise ScanFormatError(f"{name}: malformed PLY header line {_shown(raw)}")
+    if fmt not in ("ascii", "binary_little_endian", "binary_big_endian"):
+        raise ScanFormatError(f"{name}: unknown PLY format {fmt!r}")
+    return _PlyHeader(fmt, m.end(), elements, names)
+
+
+def _check_ascii_ply(data: bytes, hdr: _PlyHeader, name: str) -> None:
+    """Enough data lines for every element, and a complete last vertex line (no faces)."""
+    n_body = len(data) - hdr.length
+    # newline positions in the body, in one numpy pass (no list of a million lines)
+    nl = (
+        np.flatnonzero(np.frombuffer(data, dtype=np.uint8, offset=hdr.length) == 0x0A)
+        if n_body
+        else np.zeros(0, np.intp)
+    )
+    lines = len(nl) + (0 if n_body == 0 or data.endswith(b"\n") else 1)
+    need = sum(e[1] for e in hdr.elements)
+    if lines < need:
+        raise ScanFormatError(f"{name}: truncated PLY: {lines} data lines, header declares {need}")
+    counts = {e[0]: e[1] for e in hdr.elements}
+    if counts.get("face", 0) == 0:
+        k = counts["vertex"] - 1  # the last vertex line (the vertex element comes first)
+        start = hdr.length + (int(nl[k - 1]) + 1 if k > 0 else 0)
+        end = hdr.length + (int(nl[k]) if k < len(nl) else n_body)
+        last = data[start:end].split()
+        nprops = len(hdr.elements[[e[0] for e in hdr.elements].index("vertex")][2])
+        if len(last) < nprops:
+            raise ScanFormatError(
+                f"{name}: truncated PLY: last vertex line has {len(last)} of {nprops} values"
+            )
+
+
+def _check_binary_ply(size: int, hdr: _PlyHeader, name: str) -> None:
+    need = 0
+    for el, count, props in hdr.elements:
+        if any(p.startswith("list") for p in props):
+            parts = props[0].split()
+            if el == "face" and len(parts) == 3:
+                need += count * (_PLY_SIZES.get(parts[1], 1) + 3 * _PLY_SIZES.get(parts[2], 4))
+            continue
+        try:
+            need += count * sum(_PLY_SIZES[p] for p in props)
+        except KeyError as exc:
+            raise ScanFormatError(f"{name}: unknown PLY property type {exc.args[0]!r}") from None
+    body = size - hdr.length
+    if body < need:
+        raise ScanFormatError(
+            f"{name}: truncated PLY: {body} data bytes, header needs at least {need}"
+        )
+
+
+def _binary_vertices(src: ScanSource, hdr: _PlyHeader) -> Array | None:
+    """(n, 3) x, y, z of a vertex-only binary PLY read straight into numpy, else None.
+
+    The header was validated (sizes included), so the vertex block is read as one structured
+    array at its offset and gathered into float64 once. (A memory map is as fast, measured in
+    benchmarks/bench_ply.py, but a file truncated while mapped would end the process with
+    SIGBUS; a short read here is a reasoned error.)
+    """
+    if len(hdr.elements) != 1 or hdr.elements[0][0] != "vertex":
+        return None
+    props, types = hdr.names.get("vertex", []), hdr.elements[0][2]
+    if any(t not in _NP_TYPES for t in types) or not {"x", "y", "z"} <= set(props):
+        return None
+    end = "<" if hdr.fmt == "binary_little_endian" else ">"
+    dt = np.dtype([(nm, end + _NP_TYPES[t]) for nm, t in zip(props, types, strict=True)])
+    n = hdr.elements[0][1]
+    try:
+        rec = np.fromfile(src.path, dtype=dt, count=n, offset=hdr.length)
+    except OSError as exc:
+        raise ScanFormatError(f"{src.name}: cannot read the file ({exc.strerror or exc})") from None
+    if len(rec) < n:
+        raise ScanFormatError(f"{src.name}: truncated PLY: {len(rec)} of {n} vertices")
+    out = np.empty((n, 3), dtype=np.float64)
+    for j, axis in enumerate("xyz"):
+        out[:, j] = rec[axis]
+    return out
+
+
+def read_ply(src: ScanSource, tol: Tolerances) -> RawScan:
+    """PLY, ASCII or binary; with a ``face`` element a mesh (sampled), else a point cloud.
+
+    Binary vertex-only files keep no normals (they are not read: unused by the pipeline, and
+    they would double the memory of a large scan); the others keep Open3D's.
+    """
+    hdr = _ply_header(src.head, src.name)
+    counts = {e[0]: e[1] for e in hdr.elements}
+    if counts.get("vertex", 0) == 0:
+        raise ScanFormatError(f"{src.name}: the PLY header declares no vertices")
+    if hdr.fmt == "ascii":
+        _check_ascii_ply(src.read_all(), hdr, src.name)
+    else:
+        _check_binary_ply(src.size, hdr, src.name)
+    if counts.get("face", 0) > 0:
+        return _o3d_mesh(src, ".ply", tol)
+    if hdr.fmt != "ascii" and (pts := _binary_vertices(src, hdr)) is not None:
+        return RawScan(pts, None, False)
+    return _o3d_points(src, "ply")
+
+
+# --- PCD ------------------------------------------------------------------------------------
+
+
+def _pcd_numbers(head: str, key: str, name: str, one: bool = False) -> list[int] | None:
+    """The whole numbers of the header line ``key`` (None when the line is absent); ``one``:
+    exactly one number."""
+    m = re.search(rf"^{key}(?:[ \t]+(.*))?$", head, re.M)
+    if m is None:
+        return None
+    values = [_count(t) for t in (m.group(1) or "").split()]
+    if not values or any(v is None for v in values) or (one and len(values) != 1):
+        what = "one whole number" if one else "whole numbers, one per field"
+        raise ScanFormatError(
+            f"{name}: malformed PCD header line {_shown(m.group(0))} ({key} takes {what})"
+        )
+    return [v for v in values if v is not None]
+
+
+def read_pcd(src: ScanSource, tol: Tolerances) -> RawScan:
+    """PCD (Point Cloud Library), ascii, binary or binary_compressed; sizes and counts checked."""
+    name = src.name
+    m = re.search(rb"^DATA\s+(\S+)[^\n]*\n", src.head[:_PCD_HEAD], re.M)
+    if m is None:
+        raise ScanFormatError(f"{name}: PCD header is truncated or malformed (no DATA line)")
+    head = src.head[: m.start()].decode("ascii", "replace")
+    kind = m.group(1).decode("ascii", "replace")
+    points = _pcd_numbers(head, "POINTS", name, one=True)
+    if points is None:
+        raise ScanFormatError(f"{name}: PCD header has no POINTS line")
+    n = points[0]
+    if n == 0:
+        raise ScanFormatError(f"{name}: the PCD header declares no points")
+    if kind == "ascii":
+        body = src.read_all()[m.end() :]
+        lines = len([ln for ln in body.split(b"\n") if ln.strip()])
+        if lines < n:
+            raise ScanFormatError(f"{name}: truncated PCD: {lines} data lines, header declares {n}")
+    elif kind == "binary":
+        sizes = _pcd_numbers(head, "SIZE", name)
+        if sizes is None:
+            raise ScanFormatError(f"{name}: PCD header has no SIZE line")
+        counts = _pcd_numbers(head, "COUNT", name) or [1] * len(sizes)
+        if len(counts) != len(sizes):
+            raise ScanFormatError(
+                f"{name}: malformed PCD header: {len(sizes)} SIZE values but {len(counts)} COUNT values"
+            )
+        need = n * sum(s * c for s, c in zip(sizes, counts, strict=True))
+        body_bytes = src.size - m.end()
+        if body_bytes < need:
+            raise ScanFormatError(f"{name}: truncated PCD: {body_bytes} data bytes, need {need}")
+    return _o3d_points(src, "pcd")
+
+
+# --- text -----------------------------------------------------------------------------------
+
+
+def _check_text(data: bytes, name: str, n_read: int, pts_header: bool) -> None:
+    lines = [ln for ln in data.split(b"\n") if ln.strip()]
+    if pts_header and lines and len(lines[0].split()) == 1:
+        count = _count(lines[0])
+        declared = -1 if count is None else count
+        lines = lines[1:]
+        got = min(n_read, len(lines))
+        if declared >= 0 and got < declared:
+            raise ScanFormatError(
+                f"{name}: truncated PTS: {got} points, header declares {declared}"
+            )
+    if lines and len(lines[-1].split()) < 3:
+        raise ScanFormatError(f"{name}: truncated: the last line {lines[-1][:40]!r} is not 'x y z'")
+    if n_read < len(lines):
+        raise ScanFormatError(
+            f"{name}: {len(lines) - n_read} of {len(lines)} lines are not 'x y z' points (truncated or malformed)"
+        )
+
+
+def _read_text(src: ScanSource, fmt: str) -> RawScan:
+    raw = _o3d_points(src, fmt)
+    _check_text(src.read_all(), src.name, len(raw.points), fmt == "pts")
+    return raw
+
+
+def read_xyz(src: ScanSource, tol: Tolerances) -> RawScan:
+    """Text, one ``x y z`` per line (Open3D); every line must be a point."""
+    return _read_text(src, "xyz")
+
+
+def read_pts(src: ScanSource, tol: Tolerances) -> RawScan:
+    """Text with an optional point-count first line (checked), then ``x y z [i [r g b]]``."""
+    return _read_text(src, "pts")
+
+
+# --- meshes ---------------------------------------------------------------------------------
+
+
+def _check_stl(src: ScanSource) -> None:
+    name, head, size = src.name, src.head, src.size
+    if head[:5].lower() == b"solid" and b"facet" in head[:_STL_PROBE]:
+        try:
+            with open(src.path, "rb") as fh:
+                fh.seek(max(0, size - _STL_PROBE))
+                tail = fh.read()
+        except OSError as exc:
+            raise ScanFormatError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
+        if b"endsolid" not in tail:
+            raise ScanFormatError(f"{name}: truncated ASCII STL (no endsolid)")
+        return
+    if size < 84:
+        raise ScanFormatError(f"{name}: truncated STL ({size} bytes)")
+    n = int(np.frombuffer(head[80:84], dtype="<u4")[0])
+    if n == 0:
+        raise ScanFormatError(f"{name}: the STL holds no triangles")
+    if size < 84 + 50 * n:
+        raise ScanFormatError(f"{name}: truncated binary STL: {size} bytes, {84 + 50 * n} declared")
+
+
+def read_stl(src: ScanSource, tol: Tolerances) -> RawScan:
+    """STL mesh, ASCII or binary (size checked against the triangle count), sampled."""
+    _check_stl(src)
+    return _o3d_mesh(src, ".stl", tol)
+
+
+def read_obj(src: ScanSource, tol: Tolerances) -> RawScan:
+    """Wavefront OBJ mesh, sampled."""
+    return _o3d_mesh(src, ".obj", tol)
