@@ -1105,11 +1105,7 @@ paths:
         required: false
         schema:
           anyOf:
-          - enum:
-            - pass
-            - fail
-            - inconclusive
-            type: string
+          - $ref: '#/components/schemas/InspectionVerdict'
           - type: 'null'
           title: Verdict
       - name: state
@@ -1958,6 +1954,140 @@ components:
       - data
       - count
       title: ApiKeysPublic
+    CharacteristicKind:
+      type: string
+      enum:
+      - lambda
+      - vertex_position
+      - profile
+      - admissibility
+      title: CharacteristicKind
+      description: 'What a characteristic measures: lambda_i of a tip, the position of A / A'', the line
+
+        profile of a contact face, or Problem (1) on the measured jaw (docs/formats.md).'
+    CharacteristicResult:
+      properties:
+        name:
+          type: string
+          title: Name
+          description: '`lambda:R1.p`, `vertex:R2.q`, `profile:R1`, `admissibility`'
+        kind:
+          $ref: '#/components/schemas/CharacteristicKind'
+        feature:
+          type: string
+          title: Feature
+          description: the endpoint or segment label (`jaw` for admissibility)
+        value:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Value
+          description: measured value, mm (1/0 for admissibility)
+        lower:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lower
+          description: lower limit, mm; null when there is none
+        upper:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Upper
+          description: upper limit, mm; null when there is none
+        U:
+          type: number
+          title: U
+          description: expanded uncertainty (k = 2), mm
+        decision:
+          $ref: '#/components/schemas/Decision'
+        reason:
+          type: string
+          title: Reason
+          description: why the value is missing or judged inconclusive/nonconform
+      type: object
+      required:
+      - name
+      - kind
+      - feature
+      - value
+      - lower
+      - upper
+      - U
+      - decision
+      - reason
+      title: CharacteristicResult
+      description: One judged characteristic (ISO 14253-1 decision with expanded uncertainty U).
+    DatumPlaneFit:
+      properties:
+        n_points:
+          type: integer
+          title: N Points
+          description: points in the plane fit
+        rms:
+          type: number
+          title: Rms
+          description: residual of the plane fit, mm
+      type: object
+      required:
+      - n_points
+      - rms
+      title: DatumPlaneFit
+      description: A datum plane fitted on the scan (D1 or D2).
+    DatumResult:
+      properties:
+        D1:
+          $ref: '#/components/schemas/DatumPlaneFit'
+        D2:
+          $ref: '#/components/schemas/DatumPlaneFit'
+        D3:
+          $ref: '#/components/schemas/DatumSideWalls'
+        u_x:
+          type: number
+          title: U X
+          description: standard uncertainty of the D1 offset (moves every x), mm
+        u_z:
+          type: number
+          title: U Z
+          description: standard uncertainty of the D2 offset (moves every z), mm
+        u_rot_rad:
+          type: number
+          title: U Rot Rad
+          description: standard uncertainty of the in-profile rotation, rad
+      type: object
+      required:
+      - D1
+      - D2
+      - D3
+      - u_x
+      - u_z
+      - u_rot_rad
+      title: DatumResult
+      description: The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties.
+    DatumSideWalls:
+      properties:
+        method:
+          type: string
+          title: Method
+          description: how D3 was found
+        depth_measured:
+          type: number
+          title: Depth Measured
+          description: measured jaw depth along y, mm
+      type: object
+      required:
+      - method
+      - depth_measured
+      title: DatumSideWalls
+      description: 'The third datum D3: the extent of the side walls along the extrusion (y).'
+    Decision:
+      type: string
+      enum:
+      - conform
+      - nonconform
+      - inconclusive
+      title: Decision
+      description: ISO 14253-1 decision of one characteristic.
     DesignCreate:
       properties:
         part_id:
@@ -2046,6 +2176,98 @@ components:
       - data
       - count
       title: DesignsPublic
+    DispositionActionResult:
+      properties:
+        characteristic:
+          type: string
+          title: Characteristic
+          description: the characteristic's `name`
+        feature:
+          type: string
+          title: Feature
+          description: the characteristic's `feature`
+        category:
+          type: string
+          enum:
+          - rework
+          - remachine_or_scrap
+          - concession
+          title: Category
+        instruction:
+          type: string
+          title: Instruction
+          description: one sentence for the shop floor, with the amounts
+        face:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Face
+          description: what to machine (`"R1"`, `"horizontal through R1.p"`); null for a concession
+        amount_mm:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Amount Mm
+          description: 'rework: the least removal after which it conforms (limit shrunk by U); re-machine/scrap:
+            the material missing beyond the limit; mm'
+        target_mm:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Target Mm
+          description: 'rework: the removal to the manufacturing target, mm'
+        evidence:
+          additionalProperties: true
+          type: object
+          title: Evidence
+          description: the numbers the action was derived from (keys depend on the kind of characteristic,
+            docs/formats.md)
+      type: object
+      required:
+      - characteristic
+      - feature
+      - category
+      - instruction
+      - face
+      - amount_mm
+      - target_mm
+      - evidence
+      title: DispositionActionResult
+      description: What to do with one nonconforming characteristic (core.scan.disposition).
+    DispositionResult:
+      properties:
+        overall:
+          type: string
+          enum:
+          - rework
+          - remachine_or_scrap
+          - concession
+          title: Overall
+          description: the worst action (remachine_or_scrap > rework > concession)
+        summary:
+          type: string
+          title: Summary
+          description: the overall disposition in words, with counts
+        actions:
+          items:
+            $ref: '#/components/schemas/DispositionActionResult'
+          type: array
+          title: Actions
+          description: one per nonconforming characteristic, in the order of `characteristics`
+        remeasure:
+          items:
+            type: string
+          type: array
+          title: Remeasure
+          description: names of the inconclusive characteristics
+      type: object
+      required:
+      - overall
+      - summary
+      - actions
+      - remeasure
+      title: DispositionResult
+      description: 'The disposition of a failed inspection: the worst action, in words, and each action.'
     Health:
       properties:
         status:
@@ -2070,13 +2292,8 @@ components:
           title: State
         verdict:
           anyOf:
-          - type: string
-            enum:
-            - pass
-            - fail
-            - inconclusive
+          - $ref: '#/components/schemas/InspectionVerdict'
           - type: 'null'
-          title: Verdict
         class_revision:
           type: string
           title: Class Revision
@@ -2118,11 +2335,9 @@ components:
           title: Job Id
         result:
           anyOf:
-          - additionalProperties: true
-            type: object
+          - $ref: '#/components/schemas/InspectionResult'
           - type: 'null'
-          title: Result
-          description: core.scan.pipeline InspectionResult.to_dict().
+          description: The verdict and its evidence once completed.
         problem:
           anyOf:
           - additionalProperties: true
@@ -2168,6 +2383,97 @@ components:
       - completed_at
       - links
       title: InspectionPublic
+    InspectionResult:
+      properties:
+        verdict:
+          $ref: '#/components/schemas/InspectionVerdict'
+        side:
+          type: string
+          enum:
+          - right
+          - left
+          title: Side
+          description: the jaw scanned
+        segments:
+          items:
+            $ref: '#/components/schemas/SegmentResult'
+          type: array
+          title: Segments
+          description: per contact segment, nominal order
+        characteristics:
+          items:
+            $ref: '#/components/schemas/CharacteristicResult'
+          type: array
+          title: Characteristics
+        admissible:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Admissible
+          description: Problem (1) on the measured jaw; null when it could not be built
+        admissibility:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Admissibility
+          description: 'the full Problem (1) tree of that run (core.mechanics.admissibility AdmissibilityResult.to_dict():
+            admissible, failures, per-condition details); null with admissible'
+        alignment:
+          type: string
+          enum:
+          - datum
+          - best-fit
+          title: Alignment
+          description: which alignment was used
+        points_used:
+          type: integer
+          title: Points Used
+          description: full-density side-wall points in the fits' selection
+        n_points:
+          type: integer
+          title: N Points
+          description: points in the scan
+        class_revision:
+          type: string
+          title: Class Revision
+          description: the class revision judged against
+        datum:
+          $ref: '#/components/schemas/DatumResult'
+          description: the datum frame and its uncertainties
+        notes:
+          items:
+            type: string
+          type: array
+          title: Notes
+          description: modelling notes (e.g. what functional admissibility does not model)
+        disposition:
+          $ref: '#/components/schemas/DispositionResult'
+          description: 'only on a FAIL: what to do with each nonconforming characteristic'
+      type: object
+      required:
+      - verdict
+      - side
+      - segments
+      - characteristics
+      - admissible
+      - admissibility
+      - alignment
+      - points_used
+      - n_points
+      title: InspectionResult
+      description: 'The outcome of one inspection (``core.scan.pipeline.InspectionResult.to_dict()``,
+        the
+
+        JSON of ``jawqc inspect --format json``; W frame of DESIGN.md §2, mm; docs/formats.md).'
+    InspectionVerdict:
+      type: string
+      enum:
+      - pass
+      - fail
+      - inconclusive
+      title: InspectionVerdict
+      description: Overall verdict of an inspection.
     InspectionsPublic:
       properties:
         data:
@@ -2365,6 +2671,84 @@ components:
       - format
       - n_points
       title: ScanInfo
+    SegmentResult:
+      properties:
+        label:
+          type: string
+          title: Label
+          description: '`R1`… on jaw R, `L1`… on jaw L'
+        p:
+          anyOf:
+          - items:
+              type: number
+            type: array
+            maxItems: 2
+            minItems: 2
+          - type: 'null'
+          title: P
+          description: measured endpoint p [x, z]; null if unmeasurable
+        q:
+          anyOf:
+          - items:
+              type: number
+            type: array
+            maxItems: 2
+            minItems: 2
+          - type: 'null'
+          title: Q
+          description: measured endpoint q [x, z]; null if unmeasurable
+        lambda_p:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lambda P
+          description: λ_i of p when it is a tip, mm; null for A / A' or unmeasurable
+        lambda_q:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lambda Q
+          description: λ_i of q when it is a tip, mm; null for A / A' or unmeasurable
+        profile_dev:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Profile Dev
+          description: the profile characteristic's value, mm; null if the face is unmeasured
+        U:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: U
+          description: expanded uncertainty (k = 2) of profile_dev, mm
+        rms:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Rms
+          description: residual of the face fit, mm
+        n_points:
+          type: integer
+          title: N Points
+          description: points in the face fit
+        reason:
+          type: string
+          title: Reason
+          description: why something is unmeasured; empty when all is measured
+      type: object
+      required:
+      - label
+      - p
+      - q
+      - lambda_p
+      - lambda_q
+      - profile_dev
+      - U
+      - rms
+      - n_points
+      - reason
+      title: SegmentResult
+      description: One contact segment of the measured jaw, in nominal order (W frame, mm).
     ToleranceClassCreate:
       properties:
         design_id:

@@ -8,7 +8,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["Array", "Points2D", "Points3D", "Side", "Vec2", "readonly"]
+__all__ = ["AlignmentMode", "Array", "Points2D", "Points3D", "Side", "Vec2", "readonly"]
 
 Array = NDArray[np.float64]
 #: (n, 2) float64, mm, in the frame named by the variable.
@@ -19,6 +19,9 @@ Points3D = NDArray[np.float64]
 Vec2 = NDArray[np.float64]
 #: jaw side: "right" = R (toppling jaw, +x), "left" = L (pushing jaw, -x).
 Side = Literal["right", "left"]
+#: how a scan is put into the W frame: the datum frame D1|D2|D3, or a best fit on the
+#: class-invariant faces (DESIGN.md §5.3; ``core.scan.pipeline.InspectOptions.alignment``).
+AlignmentMode = Literal["datum", "best-fit"]
 
 
 def readonly(a: Any, *, copy: bool = True) -> Array:

@@ -1,5 +1,19 @@
 """FastAPI dependencies as ``Annotated`` aliases: settings, session, blobs, current key (with
-its rate limits), roles."""
+its rate limits), roles.
+
+Sessions follow one rule in every router:
+
+* **Reads** take the request's session from ``SessionDep``: a read session (deferred, so on
+  SQLite readers never block a writer), opened at the first query and closed when the
+  request ends. It never writes: a flush on it raises. A handler that computes after reading
+  (drawing a figure, Problem (1)) calls ``session.close()`` first so no transaction stays
+  open meanwhile.
+* **Writes** are use cases beside the routers (``service/catalog.py``,
+  ``service/inspections.py``, ``service/keys.py``) that take the ``Database`` (``rt.db``)
+  and open ``db.transaction()`` themselves (``BEGIN IMMEDIATE`` on SQLite), one per unit of
+  work, committed before the answer is built. A router never opens a session or commits.
+* Jobs and the API-key lookup open their own sessions, never a request's.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +23,7 @@ from typing import Annotated
 from fastapi import Depends, Request, Security
 from fastapi.concurrency import run_in_threadpool
 from fastapi.security import APIKeyHeader, HTTPAuthorizationCredentials, HTTPBearer
+from sqlalchemy import event
 from sqlalchemy.orm import Session
 
 from service.auth import Principal, Role, role_at_least
@@ -46,11 +61,17 @@ async def get_blobs(rt: RuntimeDep) -> BlobStore:
     return rt.blobs
 
 
-def get_session(rt: RuntimeDep, request: Request) -> Iterator[Session]:
-    """One session per request; write methods begin IMMEDIATE on SQLite (see storage/db.py)."""
-    write = request.method not in ("GET", "HEAD", "OPTIONS")
-    with rt.db.session(write=write) as session:
+def get_session(rt: RuntimeDep) -> Iterator[Session]:
+    """The request's read session (see the module docstring); it refuses to write."""
+    with rt.db.session() as session:
+        event.listen(session, "before_flush", _refuse_writes)
         yield session
+
+
+def _refuse_writes(session: Session, *_: object) -> None:
+    raise RuntimeError(
+        "the request session only reads: write in a use case's own transaction (service/deps.py)"
+    )
 
 
 SettingsDep = Annotated[Settings, Depends(get_settings_dep)]

@@ -25,6 +25,7 @@ __all__ = [
     "Problem",
     "ProblemError",
     "install_handlers",
+    "not_found",
     "problem_for_exception",
     "problem_type",
 ]
@@ -82,6 +83,11 @@ class ProblemError(Exception):
             doc["instance"] = instance
         doc.update(self.extensions)
         return doc
+
+
+def not_found(what: str, ident: str) -> ProblemError:
+    """The 404 of a resource that does not exist (``what`` names its kind)."""
+    return ProblemError(404, "not-found", "Not found", f"no {what} {ident!r}")
 
 
 #: core error class -> (status, slug, title); looked up along the MRO (most specific first).

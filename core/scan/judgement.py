@@ -61,7 +61,8 @@ class InspectionVerdict(StrEnum):
 
 
 class CharacteristicKind(StrEnum):
-    """What a characteristic measures (the names in the module docstring; docs/formats.md)."""
+    """What a characteristic measures: lambda_i of a tip, the position of A / A', the line
+    profile of a contact face, or Problem (1) on the measured jaw (docs/formats.md)."""
 
     LAMBDA = "lambda"
     VERTEX_POSITION = "vertex_position"

@@ -53,13 +53,12 @@ from core.scan.registration import (
 )
 from core.scan.uncertainty import DatumUncertainty
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import Side
+from core.typed import AlignmentMode, Side
 
 if TYPE_CHECKING:
     from core.mechanics.tolerance_class import ToleranceClass
 
 __all__ = [
-    "AlignmentMode",
     "InspectOptions",
     "InspectionResult",
     "Measurement",
@@ -69,10 +68,6 @@ __all__ = [
 ]
 
 Progress = Callable[[float, str], None]
-
-#: How the scan is put into the W frame: the datum frame D1|D2|D3 or a best fit on the
-#: class-invariant faces (``InspectOptions.alignment``, the result's ``alignment``).
-AlignmentMode = Literal["datum", "best-fit"]
 
 
 @dataclass(frozen=True, slots=True)

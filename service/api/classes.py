@@ -5,10 +5,9 @@ from __future__ import annotations
 from typing import Annotated, Any
 
 from fastapi import APIRouter, Query, Response, status
-from sqlalchemy.exc import IntegrityError
 
+from service import catalog
 from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
-from service.catalog import effective_sigma, make_class, save_class
 from service.deps import RuntimeDep, SessionDep
 from service.figures_adapter import class_figure_svg, toppling_graph_svg
 from service.schemas.classes import (
@@ -41,37 +40,13 @@ def create_tolerance_class(
     """Compute the tolerance class [J_min, J_max] of a stored design (core.mechanics.tolerance_class).
     A class is identified by its content hash (``revision``) and never changes; computing the
     same class again answers 200 with the stored revision."""
-    sigma = effective_sigma(body.scanner_sigma)
-    with rt.db.session() as s:
-        design = repo.get_design(session=s, design_id=body.design_id)
-        if design is None:
-            raise not_found("design", body.design_id)
-        found = repo.find_class_by_params(
-            session=s,
-            design_id=design.id,
-            t_vertex=body.t_vertex,
-            t_profile=body.t_profile,
-            scanner_sigma=sigma,
-        )
-        doc, design_id = design.document, design.id
-    if found is None:
-        tc = make_class(doc, t_vertex=body.t_vertex, t_profile=body.t_profile, scanner_sigma=sigma)
-        try:
-            with rt.db.transaction() as s:
-                row, created = save_class(
-                    session=s,
-                    design_id=design_id,
-                    tc=tc,
-                    t_vertex=body.t_vertex,
-                    t_profile=body.t_profile,
-                    scanner_sigma=sigma,
-                )
-        except IntegrityError:  # concurrent identical create
-            with rt.db.session() as s:
-                row = repo.get_class(session=s, revision=tc.revision)  # type: ignore[assignment]
-                created = False
-    else:
-        row, created = found, False
+    row, created = catalog.create_class(
+        db=rt.db,
+        design_id=body.design_id,
+        t_vertex=body.t_vertex,
+        t_profile=body.t_profile,
+        scanner_sigma=body.scanner_sigma,
+    )
     if not created:
         response.status_code = status.HTTP_200_OK
     response.headers["Location"] = f"/v1/tolerance-classes/{row.revision}"
@@ -114,9 +89,9 @@ def get_tolerance_class(revision: str, session: SessionDep) -> ToleranceClassPub
     dependencies=OPERATOR,
     responses={**problems(404), **_SVG},
 )
-def get_toppling_graph(revision: str, rt: RuntimeDep) -> Response:
+def get_toppling_graph(revision: str, session: SessionDep) -> Response:
     """The toppling graph of J_max (MECHANICS.md; rendered by service.figures)."""
-    return _immutable_svg(toppling_graph_svg(revision, _class_doc(rt, revision)))
+    return _immutable_svg(toppling_graph_svg(revision, _class_doc(session, revision)))
 
 
 @router.get(
@@ -125,9 +100,9 @@ def get_toppling_graph(revision: str, rt: RuntimeDep) -> Response:
     dependencies=OPERATOR,
     responses={**problems(404), **_SVG},
 )
-def get_class_figure(revision: str, rt: RuntimeDep) -> Response:
+def get_class_figure(revision: str, session: SessionDep) -> Response:
     """J_max and J_min of the class with the part at final grasp."""
-    return _immutable_svg(class_figure_svg(revision, _class_doc(rt, revision)))
+    return _immutable_svg(class_figure_svg(revision, _class_doc(session, revision)))
 
 
 def _immutable_svg(svg: bytes) -> Response:
@@ -139,9 +114,11 @@ def _immutable_svg(svg: bytes) -> Response:
     )
 
 
-def _class_doc(rt: RuntimeDep, revision: str) -> dict[str, Any]:
-    with rt.db.session() as s:
-        row = repo.get_class(session=s, revision=revision)
-        if row is None:
-            raise not_found("tolerance class", revision)
-        return row.document
+def _class_doc(session: SessionDep, revision: str) -> dict[str, Any]:
+    """The stored class document; the session ends here (drawing it is CPU work)."""
+    row = repo.get_class(session=session, revision=revision)
+    if row is None:
+        raise not_found("tolerance class", revision)
+    doc = row.document
+    session.close()
+    return doc

@@ -9,7 +9,7 @@ from fastapi import Depends
 from pydantic import BaseModel
 
 from service.deps import require_role
-from service.problems import ProblemError
+from service.problems import ProblemError, not_found
 from service.storage import repo
 
 __all__ = [
@@ -55,10 +55,6 @@ def problems(*codes: int) -> dict[int | str, dict[str, Any]]:
 OPERATOR = [Depends(require_role("operator"))]
 ENGINEER = [Depends(require_role("engineer"))]
 ADMIN = [Depends(require_role("admin"))]
-
-
-def not_found(what: str, ident: str) -> ProblemError:
-    return ProblemError(404, "not-found", "Not found", f"no {what} {ident!r}")
 
 
 def bad_cursor() -> ProblemError:

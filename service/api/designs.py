@@ -5,11 +5,10 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Response, status
-from sqlalchemy.exc import IntegrityError
 
+from service import catalog
 from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
-from service.catalog import register_design
-from service.deps import SessionDep
+from service.deps import RuntimeDep, SessionDep
 from service.schemas.designs import DesignCreate, DesignPublic, DesignsPublic
 from service.storage import repo
 
@@ -28,22 +27,13 @@ router = APIRouter(prefix="/designs", tags=["designs"])
         200: {"description": "The same design was already stored"},
     },
 )
-def create_design(body: DesignCreate, session: SessionDep, response: Response) -> DesignPublic:
+def create_design(body: DesignCreate, rt: RuntimeDep, response: Response) -> DesignPublic:
     """Store a nominal design J_max of a part. The design is parsed by core (422 naming the
     field as a JSON pointer when malformed) and checked for admissibility (Problem (1));
     posting identical content again answers 200 with the stored design."""
-    if repo.get_part(session=session, part_id=body.part_id) is None:
-        raise not_found("part", body.part_id)
-    try:
-        row, created = register_design(
-            session=session, part_id=body.part_id, name=body.name, doc=body.design
-        )
-        session.commit()
-    except IntegrityError:  # a concurrent identical post won the race
-        session.rollback()
-        row, created = register_design(
-            session=session, part_id=body.part_id, name=body.name, doc=body.design
-        )
+    row, created = catalog.create_design(
+        db=rt.db, part_id=body.part_id, name=body.name, doc=body.design
+    )
     if not created:
         response.status_code = status.HTTP_200_OK
     response.headers["Location"] = f"/v1/designs/{row.id}"

@@ -5,12 +5,11 @@ from __future__ import annotations
 from typing import Annotated, Literal
 
 from fastapi import APIRouter, Query
-from sqlalchemy import select
 
 from service.api.common import OPERATOR, not_found, problems
 from service.deps import SessionDep
 from service.schemas.inspections import JobPublic
-from service.storage.models import JobRow
+from service.storage import repo
 
 __all__ = ["router"]
 
@@ -20,7 +19,7 @@ router = APIRouter(prefix="/jobs", tags=["jobs"], dependencies=OPERATOR)
 @router.get("/{job_id}", response_model=JobPublic, responses=problems(404))
 def get_job(job_id: str, session: SessionDep) -> JobPublic:
     """State and progress (0..1, with the current stage) of a job; `links.inspection` has the result."""
-    row = session.get(JobRow, job_id)
+    row = repo.get_job(session=session, job_id=job_id)
     if row is None:
         raise not_found("job", job_id)
     return JobPublic.from_row(row)
@@ -33,7 +32,6 @@ def list_jobs(
     limit: Annotated[int, Query(ge=1, le=500)] = 50,
 ) -> list[JobPublic]:
     """Most recent jobs, optionally by state (the queue: `state=queued`)."""
-    stmt = select(JobRow).order_by(JobRow.created_at.desc()).limit(limit)
-    if state is not None:
-        stmt = stmt.where(JobRow.state == state)
-    return [JobPublic.from_row(r) for r in session.scalars(stmt)]
+    return [
+        JobPublic.from_row(r) for r in repo.list_jobs(session=session, state=state, limit=limit)
+    ]

@@ -6,6 +6,7 @@ from typing import Annotated
 
 from fastapi import APIRouter, Query, Response, status
 
+from service import keys
 from service.api.common import ADMIN, list_page, not_found, problems
 from service.deps import RuntimeDep, SessionDep
 from service.schemas.keys import ApiKeyCreate, ApiKeyCreated, ApiKeyPublic, ApiKeysPublic
@@ -22,9 +23,8 @@ router = APIRouter(prefix="/api-keys", tags=["api-keys"], dependencies=ADMIN)
     status_code=status.HTTP_201_CREATED,
     responses=problems(400, 415),
 )
-def create_api_key(body: ApiKeyCreate, session: SessionDep, response: Response) -> ApiKeyCreated:
-    row, key = repo.create_api_key(session=session, name=body.name, role=body.role)
-    session.commit()
+def create_api_key(body: ApiKeyCreate, rt: RuntimeDep, response: Response) -> ApiKeyCreated:
+    row, key = keys.issue_key(db=rt.db, name=body.name, role=body.role)
     response.headers["Location"] = f"/v1/api-keys/{row.id}"
     return ApiKeyCreated(**ApiKeyPublic.from_row(row).model_dump(), key=key)
 
@@ -43,12 +43,10 @@ def list_api_keys(
 
 
 @router.delete("/{key_id}", response_model=ApiKeyPublic, responses=problems(404))
-def revoke_api_key(key_id: str, session: SessionDep, rt: RuntimeDep) -> ApiKeyPublic:
+def revoke_api_key(key_id: str, rt: RuntimeDep) -> ApiKeyPublic:
     """Revoke a key (it stays listed with ``revoked_at``). Other server processes stop
     accepting it within their key cache time (``JAWQC_AUTH_CACHE_SECONDS``, at most 1 s)."""
-    row = repo.revoke_api_key(session=session, key_id=key_id)
+    row = keys.revoke_key(db=rt.db, auth_cache=rt.auth_cache, key_id=key_id)
     if row is None:
         raise not_found("API key", key_id)
-    session.commit()
-    rt.auth_cache.clear()
     return ApiKeyPublic.from_row(row)

@@ -5,11 +5,10 @@ from __future__ import annotations
 from typing import Annotated
 
 from fastapi import APIRouter, Query, Response, status
-from sqlalchemy.exc import IntegrityError
 
+from service import catalog
 from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
-from service.deps import SessionDep
-from service.problems import ProblemError
+from service.deps import RuntimeDep, SessionDep
 from service.schemas.parts import PartCreate, PartPublic, PartsPublic
 from service.storage import repo
 
@@ -25,16 +24,9 @@ router = APIRouter(prefix="/parts", tags=["parts"])
     dependencies=ENGINEER,
     responses=problems(400, 409, 415),
 )
-def create_part(body: PartCreate, session: SessionDep, response: Response) -> PartPublic:
+def create_part(body: PartCreate, rt: RuntimeDep, response: Response) -> PartPublic:
     """Create a part (the name is unique: 409 when taken)."""
-    try:
-        row = repo.create_part(session=session, name=body.name, description=body.description)
-        session.commit()
-    except IntegrityError:
-        session.rollback()
-        raise ProblemError(
-            409, "conflict", "Conflict", f"a part named {body.name!r} exists"
-        ) from None
+    row = catalog.create_part(db=rt.db, name=body.name, description=body.description)
     response.headers["Location"] = f"/v1/parts/{row.id}"
     return PartPublic.from_row(row)
 

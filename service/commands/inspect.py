@@ -10,15 +10,13 @@ scan cannot be aligned at all or on any other failure. ``--format pdf|csv|qif`` 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
-from typing import Any
 
 from service.commands._common import cli_error
 from service.commands.report_output import REPORT_NAMES, add_report_arguments, write_output
 
-__all__ = ["add_arguments", "run", "text_report"]
+__all__ = ["add_arguments", "run"]
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -65,34 +63,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def text_report(doc: dict[str, Any]) -> str:
-    """A short human report of the inspection JSON."""
-    lines = [
-        f"verdict: {doc['verdict'].upper()}   (jaw {doc['side']}, alignment {doc['alignment']}, "
-        f"{doc['points_used']} of {doc['n_points']} points used)"
-    ]
-    lines.append("segments (W, mm):")
-    for s in doc["segments"]:
-
-        def fmt(p: Any) -> str:
-            return "-" if p is None else f"({p[0]:.4f}, {p[1]:.4f})"
-
-        dev = "-" if s["profile_dev"] is None else f"{s['profile_dev']:.4f} ± {s['U']:.4f}"
-        lines.append(f"  {s['label']}: p {fmt(s['p'])}  q {fmt(s['q'])}  profile {dev}")
-    lines.append("characteristics:")
-    for c in doc["characteristics"]:
-        val = "-" if c["value"] is None else f"{c['value']:.4f}"
-        lim = f"[{'-' if c['lower'] is None else c['lower']}, {'-' if c['upper'] is None else round(c['upper'], 4)}]"
-        why = f"  ({c['reason']})" if c["reason"] else ""
-        lines.append(
-            f"  {c['decision']:>12}  {c['name']:<18} {val} U {c['U']:.4f} limits {lim}{why}"
-        )
-    lines.append(f"admissible: {doc['admissible']}")
-    for n in doc.get("notes", []):
-        lines.append(f"note: {n}")
-    return "\n".join(lines) + "\n"
-
-
 def run(args: argparse.Namespace) -> int:
     """Read the class and the scan, inspect, print, write pictures."""
     from core.errors import AlignmentError, DesignError, JawqcError, ScanError
@@ -125,10 +95,10 @@ def run(args: argparse.Namespace) -> int:
             write_overlay(data, args.svg)
         if args.png:
             write_overlay(data, Path(args.png).with_suffix(".png"))
+    from service.reports.to_json import inspection_json
+    from service.reports.to_text import inspection_text
+
     if args.format in REPORT_NAMES or args.output:
-        return write_output(args, result, tclass, text=text_report)
-    if args.format == "json":
-        sys.stdout.write(json.dumps(doc, indent=2) + "\n")
-    else:
-        sys.stdout.write(text_report(doc))
+        return write_output(args, result, tclass, text=inspection_text)
+    sys.stdout.write(inspection_json(doc) if args.format == "json" else inspection_text(doc))
     return 0

@@ -13,7 +13,7 @@ import io
 import math
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib
 import numpy as np
@@ -21,6 +21,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.backends.backend_svg import FigureCanvasSVG
 from matplotlib.figure import Figure
 from matplotlib.patches import Polygon as MplPolygon
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 __all__ = [
     "FIGURE_FILES",
@@ -195,7 +198,7 @@ def build_jaw_pieces(design: Any) -> dict[str, list[np.ndarray]]:
     return out
 
 
-def _draw_class(tclass: Any) -> Figure:
+def _draw_class(tclass: ToleranceClass) -> Figure:
     from core.mechanics.design import final_part_vertices
 
     fig = _new_figure(7.0, 6.0)
@@ -270,7 +273,7 @@ def _draw_class(tclass: Any) -> Figure:
     return fig
 
 
-def class_figure_svg(tclass: Any) -> str:
+def class_figure_svg(tclass: ToleranceClass) -> str:
     """J_max (filled) and J_min (dashed) over the part at theta_f, with A, A' and tips (Figs. 1, 8)."""
     return _svg(_draw_class(tclass))
 
@@ -333,7 +336,7 @@ def motion_svg(snapshots: Sequence[Mapping[str, Any]]) -> str:
 
 
 def write_class_figures(
-    tclass: Any,
+    tclass: ToleranceClass,
     directory: Path,
     *,
     snapshots_deg: Sequence[float] | None = None,

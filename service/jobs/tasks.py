@@ -17,7 +17,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from service.jobs.queue import Claim, finish_job, report_progress
 from service.metrics import Metrics
@@ -25,6 +25,10 @@ from service.problems import problem_for_exception
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
 from service.storage.models import InspectionRow, JobRow, ScanRow, ToleranceClassRow, utcnow
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
+    from core.scan.formats import ScanCloud
 
 __all__ = [
     "LeaseLost",
@@ -76,7 +80,7 @@ OVERLAY_DIGITS = 4
 
 
 @lru_cache(maxsize=64)
-def _class_from_json(revision: str, doc_json: str) -> Any:
+def _class_from_json(revision: str, doc_json: str) -> ToleranceClass:
     import json
 
     from core.mechanics.tolerance_class import ToleranceClass
@@ -84,14 +88,14 @@ def _class_from_json(revision: str, doc_json: str) -> Any:
     return ToleranceClass.from_dict(json.loads(doc_json))
 
 
-def load_class_doc(revision: str, doc: dict[str, Any]) -> Any:
+def load_class_doc(revision: str, doc: dict[str, Any]) -> ToleranceClass:
     """The core ToleranceClass of a stored class document (cached: revisions are immutable)."""
     import json
 
     return _class_from_json(revision, json.dumps(doc, sort_keys=True))
 
 
-def load_class(row: ToleranceClassRow) -> Any:
+def load_class(row: ToleranceClassRow) -> ToleranceClass:
     """The core ToleranceClass of a stored row."""
     return load_class_doc(row.revision, row.document)
 
@@ -126,7 +130,7 @@ def run_inspection(
     blobs: BlobStore,
     claim: Claim,
     metrics: Metrics | None = None,
-    cloud: Any = None,
+    cloud: ScanCloud | None = None,
     progress_interval: float = 0.5,
     on_progress: Callable[[float, str], None] | None = None,
 ) -> Outcome:
@@ -184,6 +188,7 @@ def run_inspection(
         problem = err.to_dict(instance=f"/v1/inspections/{inspection_id}")
     fit_seconds = time.perf_counter() - t0
     state = "completed" if problem is None else "rejected"
+    outcome = Outcome(state=state, verdict=verdict, problem=problem, fit_seconds=fit_seconds)
 
     with db.transaction() as s:
         if not finish_job(
@@ -205,7 +210,7 @@ def run_inspection(
         insp.completed_at = now
         insp.updated_at = now
     if metrics is not None:
-        record(metrics, Outcome(state, verdict, problem, fit_seconds))
+        record(metrics, outcome)
     _log.info(
         "inspection finished",
         extra={
@@ -215,4 +220,4 @@ def run_inspection(
             "fit_seconds": round(fit_seconds, 4),
         },
     )
-    return Outcome(state, verdict, problem, fit_seconds)
+    return outcome

@@ -1,28 +1,51 @@
-"""Inspections (scan uploads) and their jobs."""
+"""Inspections (scan uploads), their typed result, and their jobs.
+
+The scan formats come from the registry ``core.scan.formats``; the result's enums are
+core's (``core.scan.judgement``, ``core.typed``), so the contract changes with them.
+"""
 
 from __future__ import annotations
 
 import datetime as dt
-from typing import Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 from pydantic import BaseModel, Field
 
+from core.scan.disposition import DispositionCategory
+from core.scan.formats import format_names
+from core.scan.judgement import CharacteristicKind, Decision, InspectionVerdict
+from core.typed import AlignmentMode, Side
 from service.schemas.common import Links, Strict
 from service.storage.models import InspectionRow, JobRow, ScanRow
 
 __all__ = [
     "SCAN_FORMATS",
+    "CharacteristicResult",
+    "DatumPlaneFit",
+    "DatumResult",
+    "DatumSideWalls",
+    "DispositionActionResult",
+    "DispositionResult",
     "InspectionMetadata",
     "InspectionPublic",
+    "InspectionResult",
+    "InspectionState",
+    "InspectionVerdict",
     "InspectionsPublic",
     "JobPublic",
-    "ScanFormat",
+    "ScanFormatName",
     "ScanInfo",
+    "SegmentResult",
+    "Side",
 ]
 
-ScanFormat = Literal["ply", "pcd", "xyz", "pts", "stl", "obj"]
-SCAN_FORMATS: tuple[str, ...] = ("ply", "pcd", "xyz", "pts", "stl", "obj")
-Side = Literal["right", "left"]
+#: the registered scan format names, in registry order
+SCAN_FORMATS: tuple[str, ...] = format_names()
+if TYPE_CHECKING:
+    ScanFormatName = str
+else:  # a Literal of the registry's names: the `format` enum of the API and its 422 message
+    ScanFormatName = Literal[SCAN_FORMATS]
+InspectionState = Literal["queued", "running", "completed", "rejected"]
 _Text = Field(None, min_length=1, max_length=200)
 
 
@@ -34,7 +57,9 @@ class InspectionMetadata(Strict):
     serial: str | None = _Text
     station: str | None = _Text
     operator: str | None = _Text
-    format: ScanFormat | None = Field(None, description="Scan format; default from the file name.")
+    format: ScanFormatName | None = Field(
+        None, description="Scan format; default from the file name."
+    )
 
 
 class ScanInfo(BaseModel):
@@ -48,10 +73,163 @@ class ScanInfo(BaseModel):
         return cls(sha256=row.sha256, size=row.size, format=row.format, n_points=row.n_points)
 
 
+# --- the inspection result (core.scan.pipeline InspectionResult.to_dict(); docs/formats.md) ---
+
+#: [x, z] in the W frame, mm
+Point2 = Annotated[list[float], Field(min_length=2, max_length=2)]
+
+
+def _absent(value: Any) -> bool:
+    return value is None
+
+
+def _not_null(schema: dict[str, Any]) -> None:
+    """Publish an optional result key as "may be absent", not as nullable."""
+    kept = [s for s in schema.pop("anyOf", []) if s != {"type": "null"}]
+    if len(kept) == 1:
+        schema.update(kept[0])
+    elif kept:
+        schema["anyOf"] = kept
+    schema.pop("default", None)
+
+
+def _optional_key(description: str) -> Any:
+    """A result key a stored result may lack: optional when read and left out of the answer
+    when absent (it is never null when present), so a stored result is served as stored.
+    Provenance and notes are such keys (a reader can judge without them), and so is every key
+    added to ``InspectionResult.to_dict()`` from now on: results stored before it lack it."""
+    return Field(None, description=description, exclude_if=_absent, json_schema_extra=_not_null)
+
+
+class SegmentResult(BaseModel):
+    """One contact segment of the measured jaw, in nominal order (W frame, mm)."""
+
+    label: str = Field(description="`R1`… on jaw R, `L1`… on jaw L")
+    p: Point2 | None = Field(description="measured endpoint p [x, z]; null if unmeasurable")
+    q: Point2 | None = Field(description="measured endpoint q [x, z]; null if unmeasurable")
+    lambda_p: float | None = Field(
+        description="λ_i of p when it is a tip, mm; null for A / A' or unmeasurable"
+    )
+    lambda_q: float | None = Field(
+        description="λ_i of q when it is a tip, mm; null for A / A' or unmeasurable"
+    )
+    profile_dev: float | None = Field(
+        description="the profile characteristic's value, mm; null if the face is unmeasured"
+    )
+    U: float | None = Field(description="expanded uncertainty (k = 2) of profile_dev, mm")
+    rms: float | None = Field(description="residual of the face fit, mm")
+    n_points: int = Field(description="points in the face fit")
+    reason: str = Field(description="why something is unmeasured; empty when all is measured")
+
+
+class CharacteristicResult(BaseModel):
+    """One judged characteristic (ISO 14253-1 decision with expanded uncertainty U)."""
+
+    name: str = Field(description="`lambda:R1.p`, `vertex:R2.q`, `profile:R1`, `admissibility`")
+    kind: CharacteristicKind
+    feature: str = Field(description="the endpoint or segment label (`jaw` for admissibility)")
+    value: float | None = Field(description="measured value, mm (1/0 for admissibility)")
+    lower: float | None = Field(description="lower limit, mm; null when there is none")
+    upper: float | None = Field(description="upper limit, mm; null when there is none")
+    U: float = Field(description="expanded uncertainty (k = 2), mm")
+    decision: Decision
+    reason: str = Field(description="why the value is missing or judged inconclusive/nonconform")
+
+
+class DatumPlaneFit(BaseModel):
+    """A datum plane fitted on the scan (D1 or D2)."""
+
+    n_points: int = Field(description="points in the plane fit")
+    rms: float = Field(description="residual of the plane fit, mm")
+
+
+class DatumSideWalls(BaseModel):
+    """The third datum D3: the extent of the side walls along the extrusion (y)."""
+
+    method: str = Field(description="how D3 was found")
+    depth_measured: float = Field(description="measured jaw depth along y, mm")
+
+
+class DatumResult(BaseModel):
+    """The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties."""
+
+    D1: DatumPlaneFit
+    D2: DatumPlaneFit
+    D3: DatumSideWalls
+    u_x: float = Field(description="standard uncertainty of the D1 offset (moves every x), mm")
+    u_z: float = Field(description="standard uncertainty of the D2 offset (moves every z), mm")
+    u_rot_rad: float = Field(description="standard uncertainty of the in-profile rotation, rad")
+
+
+class DispositionActionResult(BaseModel):
+    """What to do with one nonconforming characteristic (core.scan.disposition)."""
+
+    characteristic: str = Field(description="the characteristic's `name`")
+    feature: str = Field(description="the characteristic's `feature`")
+    category: DispositionCategory
+    instruction: str = Field(description="one sentence for the shop floor, with the amounts")
+    face: str | None = Field(
+        description='what to machine (`"R1"`, `"horizontal through R1.p"`); null for a concession'
+    )
+    amount_mm: float | None = Field(
+        description="rework: the least removal after which it conforms (limit shrunk by U); "
+        "re-machine/scrap: the material missing beyond the limit; mm"
+    )
+    target_mm: float | None = Field(
+        description="rework: the removal to the manufacturing target, mm"
+    )
+    evidence: dict[str, Any] = Field(
+        description="the numbers the action was derived from (keys depend on the kind of "
+        "characteristic, docs/formats.md)"
+    )
+
+
+class DispositionResult(BaseModel):
+    """The disposition of a failed inspection: the worst action, in words, and each action."""
+
+    overall: DispositionCategory = Field(
+        description="the worst action (remachine_or_scrap > rework > concession)"
+    )
+    summary: str = Field(description="the overall disposition in words, with counts")
+    actions: list[DispositionActionResult] = Field(
+        description="one per nonconforming characteristic, in the order of `characteristics`"
+    )
+    remeasure: list[str] = Field(description="names of the inconclusive characteristics")
+
+
+class InspectionResult(BaseModel):
+    """The outcome of one inspection (``core.scan.pipeline.InspectionResult.to_dict()``, the
+    JSON of ``jawqc inspect --format json``; W frame of DESIGN.md §2, mm; docs/formats.md)."""
+
+    verdict: InspectionVerdict
+    side: Side = Field(description="the jaw scanned")
+    segments: list[SegmentResult] = Field(description="per contact segment, nominal order")
+    characteristics: list[CharacteristicResult]
+    admissible: bool | None = Field(
+        description="Problem (1) on the measured jaw; null when it could not be built"
+    )
+    admissibility: dict[str, Any] | None = Field(
+        description="the full Problem (1) tree of that run (core.mechanics.admissibility "
+        "AdmissibilityResult.to_dict(): admissible, failures, per-condition details); null "
+        "with admissible"
+    )
+    alignment: AlignmentMode = Field(description="which alignment was used")
+    points_used: int = Field(description="full-density side-wall points in the fits' selection")
+    n_points: int = Field(description="points in the scan")
+    class_revision: str | None = _optional_key("the class revision judged against")
+    datum: DatumResult | None = _optional_key("the datum frame and its uncertainties")
+    notes: list[str] | None = _optional_key(
+        "modelling notes (e.g. what functional admissibility does not model)"
+    )
+    disposition: DispositionResult | None = _optional_key(
+        "only on a FAIL: what to do with each nonconforming characteristic"
+    )
+
+
 class InspectionPublic(BaseModel):
     id: str
-    state: Literal["queued", "running", "completed", "rejected"]
-    verdict: Literal["pass", "fail", "inconclusive"] | None
+    state: InspectionState
+    verdict: InspectionVerdict | None
     class_revision: str
     side: Side
     serial: str | None
@@ -61,8 +239,8 @@ class InspectionPublic(BaseModel):
     scan: ScanInfo
     synchronous: bool
     job_id: str | None
-    result: dict[str, Any] | None = Field(
-        description="core.scan.pipeline InspectionResult.to_dict()."
+    result: InspectionResult | None = Field(
+        description="The verdict and its evidence once completed."
     )
     problem: dict[str, Any] | None = Field(description="RFC 9457 document when rejected.")
     fit_seconds: float | None
@@ -93,7 +271,7 @@ class InspectionPublic(BaseModel):
             scan=ScanInfo.from_row(scan),
             synchronous=row.synchronous,
             job_id=job.id if job is not None else None,
-            result=row.result,
+            result=None if row.result is None else InspectionResult.model_validate(row.result),
             problem=row.problem,
             fit_seconds=row.fit_seconds,
             created_at=row.created_at,

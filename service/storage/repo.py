@@ -11,7 +11,7 @@ import base64
 import datetime as dt
 import json
 import uuid
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
@@ -34,6 +34,7 @@ __all__ = [
     "InvalidCursor",
     "Page",
     "ReportRows",
+    "add_inspection",
     "add_scan",
     "authenticate",
     "count_api_keys",
@@ -46,18 +47,22 @@ __all__ = [
     "get_class",
     "get_design",
     "get_inspection",
+    "get_job",
     "get_part",
     "get_part_by_name",
     "get_scan",
     "job_for_inspection",
+    "jobs_for_inspections",
     "list_api_keys",
     "list_classes",
     "list_designs",
     "list_inspections",
+    "list_jobs",
     "list_parts",
     "new_id",
     "report_rows",
     "revoke_api_key",
+    "scans_by_digest",
     "store_class",
 ]
 
@@ -313,6 +318,55 @@ def add_scan(*, session: Session, sha256: str, size: int, fmt: str, n_points: in
     return row
 
 
+def scans_by_digest(*, session: Session, sha256s: Collection[str]) -> dict[str, ScanRow]:
+    """The scan rows of these digests, by digest (unknown digests are absent)."""
+    if not sha256s:
+        return {}
+    rows = session.scalars(select(ScanRow).where(ScanRow.sha256.in_(set(sha256s))))
+    return {r.sha256: r for r in rows}
+
+
+def add_inspection(
+    *,
+    session: Session,
+    inspection_id: str,
+    class_revision: str,
+    side: str,
+    serial: str | None,
+    station: str | None,
+    operator: str | None,
+    scan_sha256: str,
+    filename: str | None,
+    state: str,
+    idempotency_key: str | None,
+    fingerprint: str,
+    synchronous: bool,
+    api_key_id: str | None,
+) -> InspectionRow:
+    """A new inspection row (its scan row must exist; its job row is the caller's next step)."""
+    now = utcnow()
+    row = InspectionRow(
+        id=inspection_id,
+        class_revision=class_revision,
+        side=side,
+        serial=serial,
+        station=station,
+        operator=operator,
+        scan_sha256=scan_sha256,
+        filename=filename,
+        state=state,
+        idempotency_key=idempotency_key,
+        fingerprint=fingerprint,
+        synchronous=synchronous,
+        api_key_id=api_key_id,
+        created_at=now,
+        updated_at=now,
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
 def get_inspection(*, session: Session, inspection_id: str) -> InspectionRow | None:
     return session.get(InspectionRow, inspection_id)
 
@@ -357,6 +411,29 @@ def list_inspections(
 
 def job_for_inspection(*, session: Session, inspection_id: str) -> JobRow | None:
     return session.scalar(select(JobRow).where(JobRow.inspection_id == inspection_id))
+
+
+def jobs_for_inspections(*, session: Session, inspection_ids: Collection[str]) -> dict[str, JobRow]:
+    """The job row of each of these inspections, by inspection id (absent when it has none)."""
+    if not inspection_ids:
+        return {}
+    rows = session.scalars(select(JobRow).where(JobRow.inspection_id.in_(list(inspection_ids))))
+    return {r.inspection_id: r for r in rows if r.inspection_id is not None}
+
+
+# --- jobs -----------------------------------------------------------------------------------
+
+
+def get_job(*, session: Session, job_id: str) -> JobRow | None:
+    return session.get(JobRow, job_id)
+
+
+def list_jobs(*, session: Session, state: str | None = None, limit: int = 50) -> list[JobRow]:
+    """The most recent jobs (newest first), optionally in one state."""
+    stmt = select(JobRow).order_by(JobRow.created_at.desc()).limit(limit)
+    if state is not None:
+        stmt = stmt.where(JobRow.state == state)
+    return list(session.scalars(stmt))
 
 
 # --- per-inspection reports -----------------------------------------------------------------

@@ -8,11 +8,14 @@ import sys
 import time
 import uuid
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 
 from tests.service.conftest import install_class, make_settings, start
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 REDIS = "redis://127.0.0.1:6379/9"
 ROOT = Path(__file__).resolve().parents[2]
@@ -28,7 +31,9 @@ def _redis_up() -> bool:
 
 
 @pytest.mark.skipif(not _redis_up(), reason="Redis at 127.0.0.1:6379 is not answering")
-def test_celery_worker_runs_the_job(tmp_path: Path, seed_tclass: Any, seed_scan: bytes) -> None:
+def test_celery_worker_runs_the_job(
+    tmp_path: Path, seed_tclass: ToleranceClass, seed_scan: bytes
+) -> None:
     queue_name = f"jawqc-test-{uuid.uuid4().hex[:8]}"  # parallel runs never share a queue
     settings, _ = make_settings(
         tmp_path,

@@ -7,12 +7,15 @@ import shutil
 import subprocess
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import httpx
 import pytest
 
 from tests.integration.test_serve_e2e import _free_port, _serve, _stop, _wait_ready
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 HERE = Path(__file__).resolve().parent
 
@@ -30,7 +33,9 @@ def _devtools_port(profile: Path, proc: subprocess.Popen[bytes]) -> int:
     pytest.fail("chromium did not start")
 
 
-def test_operator_page_uploads_and_shows_verdict(tmp_path: Path, seed_tclass: Any) -> None:
+def test_operator_page_uploads_and_shows_verdict(
+    tmp_path: Path, seed_tclass: ToleranceClass
+) -> None:
     chromium, node = shutil.which("chromium"), shutil.which("node")
     if chromium is None or node is None:
         pytest.skip("needs Debian chromium and node")

@@ -13,10 +13,13 @@ import uuid
 from collections.abc import Iterator
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import httpx
 import pytest
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -82,7 +85,7 @@ def db_env(request: pytest.FixtureRequest) -> Iterator[dict[str, str]]:
 
 
 def test_jawqc_serve_inspects_an_uploaded_scan(
-    tmp_path: Path, seed_tclass: Any, db_env: dict[str, str]
+    tmp_path: Path, seed_tclass: ToleranceClass, db_env: dict[str, str]
 ) -> None:
     from tests.service.conftest import synth_scan_bytes
 
@@ -164,7 +167,7 @@ def test_jawqc_serve_inspects_an_uploaded_scan(
         _stop(proc)
 
 
-def test_two_workers_share_the_job_table(tmp_path: Path, seed_tclass: Any) -> None:
+def test_two_workers_share_the_job_table(tmp_path: Path, seed_tclass: ToleranceClass) -> None:
     """`--workers 2`: both processes migrate/seed safely and each queued job runs exactly once."""
     from tests.service.conftest import synth_scan_bytes
 

@@ -11,7 +11,7 @@ import uuid
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pytest
 from fastapi.testclient import TestClient
@@ -21,6 +21,9 @@ from service.main import create_app
 from service.runtime import Runtime
 from service.settings import Settings
 from service.storage import repo
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 PG_URL = "postgresql+psycopg://postgres@127.0.0.1:5432/test"
 ROOT = Path(__file__).resolve().parents[2]
@@ -118,7 +121,7 @@ def svc(settings_factory: Any) -> Iterator[Svc]:
 
 
 @pytest.fixture(scope="session")
-def seed_tclass() -> Any:
+def seed_tclass() -> ToleranceClass:
     """core.mechanics.tolerance_class on the seed design (shared by all service tests)."""
     from core.mechanics.design import parse_design
     from core.mechanics.tolerance_class import tolerance_class
@@ -126,7 +129,7 @@ def seed_tclass() -> Any:
     return tolerance_class(parse_design(SEED.read_text()))
 
 
-def install_class(rt: Runtime, tc: Any, part_name: str = "seed") -> str:
+def install_class(rt: Runtime, tc: ToleranceClass, part_name: str = "seed") -> str:
     """Store part, design and the precomputed class through the repository; returns the revision."""
     import json
 
@@ -147,7 +150,7 @@ def install_class(rt: Runtime, tc: Any, part_name: str = "seed") -> str:
     return row.revision
 
 
-def synth_scan_bytes(tc: Any, *, side: str = "right", n_points: int = 20_000, lam: float | None = None,
+def synth_scan_bytes(tc: ToleranceClass, *, side: str = "right", n_points: int = 20_000, lam: float | None = None,
                      scale: float = 1.0, seed: int = 7, suffix: str = ".ply", tmp: Path) -> bytes:  # fmt: skip
     """A synthetic scan of J(lam) of the class (default: midway in the class) as file bytes."""
     from core.scan.formats import write_scan
@@ -165,10 +168,10 @@ def synth_scan_bytes(tc: Any, *, side: str = "right", n_points: int = 20_000, la
 
 
 @pytest.fixture(scope="session")
-def seed_scan(seed_tclass: Any, tmp_path_factory: pytest.TempPathFactory) -> bytes:
+def seed_scan(seed_tclass: ToleranceClass, tmp_path_factory: pytest.TempPathFactory) -> bytes:
     return synth_scan_bytes(seed_tclass, tmp=tmp_path_factory.mktemp("scans"))
 
 
 @pytest.fixture
-def classed(svc: Svc, seed_tclass: Any) -> tuple[Svc, str]:
+def classed(svc: Svc, seed_tclass: ToleranceClass) -> tuple[Svc, str]:
     return svc, install_class(svc.runtime, seed_tclass)

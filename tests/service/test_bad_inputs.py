@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sqlalchemy import func, select
 
 from service.storage.models import InspectionRow, JobRow, ScanRow
 from tests.service.conftest import Svc, install_class, start
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 NAN_XYZ = b"".join(b"%f %f %f\n" % (i, i % 7, i % 3) for i in range(200)) + b"nan 1 2\n"
 FEW_XYZ = b"1 2 3\n4 5 6\n7 8 9\n"
@@ -91,7 +94,9 @@ def test_refused_raw_uploads(classed: tuple[Svc, str], seed_scan: bytes) -> None
     _assert_nothing_kept(svc)
 
 
-def test_upload_cap_is_413(settings_factory: Any, seed_tclass: Any, seed_scan: bytes) -> None:
+def test_upload_cap_is_413(
+    settings_factory: Any, seed_tclass: ToleranceClass, seed_scan: bytes
+) -> None:
     for svc in start(settings_factory(max_upload_bytes=10_000)):
         rev = install_class(svc.runtime, seed_tclass)
         q = {"class_revision": rev, "side": "right", "format": "ply"}

@@ -3,12 +3,15 @@
 from __future__ import annotations
 
 import time
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sqlalchemy import func, select
 
 from service.storage.models import InspectionRow, JobRow
 from tests.service.conftest import Svc, start
+
+if TYPE_CHECKING:
+    from core.mechanics.tolerance_class import ToleranceClass
 
 Classed = tuple[Svc, str]
 
@@ -78,7 +81,7 @@ def test_idempotency_key_never_duplicates(classed: Classed, seed_scan: bytes) ->
 
 
 def test_large_scan_is_a_job_with_progress(
-    settings_factory: Any, seed_tclass: Any, seed_scan: bytes
+    settings_factory: Any, seed_tclass: ToleranceClass, seed_scan: bytes
 ) -> None:
     from tests.service.conftest import install_class
 
@@ -103,7 +106,7 @@ def test_large_scan_is_a_job_with_progress(
 
 
 def test_unfinished_job_resumes_after_restart(
-    settings_factory: Any, seed_tclass: Any, seed_scan: bytes
+    settings_factory: Any, seed_tclass: ToleranceClass, seed_scan: bytes
 ) -> None:
     from tests.service.conftest import install_class
 
@@ -127,7 +130,7 @@ def test_unfinished_job_resumes_after_restart(
 
 
 def test_accepted_scan_that_fails_is_rejected_and_kept(
-    classed: Classed, seed_tclass: Any, tmp_path: Any
+    classed: Classed, seed_tclass: ToleranceClass, tmp_path: Any
 ) -> None:
     from tests.service.conftest import synth_scan_bytes
 
@@ -145,7 +148,7 @@ def test_accepted_scan_that_fails_is_rejected_and_kept(
 
 
 def test_sync_inspection_of_a_dead_process_is_finished_by_the_pool(
-    settings_factory: Any, seed_tclass: Any, seed_scan: bytes
+    settings_factory: Any, seed_tclass: ToleranceClass, seed_scan: bytes
 ) -> None:
     """A request that died mid-fit leaves a running job with a lease; once the lease expires
     a job worker (here: of a restarted server) completes the inspection from the stored scan."""

@@ -39,3 +39,16 @@ def test_openapi_yaml_is_a_valid_openapi_document() -> None:
     """An MES integrator's code generator must accept it (OpenAPI 3.1 schema validation)."""
     validator = pytest.importorskip("openapi_spec_validator")
     validator.validate(yaml.safe_load(OPENAPI_PATH.read_text(encoding="utf-8")))
+
+
+def test_the_scan_formats_of_the_contract_are_the_registry() -> None:
+    """Upload query, multipart field and raw media types all derive from core.scan.formats."""
+    from core.scan.formats import format_names, raw_media_types
+
+    op = current_spec()["paths"]["/v1/inspections"]["post"]
+    query = next(p for p in op["parameters"] if p["name"] == "format")
+    assert {"enum": list(format_names()), "type": "string"} in query["schema"]["anyOf"]
+    body = op["requestBody"]["content"]
+    form = body["multipart/form-data"]["schema"]["properties"]
+    assert form["format"]["enum"] == list(format_names())
+    assert set(body) - {"multipart/form-data"} == set(raw_media_types())

@@ -1,0 +1,311 @@
+"""Inspection use cases: accept an uploaded scan and inspect it; read inspections back.
+
+Lifecycle (DESIGN.md §6, issue 5). Before anything is kept the upload is checked: the
+router has parsed the metadata (422 naming the field) and the format (415), the size cap
+held while the body was received (413); here the class revision must exist (422) and the
+scan must be readable by ``core.scan.formats.read_scan`` (422 with the scan-* problem type).
+Only then the scan is stored content-addressed and, in one transaction, the scan row, the
+inspection row and its job row are written. Scans with at most ``sync_max_points`` points
+are inspected in this request (the answer carries the verdict); larger ones are queued for
+the job pool. An accepted scan whose inspection fails ends ``rejected`` with its problem
+document; the scan is kept.
+
+Sessions follow the rule of :mod:`service.deps`: the read functions take the caller's
+``session``; :func:`accept_scan` opens its own short sessions and write transactions.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import PurePath
+from typing import TYPE_CHECKING, Any
+
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import Session
+
+from service.jobs import queue
+from service.jobs.tasks import LeaseLost, run_inspection
+from service.problems import ProblemError, not_found, problem_for_exception
+from service.runtime import Runtime
+from service.schemas.inspections import InspectionMetadata, InspectionPublic
+from service.storage import repo
+from service.storage.blobs import TempUpload
+from service.storage.models import InspectionRow
+
+if TYPE_CHECKING:
+    from core.scan.formats import ScanCloud
+
+__all__ = ["Accepted", "accept_scan", "find_inspection", "overlay_inputs", "public_inspections"]
+
+
+@dataclass(frozen=True, slots=True)
+class Accepted:
+    """What an upload led to: the inspection as it stands now, and whether the upload was a
+    retry answered with the inspection an earlier request with its Idempotency-Key made."""
+
+    inspection: InspectionPublic
+    replayed: bool
+
+
+# --- reads (the caller's session) -------------------------------------------------------------
+
+
+def find_inspection(*, session: Session, inspection_id: str) -> InspectionPublic | None:
+    """The public representation of one inspection (with its scan and job), or None."""
+    row = repo.get_inspection(session=session, inspection_id=inspection_id)
+    if row is None:
+        return None
+    scan = repo.get_scan(session=session, sha256=row.scan_sha256)
+    job = repo.job_for_inspection(session=session, inspection_id=row.id)
+    assert scan is not None  # a foreign key: every inspection row has its scan row
+    return InspectionPublic.from_rows(row, scan, job)
+
+
+def public_inspections(
+    *, session: Session, rows: Sequence[InspectionRow]
+) -> list[InspectionPublic]:
+    """The public representations of a page of inspection rows (two queries, not 2 per row)."""
+    scans = repo.scans_by_digest(session=session, sha256s={r.scan_sha256 for r in rows})
+    jobs = repo.jobs_for_inspections(session=session, inspection_ids=[r.id for r in rows])
+    return [InspectionPublic.from_rows(r, scans[r.scan_sha256], jobs.get(r.id)) for r in rows]
+
+
+def overlay_inputs(
+    *, session: Session, inspection_id: str
+) -> tuple[dict[str, Any], dict[str, Any] | None]:
+    """The stored overlay data and result of a completed inspection (404, or 409 until then)."""
+    row = repo.get_inspection(session=session, inspection_id=inspection_id)
+    if row is None:
+        raise not_found("inspection", inspection_id)
+    if row.state != "completed" or row.overlay is None:
+        raise ProblemError(
+            409,
+            "inspection-not-completed",
+            "No overlay",
+            f"the inspection is {row.state}; no overlay exists",
+        )
+    return row.overlay, row.result
+
+
+# --- accepting a scan (own sessions and transactions) -----------------------------------------
+
+
+def accept_scan(
+    *,
+    rt: Runtime,
+    scan: TempUpload,
+    filename: str | None,
+    meta: InspectionMetadata,
+    fmt: str,
+    idempotency_key: str | None,
+    api_key_id: str | None,
+) -> Accepted:
+    """Check, store and inspect (now or as a job) one uploaded scan; see the module docstring.
+
+    ``scan`` is the spooled upload, ``fmt`` its format name (``core.scan.formats``), ``meta`` the
+    validated metadata. With ``idempotency_key`` a retry of the same request answers the first
+    inspection (``replayed``), the same key with another scan or metadata is a 422
+    ``idempotency-key-mismatch``.
+    """
+    if scan.size == 0:
+        raise ProblemError(
+            422,
+            "scan-format",
+            "Scan file cannot be read",
+            "the upload is empty",
+            error="ScanFormatError",
+        )
+    fingerprint = _fingerprint(scan.sha256, meta, fmt)
+    if idempotency_key is not None:
+        replay = _replay(rt, idempotency_key, fingerprint)
+        if replay is not None:
+            return replay
+    _require_class(rt, meta.class_revision)
+    cloud = _read(scan, fmt, filename)
+    token = repo.new_id() if cloud.n_points <= rt.settings.sync_max_points else None
+    inspection_id = repo.new_id()
+    _, blob_created = rt.blobs.commit(scan)
+    try:
+        job_id = _insert_rows(
+            rt,
+            inspection_id=inspection_id,
+            meta=meta,
+            scan=scan,
+            filename=filename,
+            fmt=fmt,
+            n_points=cloud.n_points,
+            token=token,
+            idempotency_key=idempotency_key,
+            fingerprint=fingerprint,
+            api_key_id=api_key_id,
+        )
+    except Exception:
+        if blob_created:
+            _discard_unreferenced(rt, scan.sha256)
+        raise
+    if job_id is None:  # a concurrent request with this Idempotency-Key was first
+        if blob_created:
+            _discard_unreferenced(rt, scan.sha256)
+        assert idempotency_key is not None
+        replay = _replay(rt, idempotency_key, fingerprint)
+        assert replay is not None
+        return replay
+    if token is None:
+        rt.dispatch(job_id)
+    else:
+        _inspect_now(rt, job_id, token, cloud)
+    return Accepted(inspection=_public(rt, inspection_id), replayed=False)
+
+
+def _fingerprint(sha: str, meta: InspectionMetadata, fmt: str) -> str:
+    """What makes two uploads the same request (scan content, metadata, format)."""
+    doc = meta.model_dump() | {"format": fmt, "sha256": sha}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def _public(rt: Runtime, inspection_id: str) -> InspectionPublic:
+    with rt.db.session() as s:
+        body = find_inspection(session=s, inspection_id=inspection_id)
+    if body is None:
+        raise not_found("inspection", inspection_id)
+    return body
+
+
+def _replay(rt: Runtime, key: str, fingerprint: str) -> Accepted | None:
+    """The earlier inspection made with this Idempotency-Key, or None when there is none."""
+    with rt.db.session() as s:
+        row = repo.find_inspection_by_key(session=s, idempotency_key=key)
+        if row is None:
+            return None
+        if row.fingerprint != fingerprint:
+            raise ProblemError(
+                422,
+                "idempotency-key-mismatch",
+                "Idempotency-Key reused with a different request",
+                "this Idempotency-Key was used for another scan or other metadata",
+                inspection=f"/v1/inspections/{row.id}",
+            )
+        ident = row.id
+    return Accepted(inspection=_public(rt, ident), replayed=True)
+
+
+def _require_class(rt: Runtime, revision: str) -> None:
+    with rt.db.session() as s:
+        found = repo.get_class(session=s, revision=revision) is not None
+    if not found:
+        raise ProblemError(
+            422,
+            "validation",
+            "Request validation failed",
+            "invalid: class_revision",
+            errors=[
+                {
+                    "field": "class_revision",
+                    "pointer": "/class_revision",
+                    "message": f"no tolerance class with revision {revision!r}",
+                }
+            ],
+        )
+
+
+def _read(scan: TempUpload, fmt: str, filename: str | None) -> ScanCloud:
+    """The scan's points, or its problem (naming the upload, never the temp file)."""
+    from core.scan.formats import read_scan
+
+    try:
+        return read_scan(scan.path, fmt)
+    except Exception as exc:
+        err = problem_for_exception(exc)
+        if err.detail:
+            err.detail = err.detail.replace(scan.path.name, filename or "upload")
+        raise err from None
+
+
+def _insert_rows(
+    rt: Runtime,
+    *,
+    inspection_id: str,
+    meta: InspectionMetadata,
+    scan: TempUpload,
+    filename: str | None,
+    fmt: str,
+    n_points: int,
+    token: str | None,
+    idempotency_key: str | None,
+    fingerprint: str,
+    api_key_id: str | None,
+) -> str | None:
+    """Scan row (shared by identical content), inspection row and job row in one transaction.
+
+    Returns the job id, or None when a concurrent request with the same Idempotency-Key
+    inserted its inspection first. A concurrent upload of the same bytes may insert the
+    scan row first: that race is retried once.
+    """
+    for attempt in (1, 2):
+        try:
+            with rt.db.transaction() as s:
+                repo.add_scan(session=s, sha256=scan.sha256, size=scan.size, fmt=fmt,
+                              n_points=n_points)  # fmt: skip
+                repo.add_inspection(
+                    session=s,
+                    inspection_id=inspection_id,
+                    class_revision=meta.class_revision,
+                    side=meta.side,
+                    serial=meta.serial,
+                    station=meta.station,
+                    operator=meta.operator,
+                    scan_sha256=scan.sha256,
+                    filename=PurePath(filename).name[:255] if filename else None,
+                    state="queued" if token is None else "running",
+                    idempotency_key=idempotency_key,
+                    fingerprint=fingerprint,
+                    synchronous=token is not None,
+                    api_key_id=api_key_id,
+                )
+                job = queue.create_job(
+                    session=s,
+                    kind="inspection",
+                    inspection_id=inspection_id,
+                    running_token=token,
+                    lease_seconds=rt.settings.job_lease_seconds,
+                )
+                return job.id
+        except IntegrityError:
+            if idempotency_key is not None and _key_taken(rt, idempotency_key):
+                return None
+            if attempt == 2:
+                raise
+    raise AssertionError("unreachable")
+
+
+def _key_taken(rt: Runtime, key: str) -> bool:
+    with rt.db.session() as s:
+        return repo.find_inspection_by_key(session=s, idempotency_key=key) is not None
+
+
+def _discard_unreferenced(rt: Runtime, sha256: str) -> None:
+    """Remove the blob this request created unless a scan row now refers to it."""
+    with rt.db.session() as s:
+        referenced = repo.get_scan(session=s, sha256=sha256) is not None
+    if not referenced:
+        rt.blobs.discard(sha256)
+
+
+def _inspect_now(rt: Runtime, job_id: str, token: str, cloud: ScanCloud) -> None:
+    """Run the job this request created (it holds the lease) on the cloud already read."""
+    rt.leases.hold(job_id, token)
+    try:
+        run_inspection(
+            db=rt.db,
+            blobs=rt.blobs,
+            claim=queue.Claim(job_id=job_id, token=token, attempt=1),
+            metrics=rt.metrics,
+            cloud=cloud,
+        )
+    except LeaseLost:
+        pass  # another worker owns it now: answer with the current (running) state
+    finally:
+        rt.leases.release(job_id)
