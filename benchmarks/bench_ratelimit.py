@@ -8,11 +8,12 @@ Two measurements, written as one section of docs/benchmarks.md:
    off, on with leased tokens (the service), and on with one store call per request
    (``RateLimiter.max_lease = 1``: the "one UPSERT per request" design). SQLite and, when they
    answer, PostgreSQL (127.0.0.1:5432/test) and Redis (127.0.0.1:6379). The store call itself
-   and the in-process fast path are timed alone as well.
-2. **Over HTTP**: ``jawqc serve --workers 2`` (SQLite) under ``wrk`` (when installed), limiter
-   off vs on (default bursts and leases, rates raised so nothing is refused).
+   and the in-process fast path are timed alone as well. Wall and CPU time per request are
+   both reported: on a shared machine only the CPU time is stable.
+2. With ``--http``: ``jawqc serve --workers 2`` (SQLite) under ``wrk`` (when installed),
+   limiter off vs on (default bursts and leases, rates raised so nothing is refused).
 
-    .venv/bin/python benchmarks/bench_ratelimit.py [--no-write] [--rounds 7] [--requests 400]
+    .venv/bin/python benchmarks/bench_ratelimit.py [--no-write] [--http] [--rounds 15]
 """
 
 from __future__ import annotations
@@ -74,17 +75,21 @@ def _app(base: dict[str, Any], **kw: Any) -> Any:
     return app
 
 
-async def _per_request_us(app: Any, url: str, headers: dict[str, str], n: int) -> float:
+async def _per_request_us(
+    app: Any, url: str, headers: dict[str, str], n: int
+) -> tuple[float, float]:
+    """(wall, CPU of this process) µs per sequential GET; CPU time excludes the time the
+    process waits for a core, so it stays meaningful on a shared machine."""
     transport = httpx.ASGITransport(app=app)
     async with httpx.AsyncClient(transport=transport, base_url="http://bench") as c:
         for _ in range(20):  # warm-up: first leases, caches
             (await c.get(url, headers=headers)).raise_for_status()
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         for _ in range(n):
             r = await c.get(url, headers=headers)
             if r.status_code != 200:
                 raise SystemExit(f"{r.status_code}: {r.text}")
-        return (time.perf_counter() - t0) / n * 1e6
+        return (time.perf_counter() - t0) / n * 1e6, (time.process_time() - c0) / n * 1e6
 
 
 def _store_us(app: Any, n: int = 300) -> float:
@@ -99,14 +104,27 @@ def _store_us(app: Any, n: int = 300) -> float:
     return (time.perf_counter() - t0) / n * 1e6
 
 
-def _fast_path_ns() -> float:
+def _fast_path() -> tuple[float, float]:
+    """ns of ``RateLimiter.local`` (a leased token spent) and of a whole ``await hit()`` on
+    the fast path, the call each request makes twice (client and key bucket)."""
     from service.ratelimit import MemoryBucketStore, Policy, RateLimiter
 
     limiter = RateLimiter(MemoryBucketStore())
     policy = Policy("key", rate=1e6, burst=10**9, lease=10**8)
     limiter.take(policy, "k")
-    n = 200_000
-    return min(timeit.repeat(lambda: limiter.local(policy, "k"), number=n, repeat=5)) / n * 1e9
+    n = 100_000
+    local = min(timeit.repeat(lambda: limiter.local(policy, "k"), number=n, repeat=5)) / n * 1e9
+
+    async def hits() -> float:
+        best = float("inf")
+        for _ in range(5):
+            t0 = time.perf_counter()
+            for _ in range(n):
+                await limiter.hit(policy, "k")
+            best = min(best, time.perf_counter() - t0)
+        return best / n * 1e9
+
+    return local, asyncio.run(hits())
 
 
 def in_process(args: argparse.Namespace, tmp: Path) -> list[dict[str, Any]]:
@@ -144,16 +162,18 @@ def in_process(args: argparse.Namespace, tmp: Path) -> list[dict[str, Any]]:
             apps["leased, Redis"] = _app(base, redis_url=REDIS_URL, **NEVER_REFUSE)
             apps["per request, Redis"] = _app(base, redis_url=REDIS_URL, **NEVER_REFUSE)
             apps["per request, Redis"].state.runtime.limiter.max_lease = 1
-        times: dict[str, list[float]] = {name: [] for name in apps}
+        wall: dict[str, list[float]] = {name: [] for name in apps}
+        cpu: dict[str, list[float]] = {name: [] for name in apps}
         for _ in range(args.rounds):  # interleaved, so drift in machine load hits all alike
             for name, app in apps.items():
-                times[name].append(asyncio.run(_per_request_us(app, url, h, args.requests)))
-        off = statistics.median(times["off"])
-        for name, ts in times.items():
-            med = statistics.median(ts)
+                w, c = asyncio.run(_per_request_us(app, url, h, args.requests))
+                wall[name].append(w)
+                cpu[name].append(c)
+        for name in apps:
             store = _store_us(apps[name]) if name.startswith("leased") else None
-            rows.append({"db": db_name, "limiter": name, "median": med, "min": min(ts),
-                         "delta": med - off, "store_us": store})  # fmt: skip
+            rows.append({"db": db_name, "limiter": name, "wall": statistics.median(wall[name]),
+                         "wall_min": min(wall[name]), "cpu": statistics.median(cpu[name]),
+                         "cpu_min": min(cpu[name]), "store_us": store})  # fmt: skip
         for app in apps.values():
             app.state.runtime.stop()
         if schema:
@@ -214,48 +234,50 @@ def over_http(args: argparse.Namespace, tmp: Path) -> list[dict[str, Any]]:
 
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--rounds", type=int, default=7)
-    ap.add_argument("--requests", type=int, default=400, help="sequential GETs per round")
+    ap.add_argument("--rounds", type=int, default=15)
+    ap.add_argument("--requests", type=int, default=200, help="sequential GETs per round")
     ap.add_argument("--points", type=int, default=20_000, help="points of the stored scan")
+    ap.add_argument("--http", action="store_true", help="also jawqc serve --workers 2 + wrk")
     ap.add_argument("--http-seconds", type=float, default=8.0)
-    ap.add_argument("--no-http", action="store_true", help="skip the jawqc serve + wrk part")
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     sys.path.insert(0, str(ROOT))
     load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory() as t:
         tmp = Path(t)
+        local_ns, hit_ns = _fast_path()
         rows = in_process(args, tmp)
-        fast = _fast_path_ns()
-        http = [] if args.no_http or shutil.which("wrk") is None else over_http(args, tmp)
+        http = over_http(args, tmp) if args.http and shutil.which("wrk") else []
     load1 = os.getloadavg()[0]
     lines = [
         SECTION,
         "",
         f"Measured {utc_now()} on {host()}; 1-minute load average {load0:.1f} before and "
-        f"{load1:.1f} after (other work shared the 2 cores).",
+        f"{load1:.1f} after (other work shared the 2 cores, so wall times are inflated and "
+        "noisy; the CPU times and the component costs below are the reliable figures).",
         "",
-        f"**In process**: one client, {args.requests} sequential `GET /v1/inspections/{{id}}` per "
-        f"round straight into the ASGI app (httpx.ASGITransport, no sockets), {args.rounds} rounds "
-        "interleaved over apps on the same database that differ only in the limiter; µs per "
-        "request, median and min over the rounds; Δ = median minus the median with the limiter "
-        "off. Every request passes the per-client and the per-key bucket (rates raised so nothing "
-        "is refused; bursts and leases as by default: a lease of 100 client and 50 key tokens). "
-        "*Per request* caps the lease at 1 token, i.e. two store round trips per request (the "
-        '"one UPSERT per request" design). *store call* = one `take` on the store alone.',
+        "**Components** (in process, best of 5): spending a leased token "
+        f"(`RateLimiter.local`) {local_ns:.0f} ns; a whole `await RateLimiter.hit()` on that "
+        f"path {hit_ns:.0f} ns. A request makes two such calls (client, key). The store call "
+        "behind a lease is in the table (*store call*); with the default leases it is paid "
+        "once per 100 requests of a client and once per 50 of a key.",
         "",
-        "| database | limiter | median µs | min µs | Δ µs | store call µs |",
-        "|---|---|---|---|---|---|",
+        f"**GET /v1/inspections/{{id}}** in process: one client, {args.requests} sequential GETs "
+        f"per round straight into the ASGI app (httpx.ASGITransport, no sockets), {args.rounds} "
+        "rounds interleaved over apps on the same database that differ only in the limiter; µs "
+        "per request, median and min over the rounds, as wall time and as CPU time of the "
+        "process (which leaves out waiting for a core, and also the work of a PostgreSQL or "
+        "Redis server). Every request passes the client and the key bucket (rates raised so "
+        "nothing is refused; bursts and leases as by default). *per request* caps the lease at "
+        '1 token: two store round trips per request, the "one UPSERT per request" design.',
+        "",
+        "| database | limiter | wall median µs | wall min µs | CPU median µs | CPU min µs | store call µs |",
+        "|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         store = "" if r["store_us"] is None else f"{r['store_us']:.0f}"
-        delta = "—" if r["limiter"] == "off" else f"{r['delta']:+.0f}"
-        lines.append(f"| {r['db']} | {r['limiter']} | {r['median']:.0f} | {r['min']:.0f} | "
-                     f"{delta} | {store} |")  # fmt: skip
-    lines += [
-        "",
-        f"The fast path (a leased token spent in process, `RateLimiter.local`) costs {fast:.0f} ns.",
-    ]
+        lines.append(f"| {r['db']} | {r['limiter']} | {r['wall']:.0f} | {r['wall_min']:.0f} | "
+                     f"{r['cpu']:.0f} | {r['cpu_min']:.0f} | {store} |")  # fmt: skip
     if http:
         lines += [
             "",
