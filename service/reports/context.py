@@ -32,6 +32,7 @@ __all__ = [
     "REPORT_FORMATS",
     "ReportContext",
     "ReportFormat",
+    "characteristic_records",
     "jawqc_version",
     "method_of",
     "offline_context",
@@ -57,6 +58,34 @@ def method_of(characteristic: Mapping[str, Any]) -> str:
         return str(method)
     kind = str(characteristic.get("kind", ""))
     return DEFAULT_METHODS.get(kind, f"{kind}/fit-1")
+
+
+def _number(x: Any) -> float | None:
+    return float(x) if isinstance(x, int | float) and not isinstance(x, bool) else None
+
+
+def characteristic_records(result: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The result's characteristics as the rows stored beside it (``characteristics`` table):
+    ``name, kind, feature, method, value, lower, upper, U, decision, reason`` with the method
+    of :func:`method_of`, in the result's order (SPC reads these; the migration that created
+    the table backfilled older results with the same names)."""
+    out: list[dict[str, Any]] = []
+    for c in result.get("characteristics") or []:
+        out.append(
+            {
+                "name": str(c["name"]),
+                "kind": str(c.get("kind") or ""),
+                "feature": str(c.get("feature") or ""),
+                "method": method_of(c),
+                "value": _number(c.get("value")),
+                "lower": _number(c.get("lower")),
+                "upper": _number(c.get("upper")),
+                "U": _number(c.get("U")),
+                "decision": str(c.get("decision") or ""),
+                "reason": str(c.get("reason") or ""),
+            }
+        )
+    return out
 
 
 def jawqc_version() -> str:
@@ -208,17 +237,25 @@ def _qif(ctx: ReportContext) -> bytes:
 #: The per-inspection report formats (routes ``report.<name>``, ``jawqc inspect --format``).
 REPORT_FORMATS: tuple[ReportFormat, ...] = (
     ReportFormat(
-        "pdf", "application/pdf", "pdf", "one-page A4 report with sign-off block (PDF)", _pdf
+        name="pdf",
+        media_type="application/pdf",
+        extension="pdf",
+        description="one-page A4 report with sign-off block (PDF)",
+        render=_pdf,
     ),
     ReportFormat(
-        "csv", "text/csv", "csv", "one row per characteristic (CSV, docs/formats.md)", _csv
+        name="csv",
+        media_type="text/csv",
+        extension="csv",
+        description="one row per characteristic (CSV, docs/formats.md)",
+        render=_csv,
     ),
     ReportFormat(
-        "qif",
-        "application/xml",
-        "qif",
-        "QIF 3.0 Results document (ISO 23952), valid against the official schema",
-        _qif,
+        name="qif",
+        media_type="application/xml",
+        extension="qif",
+        description="QIF 3.0 Results document (ISO 23952), valid against the official schema",
+        render=_qif,
     ),
 )
 
