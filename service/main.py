@@ -74,6 +74,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             {"name": "admissibility", "description": "Stateless Problem (1) checks."},
             {"name": "inspections", "description": "Scan uploads and their verdicts."},
             {"name": "jobs", "description": "Asynchronous work and its progress."},
+            {"name": "webhooks", "description": "Signed MES push (Standard Webhooks; admin)."},
             {"name": "api-keys", "description": "API keys (admin)."},
             {"name": "operations", "description": "Health, readiness, metrics."},
         ],

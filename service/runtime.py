@@ -1,4 +1,5 @@
-"""The per-app runtime: settings, database, blob store, metrics, rate limiter, job pool.
+"""The per-app runtime: settings, database, blob store, metrics, rate limiter, job pool,
+webhook sender.
 
 Built by ``create_app(settings)`` (no I/O); :meth:`Runtime.start` migrates the
 database, seeds it, and starts the job threads; :meth:`Runtime.stop` ends them.
@@ -18,6 +19,7 @@ from service.ratelimit import RateLimiter, RateLimits, build_store
 from service.settings import Settings
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
+from service.webhooks.delivery import SenderConfig, WebhookSender
 
 __all__ = ["Runtime"]
 
@@ -42,6 +44,7 @@ class Runtime:
             executor=settings.job_executor,
             settings_json=settings.model_dump_json(),
         )
+        self.webhooks = WebhookSender(db=self.db, config=SenderConfig.from_settings(settings))
         self.bootstrap_key: str | None = None
         self.auth_cache = AuthCache(ttl=settings.auth_cache_seconds)
         self.limits = RateLimits.from_settings(settings)
@@ -91,12 +94,14 @@ class Runtime:
         self.prepare()
         self.leases.start()
         self.pool.start()
+        self.webhooks.start()
         _log.info(
             "jawqc ready",
             extra={"url": self.settings.url, "job_workers": self.settings.job_workers},
         )
 
     def stop(self) -> None:
+        self.webhooks.stop()
         if self._celery is not None:
             self._celery.close()
         self.pool.stop()

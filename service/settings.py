@@ -102,6 +102,36 @@ class Settings(BaseSettings):
         True, description="Create and print an admin key when none exists."
     )
 
+    webhook_allow: str = Field(
+        "",
+        description="Comma-separated CIDRs and host names that webhook URLs may reach although "
+        "they are loopback, link-local or private (a factory MES on 10.x); empty = public only.",
+    )
+    webhook_workers: int = Field(
+        2, ge=0, le=32, description="Webhook sender threads per server process (0 = none)."
+    )
+    webhook_poll_seconds: float = Field(
+        1.0, gt=0, le=60, description="How often an idle webhook sender looks for due deliveries."
+    )
+    webhook_connect_timeout_seconds: float = Field(
+        5.0, gt=0, le=60, description="Connect timeout of one webhook attempt."
+    )
+    webhook_timeout_seconds: float = Field(
+        10.0, gt=0, le=120, description="Whole-attempt deadline of one webhook attempt."
+    )
+    webhook_max_response_bytes: int = Field(
+        64 * 1024, ge=0, le=_MiB, description="Bytes of a receiver's answer read at most."
+    )
+    webhook_retry_base_seconds: float = Field(
+        5.0, gt=0, description="First retry delay; doubled per attempt (with jitter)."
+    )
+    webhook_retry_max_seconds: float = Field(
+        3600.0, gt=0, description="Longest delay between two attempts of a delivery."
+    )
+    webhook_retry_horizon_seconds: float = Field(
+        86400.0, gt=0, description="A delivery is retried for this long, then failed."
+    )
+
     log_level: Literal["DEBUG", "INFO", "WARNING", "ERROR"] = "INFO"
     log_format: Literal["json", "text"] = "json"
 
@@ -130,6 +160,14 @@ class Settings(BaseSettings):
             raise ValueError(
                 "schema must be letters, digits and underscores, starting with a letter"
             )
+        return v
+
+    @field_validator("webhook_allow")
+    @classmethod
+    def _webhook_allow_parses(cls, v: str) -> str:
+        from service.webhooks.ssrf import AllowList
+
+        AllowList.parse(v)  # ValueError naming the entry that is neither a CIDR nor a name
         return v
 
     @model_validator(mode="after")

@@ -15,6 +15,7 @@ from service.api import (
     parts,
     reports,
     web,
+    webhooks,
 )
 
 __all__ = ["api_router", "root_router"]
@@ -33,5 +34,6 @@ for _r in (
     reports.router,
     jobs.router,
     keys.router,
+    webhooks.router,
 ):
     api_router.include_router(_r)

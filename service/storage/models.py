@@ -1,7 +1,7 @@
 """ORM rows (SQLAlchemy 2 ``Mapped``). Kept apart from the pydantic schemas in service/schemas.
 
 Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs,
-rate_limit_buckets.
+rate_limit_buckets, webhooks, webhook_deliveries, webhook_attempts.
 Tolerance classes and scans are immutable; an inspection changes state only
 together with its job row, in one transaction (service/jobs/queue.py).
 """
@@ -40,6 +40,9 @@ __all__ = [
     "ScanRow",
     "ToleranceClassRow",
     "UTCDateTime",
+    "WebhookAttemptRow",
+    "WebhookDeliveryRow",
+    "WebhookRow",
     "utcnow",
 ]
 
@@ -199,3 +202,71 @@ class RateBucketRow(Base):
     taken: Mapped[float] = mapped_column(Float)  # by the last take (returned by it)
     updated_at: Mapped[float] = mapped_column(Float)
     full_at: Mapped[float] = mapped_column(Float, index=True)
+
+
+# --- webhooks (service/webhooks) ---------------------------------------------------------------
+
+
+class WebhookRow(Base):
+    """A registered MES endpoint: where events of the listed types are pushed, signed with
+    ``secret`` (the raw key bytes, base64; the API shows it once as ``whsec_<base64>``)."""
+
+    __tablename__ = "webhooks"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    url: Mapped[str] = mapped_column(String(2000))
+    events: Mapped[list[str]] = mapped_column(JSON)
+    description: Mapped[str] = mapped_column(Text, default="")
+    secret: Mapped[str] = mapped_column(String(128))
+    enabled: Mapped[bool] = mapped_column(Boolean, default=True)
+    disabled_reason: Mapped[str | None] = mapped_column(Text, nullable=True)
+    disabled_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class WebhookDeliveryRow(Base):
+    """One event for one endpoint, written in the transaction of the event itself.
+
+    ``id`` is the ``webhook-id`` header (``msg_<32 hex>``), the same on every attempt, so a
+    receiver de-duplicates by it. ``payload`` holds the exact body bytes that are signed.
+    ``state``: ``pending -> delivered | failed``; a sender claims a due pending row with a
+    lease (``lease_token``, ``lease_expires_at``) as job rows are claimed. ``scheduled_at`` is
+    when the current series of attempts began (the event, or a redelivery): retries stop
+    once the next one would fall after ``scheduled_at`` plus the retry horizon.
+    """
+
+    __tablename__ = "webhook_deliveries"
+    __table_args__ = (
+        Index("ix_webhook_deliveries_due", "state", "next_attempt_at"),
+        Index("ix_webhook_deliveries_webhook_created", "webhook_id", "created_at", "id"),
+    )
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    webhook_id: Mapped[str] = mapped_column(ForeignKey("webhooks.id"))
+    event_type: Mapped[str] = mapped_column(String(64))
+    payload: Mapped[str] = mapped_column(Text)
+    state: Mapped[str] = mapped_column(String(16))
+    attempts: Mapped[int] = mapped_column(Integer, default=0)
+    next_attempt_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    lease_token: Mapped[str | None] = mapped_column(String(36), nullable=True)
+    lease_expires_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    last_status_code: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    last_error: Mapped[str | None] = mapped_column(Text, nullable=True)
+    scheduled_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    delivered_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+
+
+class WebhookAttemptRow(Base):
+    """One HTTP attempt of a delivery: when, to which checked address, what came back."""
+
+    __tablename__ = "webhook_attempts"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    delivery_id: Mapped[str] = mapped_column(ForeignKey("webhook_deliveries.id"), index=True)
+    number: Mapped[int] = mapped_column(Integer)
+    started_at: Mapped[dt.datetime] = mapped_column(UTCDateTime())
+    duration_ms: Mapped[float] = mapped_column(Float)
+    address: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    status_code: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    error: Mapped[str | None] = mapped_column(Text, nullable=True)
+    response_excerpt: Mapped[str | None] = mapped_column(Text, nullable=True)

@@ -15,7 +15,7 @@ from collections.abc import Collection, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from sqlalchemy import ColumnElement, Select, and_, func, or_, select
+from sqlalchemy import ColumnElement, Select, and_, delete, func, or_, select, update
 from sqlalchemy.orm import InstrumentedAttribute, Session
 
 from service.auth import generate_key, key_prefix, verify_key
@@ -27,6 +27,9 @@ from service.storage.models import (
     PartRow,
     ScanRow,
     ToleranceClassRow,
+    WebhookAttemptRow,
+    WebhookDeliveryRow,
+    WebhookRow,
     utcnow,
 )
 
@@ -36,11 +39,17 @@ __all__ = [
     "ReportRows",
     "add_inspection",
     "add_scan",
+    "add_webhook_delivery",
     "authenticate",
+    "claim_webhook_delivery",
     "count_api_keys",
     "create_api_key",
     "create_design",
     "create_part",
+    "create_webhook",
+    "delete_webhook",
+    "disable_webhook",
+    "due_webhook_deliveries",
     "find_class_by_params",
     "find_design_by_digest",
     "find_inspection_by_key",
@@ -51,6 +60,8 @@ __all__ = [
     "get_part",
     "get_part_by_name",
     "get_scan",
+    "get_webhook",
+    "get_webhook_delivery",
     "job_for_inspection",
     "jobs_for_inspections",
     "list_api_keys",
@@ -59,11 +70,17 @@ __all__ = [
     "list_inspections",
     "list_jobs",
     "list_parts",
+    "list_webhook_deliveries",
+    "list_webhooks",
     "new_id",
+    "record_webhook_attempt",
     "report_rows",
+    "reschedule_webhook_delivery",
     "revoke_api_key",
     "scans_by_digest",
     "store_class",
+    "webhook_attempts",
+    "webhooks_for_event",
 ]
 
 T = TypeVar("T")
@@ -461,3 +478,247 @@ def report_rows(*, session: Session, inspection_id: str) -> ReportRows | None:
     design = session.get(DesignRow, tclass.design_id)
     part = None if design is None else session.get(PartRow, design.part_id)
     return ReportRows(row, tclass, design, part)
+
+
+# --- webhooks (service/webhooks) --------------------------------------------------------------
+
+
+def create_webhook(
+    *, session: Session, url: str, events: Sequence[str], description: str, secret: str
+) -> WebhookRow:
+    now = utcnow()
+    row = WebhookRow(
+        id=new_id(),
+        url=url,
+        events=list(events),
+        description=description,
+        secret=secret,
+        enabled=True,
+        created_at=now,
+        updated_at=now,
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_webhook(*, session: Session, webhook_id: str) -> WebhookRow | None:
+    return session.get(WebhookRow, webhook_id)
+
+
+def list_webhooks(
+    *, session: Session, cursor: str | None = None, limit: int = 50
+) -> Page[WebhookRow]:
+    return _paginate(
+        session, select(WebhookRow), WebhookRow.created_at, WebhookRow.id, cursor, limit
+    )
+
+
+def webhooks_for_event(*, session: Session, event_type: str) -> list[WebhookRow]:
+    """The enabled endpoints subscribed to ``event_type`` (oldest first)."""
+    rows = session.scalars(
+        select(WebhookRow).where(WebhookRow.enabled.is_(True)).order_by(WebhookRow.created_at)
+    )
+    return [r for r in rows if event_type in r.events]
+
+
+def delete_webhook(*, session: Session, webhook_id: str) -> bool:
+    """Remove an endpoint with its deliveries and their attempts; False when there is none."""
+    row = session.get(WebhookRow, webhook_id)
+    if row is None:
+        return False
+    ids = select(WebhookDeliveryRow.id).where(WebhookDeliveryRow.webhook_id == webhook_id)
+    session.execute(delete(WebhookAttemptRow).where(WebhookAttemptRow.delivery_id.in_(ids)))
+    session.execute(delete(WebhookDeliveryRow).where(WebhookDeliveryRow.webhook_id == webhook_id))
+    session.delete(row)
+    session.flush()
+    return True
+
+
+def disable_webhook(*, session: Session, webhook_id: str, reason: str) -> int:
+    """Disable an endpoint and fail its pending deliveries (they name the reason); returns
+    how many deliveries were failed."""
+    now = utcnow()
+    session.execute(
+        update(WebhookRow)
+        .where(WebhookRow.id == webhook_id)
+        .values(enabled=False, disabled_reason=reason, disabled_at=now, updated_at=now)
+    )
+    res = session.execute(
+        update(WebhookDeliveryRow)
+        .where(WebhookDeliveryRow.webhook_id == webhook_id, WebhookDeliveryRow.state == "pending")
+        .values(
+            state="failed",
+            next_attempt_at=None,
+            last_error=f"endpoint disabled: {reason}",
+            updated_at=now,
+        )
+    )
+    return int(res.rowcount)  # type: ignore[attr-defined]
+
+
+def add_webhook_delivery(
+    *,
+    session: Session,
+    delivery_id: str,
+    webhook_id: str,
+    event_type: str,
+    payload: str,
+    now: dt.datetime,
+) -> WebhookDeliveryRow:
+    """A pending delivery, due at once (the caller's transaction is the event's)."""
+    row = WebhookDeliveryRow(
+        id=delivery_id,
+        webhook_id=webhook_id,
+        event_type=event_type,
+        payload=payload,
+        state="pending",
+        attempts=0,
+        next_attempt_at=now,
+        scheduled_at=now,
+        created_at=now,
+        updated_at=now,
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_webhook_delivery(
+    *, session: Session, webhook_id: str, delivery_id: str
+) -> WebhookDeliveryRow | None:
+    row = session.get(WebhookDeliveryRow, delivery_id)
+    return row if row is not None and row.webhook_id == webhook_id else None
+
+
+def list_webhook_deliveries(
+    *,
+    session: Session,
+    webhook_id: str,
+    state: str | None = None,
+    cursor: str | None = None,
+    limit: int = 50,
+) -> Page[WebhookDeliveryRow]:
+    stmt = select(WebhookDeliveryRow).where(WebhookDeliveryRow.webhook_id == webhook_id)
+    if state is not None:
+        stmt = stmt.where(WebhookDeliveryRow.state == state)
+    return _paginate(
+        session, stmt, WebhookDeliveryRow.created_at, WebhookDeliveryRow.id, cursor, limit
+    )
+
+
+def webhook_attempts(
+    *, session: Session, delivery_ids: Collection[str]
+) -> dict[str, list[WebhookAttemptRow]]:
+    """The attempts of these deliveries, oldest first, by delivery id."""
+    out: dict[str, list[WebhookAttemptRow]] = {d: [] for d in delivery_ids}
+    if not out:
+        return out
+    rows = session.scalars(
+        select(WebhookAttemptRow)
+        .where(WebhookAttemptRow.delivery_id.in_(list(out)))
+        .order_by(WebhookAttemptRow.number)
+    )
+    for r in rows:
+        out[r.delivery_id].append(r)
+    return out
+
+
+def _delivery_claimable(now: dt.datetime) -> ColumnElement[bool]:
+    return and_(
+        WebhookDeliveryRow.state == "pending",
+        WebhookDeliveryRow.next_attempt_at <= now,
+        or_(
+            WebhookDeliveryRow.lease_expires_at.is_(None), WebhookDeliveryRow.lease_expires_at < now
+        ),
+    )
+
+
+def due_webhook_deliveries(*, session: Session, now: dt.datetime, limit: int) -> list[str]:
+    """Ids of pending deliveries due by ``now`` whose lease (if any) expired, earliest first."""
+    return list(
+        session.scalars(
+            select(WebhookDeliveryRow.id)
+            .where(_delivery_claimable(now))
+            .order_by(WebhookDeliveryRow.next_attempt_at)
+            .limit(limit)
+        )
+    )
+
+
+def claim_webhook_delivery(
+    *, session: Session, delivery_id: str, token: str, now: dt.datetime, lease_until: dt.datetime
+) -> bool:
+    """Take the lease of a due delivery (a conditional UPDATE, as job rows are claimed in
+    service/jobs/queue.py): True for exactly one of several concurrent claimers."""
+    res = session.execute(
+        update(WebhookDeliveryRow)
+        .where(WebhookDeliveryRow.id == delivery_id, _delivery_claimable(now))
+        .values(lease_token=token, lease_expires_at=lease_until)
+    )
+    return bool(res.rowcount == 1)  # type: ignore[attr-defined]
+
+
+def record_webhook_attempt(
+    *,
+    session: Session,
+    delivery_id: str,
+    token: str,
+    number: int,
+    started_at: dt.datetime,
+    duration_ms: float,
+    address: str | None,
+    status_code: int | None,
+    error: str | None,
+    response_excerpt: str | None,
+    state: str,
+    next_attempt_at: dt.datetime | None,
+) -> bool:
+    """Write one attempt and the delivery's new state, if this caller still holds the lease
+    (``token``); releases the lease. False (and nothing written) when it does not."""
+    now = utcnow()
+    res = session.execute(
+        update(WebhookDeliveryRow)
+        .where(WebhookDeliveryRow.id == delivery_id, WebhookDeliveryRow.lease_token == token)
+        .values(
+            state=state,
+            attempts=number,
+            next_attempt_at=next_attempt_at,
+            lease_token=None,
+            lease_expires_at=None,
+            last_status_code=status_code,
+            last_error=error,
+            updated_at=now,
+            delivered_at=now if state == "delivered" else None,
+        )
+    )
+    if res.rowcount != 1:  # type: ignore[attr-defined]
+        return False
+    session.add(
+        WebhookAttemptRow(
+            id=new_id(),
+            delivery_id=delivery_id,
+            number=number,
+            started_at=started_at,
+            duration_ms=duration_ms,
+            address=address,
+            status_code=status_code,
+            error=error,
+            response_excerpt=response_excerpt,
+        )
+    )
+    session.flush()
+    return True
+
+
+def reschedule_webhook_delivery(*, session: Session, delivery_id: str) -> WebhookDeliveryRow | None:
+    """Make a delivery pending and due now, as a new series of attempts (a redelivery): the
+    retry horizon counts from now; its id (``webhook-id``) and attempt log stay."""
+    row = session.get(WebhookDeliveryRow, delivery_id)
+    if row is None:
+        return None
+    now = utcnow()
+    row.state, row.next_attempt_at, row.scheduled_at, row.updated_at = "pending", now, now, now
+    row.delivered_at = None
+    session.flush()
+    return row

@@ -6,8 +6,13 @@ route exists that the table does not list (so new routes must state their role).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from typing import Any
+
+import pytest
+
 from service.auth import ROLES, role_at_least
-from tests.service.conftest import Svc
+from tests.service.conftest import Svc, start
 
 X = "00000000-0000-0000-0000-000000000000"
 POLICY: dict[tuple[str, str], str | None] = {
@@ -40,7 +45,22 @@ POLICY: dict[tuple[str, str], str | None] = {
     ("GET", "/v1/api-keys"): "admin",
     ("POST", "/v1/api-keys"): "admin",
     ("DELETE", "/v1/api-keys/{key_id}"): "admin",
+    ("GET", "/v1/webhooks"): "admin",
+    ("POST", "/v1/webhooks"): "admin",
+    ("GET", "/v1/webhooks/{webhook_id}"): "admin",
+    ("PATCH", "/v1/webhooks/{webhook_id}"): "admin",
+    ("DELETE", "/v1/webhooks/{webhook_id}"): "admin",
+    ("GET", "/v1/webhooks/{webhook_id}/deliveries"): "admin",
+    ("GET", "/v1/webhooks/{webhook_id}/deliveries/{delivery_id}"): "admin",
+    ("POST", "/v1/webhooks/{webhook_id}/deliveries/{delivery_id}/redeliver"): "admin",
 }
+
+
+@pytest.fixture
+def svc(settings_factory: Any) -> Iterator[Svc]:
+    """The app with room for two failed authentications per protected route (the
+    auth-failure limit itself is tested in test_limits.py)."""
+    yield from start(settings_factory(rate_limit_auth_failures_burst=1000))
 
 
 def _routes(svc: Svc) -> set[tuple[str, str]]:
@@ -71,7 +91,14 @@ def test_auth_matrix(svc: Svc) -> None:
         )
         for (method, path), role in POLICY.items():
             url = path.format(
-                part_id=X, design_id=X, revision="0" * 64, inspection_id=X, job_id=X, key_id=X
+                part_id=X,
+                design_id=X,
+                revision="0" * 64,
+                inspection_id=X,
+                job_id=X,
+                key_id=X,
+                webhook_id=X,
+                delivery_id=X,
             )
             r = svc.client.request(
                 method, url, headers=headers, json={} if method == "POST" else None
