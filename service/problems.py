@@ -18,10 +18,12 @@ from pydantic import BaseModel, ConfigDict
 from starlette.exceptions import HTTPException as StarletteHTTPException
 
 from core import errors as E
+from service.storage import faults as F
 
 __all__ = [
     "CORE_ERROR_MAP",
     "PROBLEM_MEDIA_TYPE",
+    "STORAGE_FAULT_MAP",
     "Problem",
     "ProblemError",
     "install_handlers",
@@ -108,10 +110,31 @@ CORE_ERROR_MAP: dict[type[E.JawqcError], tuple[int, str, str]] = {
 }
 
 
+#: storage fault class -> (status, title, Retry-After seconds or None); the slug is its ``kind``.
+STORAGE_FAULT_MAP: dict[type[F.StorageFault], tuple[int, str, int | None]] = {
+    F.InsufficientStorage: (507, "Insufficient storage", None),
+    F.StorageUnwritable: (503, "Storage cannot be written", 30),
+    F.DatabaseLocked: (503, "Database is locked", 5),
+    F.DatabaseMissing: (503, "Database is missing", 30),
+    F.DatabaseUnavailable: (503, "Database is unavailable", 5),
+}
+
+
+def _storage_problem(fault: F.StorageFault) -> ProblemError:
+    for klass in type(fault).__mro__:
+        if klass in STORAGE_FAULT_MAP:
+            status, title, retry = STORAGE_FAULT_MAP[klass]
+            headers = {"Retry-After": str(retry)} if retry is not None else None
+            return ProblemError(status, fault.kind, title, str(fault), headers=headers)
+    return ProblemError(503, fault.kind, "Storage fault", str(fault), headers={"Retry-After": "30"})
+
+
 def problem_for_exception(exc: BaseException) -> ProblemError:
     """Translate a core error (or anything else) to a ProblemError."""
     if isinstance(exc, ProblemError):
         return exc
+    if isinstance(exc, F.StorageFault):
+        return _storage_problem(exc)
     if isinstance(exc, E.JawqcError):
         for klass in type(exc).__mro__:
             if klass in CORE_ERROR_MAP:
@@ -161,6 +184,12 @@ def install_handlers(app: FastAPI) -> None:
     @app.exception_handler(ProblemError)
     async def _problem(request: Request, exc: ProblemError) -> JSONResponse:
         return _response(request, exc)
+
+    @app.exception_handler(F.StorageFault)
+    async def _storage(request: Request, exc: F.StorageFault) -> JSONResponse:
+        _log.warning("storage fault", extra={"path": request.url.path, "fault": exc.kind,
+                                             "detail": str(exc)})  # fmt: skip
+        return _response(request, _storage_problem(exc))
 
     @app.exception_handler(E.JawqcError)
     async def _core(request: Request, exc: E.JawqcError) -> JSONResponse:

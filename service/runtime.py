@@ -8,16 +8,19 @@ database, seeds it, and starts the job threads; :meth:`Runtime.stop` ends them.
 from __future__ import annotations
 
 import logging
+import multiprocessing
+import os
 import sys
 from typing import Any
 
 from service.auth import AuthCache
 from service.jobs import queue
+from service.jobs.lifeline import die_with_parent
 from service.jobs.worker import LeaseRegistry, WorkerPool
 from service.metrics import Metrics
 from service.ratelimit import RateLimiter, RateLimits, build_store
 from service.settings import Settings
-from service.storage.blobs import BlobStore
+from service.storage.blobs import BlobStore, TempSweeper
 from service.storage.db import Database
 from service.webhooks.delivery import SenderConfig, WebhookSender
 
@@ -29,8 +32,9 @@ _log = logging.getLogger("jawqc.service")
 class Runtime:
     def __init__(self, settings: Settings) -> None:
         self.settings = settings
-        self.db = Database(settings.effective_database_url, schema=settings.database_schema)
-        self.blobs = BlobStore(settings.data_dir)
+        self.db = Database.from_settings(settings)
+        self.blobs = BlobStore(settings.data_dir, min_free_bytes=settings.min_free_bytes)
+        self.sweeper = TempSweeper(self.blobs, settings.temp_max_age_seconds)
         self.metrics = Metrics()
         self.leases = LeaseRegistry(self.db, settings.job_lease_seconds)
         self.pool = WorkerPool(
@@ -76,7 +80,9 @@ class Runtime:
         from service.seed import bootstrap_admin, seed_example
         from service.storage.migrate import upgrade
 
+        self.db.check_files()  # an unwritable -shm would crash SQLite later (SIGBUS)
         self.blobs.ensure()
+        self.sweeper.sweep()
         with self.db.migration_lock(self.settings.data_dir):
             upgrade(self.db)
             if self.settings.bootstrap_admin:
@@ -91,10 +97,13 @@ class Runtime:
             )
 
     def start(self) -> None:
+        if self.settings.workers > 1 and multiprocessing.parent_process() is not None:
+            die_with_parent(os.getppid())  # a uvicorn worker ends with its supervisor
         self.prepare()
         self.leases.start()
         self.pool.start()
         self.webhooks.start()
+        self.sweeper.start()
         _log.info(
             "jawqc ready",
             extra={"url": self.settings.url, "job_workers": self.settings.job_workers},
@@ -104,6 +113,7 @@ class Runtime:
         self.webhooks.stop()
         if self._celery is not None:
             self._celery.close()
+        self.sweeper.stop()
         self.pool.stop()
         self.leases.stop()
         self.limiter.close()

@@ -33,6 +33,25 @@ class Settings(BaseSettings):
     database_schema: str | None = Field(
         None, description="PostgreSQL schema to use (search_path); created when missing."
     )
+    database_busy_timeout_seconds: float = Field(
+        30.0,
+        gt=0,
+        le=600,
+        description="A write waits this long for another writer's lock, then answers 503 "
+        "database-locked (SQLite busy_timeout, PostgreSQL lock_timeout).",
+    )
+    min_free_bytes: int = Field(
+        64 * _MiB,
+        ge=0,
+        description="Free space the data directory keeps: below it (or below it plus the "
+        "announced upload size) uploads answer 507 and /readyz is 503.",
+    )
+    temp_max_age_seconds: float = Field(
+        3600.0,
+        gt=0,
+        description="Temp files of uploads no process writes any more are removed when older "
+        "than this (at start, then every min(this/2, 10 min)).",
+    )
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
     workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes.")
@@ -47,6 +66,26 @@ class Settings(BaseSettings):
     )
     max_upload_bytes: int = Field(512 * _MiB, ge=1, description="Upload size cap (413 above).")
     max_json_bytes: int = Field(16 * _MiB, ge=1, description="Cap of JSON request bodies.")
+    max_batch_bytes: int = Field(
+        4096 * _MiB, ge=1, description="Cap of a whole POST /v1/batches body (413 above)."
+    )
+    max_batch_items: int = Field(
+        500, ge=1, le=100_000, description="Most scans (manifest rows) in one batch (413 above)."
+    )
+    max_archive_entries: int = Field(
+        1001, ge=2, description="Most entries in a batch's zip archive (413 above)."
+    )
+    max_archive_bytes: int = Field(
+        8192 * _MiB,
+        ge=1,
+        description="Most bytes a batch's zip archive may expand to, all entries together (413).",
+    )
+    max_archive_ratio: float = Field(
+        100.0,
+        ge=1.0,
+        le=10_000.0,
+        description="Highest compression ratio of an archive entry above 1 MiB (413: a zip bomb).",
+    )
 
     job_workers: int = Field(1, ge=0, le=64, description="In-process job threads (0 = none).")
     job_executor: Literal["process", "thread"] = Field(

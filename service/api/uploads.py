@@ -1,8 +1,10 @@
 """Receiving a scan upload: multipart form or raw body, streamed to the data directory.
 
-The body is streamed (never held in memory) into ``<data_dir>/tmp`` while its SHA-256
-is computed; more than ``max_upload_bytes`` answers 413 before anything is kept. The
-temp file is removed when the request ends unless it was committed as a blob.
+The body is streamed (never held in memory, never spooled elsewhere first: see
+service/api/spooling.py) into ``<data_dir>/tmp`` while its SHA-256 is computed; more than
+``max_upload_bytes`` answers 413 before anything is kept, and an upload that would leave less
+than ``min_free_bytes`` free answers 507 before anything is written. The temp file is locked
+while the request runs and removed when it ends unless it was committed as a blob.
 """
 
 from __future__ import annotations
@@ -10,14 +12,12 @@ from __future__ import annotations
 import hashlib
 from collections.abc import AsyncIterator
 from dataclasses import dataclass, field
-from typing import Annotated, Any, BinaryIO
+from typing import Annotated
 
 from fastapi import Depends, Request
-from fastapi.concurrency import run_in_threadpool
-from starlette.datastructures import Headers, UploadFile
-from starlette.formparsers import MultiPartException, MultiPartParser
 
 from core.scan.formats import format_for_media_type, raw_media_types
+from service.api.spooling import MultipartError, spool_multipart, spool_raw
 from service.deps import RuntimeDep
 from service.problems import ProblemError
 from service.storage.blobs import TempUpload
@@ -39,11 +39,6 @@ class ScanUpload:
     media_type: str
     implied_format: str | None
     fields: dict[str, str] = field(default_factory=dict)
-
-
-def _spool(out: BinaryIO, digest: Any, data: bytes) -> None:
-    digest.update(data)
-    out.write(data)
 
 
 def _too_large(cap: int) -> ProblemError:
@@ -80,73 +75,45 @@ async def receive_scan(request: Request, rt: RuntimeDep) -> AsyncIterator[ScanUp
             "Unsupported media type",
             f"send multipart/form-data or a raw body ({', '.join(sorted(RAW_MEDIA_TYPES))}), not {media or 'nothing'}",
         )
-    path = rt.blobs.new_temp()
+    rt.blobs.check_space(int(length) if length is not None and length.isdigit() else 0)
+    temp = rt.blobs.open_temp()  # locked until the request ends: never swept while in flight
     digest = hashlib.sha256()
-    size = 0
     filename: str | None = None
     fields: dict[str, str] = {}
     try:
-        with open(path, "wb") as out:
-            if media == "multipart/form-data":
-                parser = MultiPartParser(
-                    Headers(raw=request.headers.raw),
-                    _limited(request, cap),
-                    max_files=1,
-                    max_fields=32,
+        if media == "multipart/form-data":
+            try:
+                form = await spool_multipart(ctype, _limited(request, cap), temp, digest)
+            except MultipartError as exc:
+                raise ProblemError(
+                    400, "bad-request", "Bad request", f"malformed multipart body: {exc}"
+                ) from None
+            if not form.has_scan:
+                raise ProblemError(
+                    422,
+                    "validation",
+                    "Request validation failed",
+                    "invalid: scan",
+                    errors=[
+                        {
+                            "field": "scan",
+                            "pointer": "/scan",
+                            "message": "a file part named 'scan' is required",
+                        }
+                    ],
                 )
-                try:
-                    form = await parser.parse()
-                except MultiPartException as exc:
-                    raise ProblemError(
-                        400,
-                        "bad-request",
-                        "Bad request",
-                        f"malformed multipart body: {exc.message}",
-                    ) from None
-                try:
-                    scan = form.get("scan")
-                    if not isinstance(scan, UploadFile):
-                        raise ProblemError(
-                            422,
-                            "validation",
-                            "Request validation failed",
-                            "invalid: scan",
-                            errors=[
-                                {
-                                    "field": "scan",
-                                    "pointer": "/scan",
-                                    "message": "a file part named 'scan' is required",
-                                }
-                            ],
-                        )
-                    filename = scan.filename
-                    while chunk := await scan.read(_CHUNK):
-                        size += len(chunk)
-                        await run_in_threadpool(_spool, out, digest, chunk)
-                    for k, v in form.multi_items():
-                        if isinstance(v, str):
-                            fields[k] = v
-                finally:
-                    await form.close()
-            else:
-                buf = bytearray()
-                async for chunk in _limited(request, cap):
-                    size += len(chunk)
-                    buf += chunk
-                    if len(buf) >= _CHUNK:  # hash and write off the event loop, 1 MiB at a time
-                        await run_in_threadpool(_spool, out, digest, bytes(buf))
-                        buf.clear()
-                if buf:
-                    await run_in_threadpool(_spool, out, digest, bytes(buf))
+            filename, fields, size = form.filename, form.fields, form.size
+        else:
+            size = await spool_raw(_limited(request, cap), temp, digest)
         yield ScanUpload(
-            temp=TempUpload(path, digest.hexdigest(), size),
+            temp=TempUpload(temp.path, digest.hexdigest(), size),
             filename=filename,
             media_type=media,
             implied_format=RAW_MEDIA_TYPES.get(media),
             fields=fields,
         )
     finally:
-        path.unlink(missing_ok=True)
+        temp.close()  # removes the temp file unless it was stored as a blob
 
 
 UploadDep = Annotated[ScanUpload, Depends(receive_scan)]

@@ -50,7 +50,7 @@ def create_celery(settings: Settings) -> Celery:
 
     def runtime() -> tuple[Database, BlobStore, LeaseRegistry]:
         if not state:
-            db = Database(settings.effective_database_url, schema=settings.database_schema)
+            db = Database.from_settings(settings)
             leases = LeaseRegistry(db, settings.job_lease_seconds)
             leases.start()
             state["rt"] = (db, BlobStore(settings.data_dir), leases)

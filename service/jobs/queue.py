@@ -28,6 +28,7 @@ __all__ = [
     "create_job",
     "exhausted_jobs",
     "finish_job",
+    "give_up",
     "heartbeat",
     "queue_depth",
     "report_progress",
@@ -162,6 +163,20 @@ def heartbeat(*, db: Database, leases: dict[str, str], lease_seconds: float) -> 
                 .where(JobRow.id == job_id, JobRow.lease_token == token, JobRow.state == "running")
                 .values(lease_expires_at=now + dt.timedelta(seconds=lease_seconds))
             )
+
+
+def give_up(*, db: Database, job_id: str, token: str) -> bool:
+    """End this holder's lease now (its fit process died): the job is claimable again at
+    once — a new attempt — or, after its last attempt, failed as exhausted. False when the
+    lease was not this holder's any more."""
+    now = utcnow()
+    with db.transaction() as s:
+        res = s.execute(
+            update(JobRow)
+            .where(JobRow.id == job_id, JobRow.lease_token == token, JobRow.state == "running")
+            .values(lease_expires_at=now - dt.timedelta(seconds=1), updated_at=now)
+        )
+        return bool(res.rowcount == 1)  # type: ignore[attr-defined]
 
 
 def report_progress(*, db: Database, job_id: str, token: str, progress: float, stage: str) -> bool:

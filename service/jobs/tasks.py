@@ -5,7 +5,11 @@ the claim; the function opens its own sessions (never a request's), runs
 ``core.scan.pipeline.inspect_scan`` on the stored scan, and writes the outcome of the
 inspection *and* of its job in one transaction, guarded by the lease token.
 A core error ends the inspection ``rejected`` with its problem document; the
-scan stays stored.
+scan stays stored. A storage fault (full disk, locked or missing database) is no verdict on
+the scan: a progress report that cannot be written is skipped, and when the outcome cannot
+be written the runner stops with :class:`JobDeferred` — the job stays ``running`` under a
+lease that nobody renews, so it is claimed again (a new attempt) once the lease expires. A
+database that is gone (``DatabaseMissing``) is raised as it is: there is nothing to resume.
 """
 
 from __future__ import annotations
@@ -24,6 +28,7 @@ from service.metrics import Metrics
 from service.problems import problem_for_exception
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
+from service.storage.faults import DatabaseMissing, StorageFault
 from service.storage.models import InspectionRow, JobRow, ScanRow, ToleranceClassRow, utcnow
 
 if TYPE_CHECKING:
@@ -31,6 +36,7 @@ if TYPE_CHECKING:
     from core.scan.formats import ScanCloud
 
 __all__ = [
+    "JobDeferred",
     "LeaseLost",
     "Outcome",
     "jsonable",
@@ -46,6 +52,11 @@ _log = logging.getLogger("jawqc.jobs")
 
 class LeaseLost(Exception):
     """Another worker holds this job now; stop without writing."""
+
+
+class JobDeferred(LeaseLost):
+    """The outcome could not be written (a storage fault): stop; the job resumes after its
+    lease expires. A :class:`LeaseLost` for the callers: this runner no longer finishes it."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,10 +127,7 @@ def run_in_child(settings_json: str, claim: Claim) -> Outcome:
     rt = _child_runtime.get(settings_json)
     if rt is None:
         st = Settings.model_validate_json(settings_json)
-        rt = (
-            Database(st.effective_database_url, schema=st.database_schema),
-            BlobStore(st.data_dir),
-        )
+        rt = (Database.from_settings(st), BlobStore(st.data_dir))
         _child_runtime[settings_json] = rt
     return run_inspection(db=rt[0], blobs=rt[1], claim=claim)
 
@@ -159,9 +167,14 @@ def run_inspection(
             if now - last[0] < progress_interval:
                 return
             last[0] = now
-        if not report_progress(
-            db=db, job_id=claim.job_id, token=claim.token, progress=frac, stage=stage
-        ):
+        try:
+            held = report_progress(
+                db=db, job_id=claim.job_id, token=claim.token, progress=frac, stage=stage
+            )
+        except StorageFault as fault:  # progress is advisory: the fit goes on
+            _log.warning("progress not recorded: %s", fault, extra={"job_id": claim.job_id})
+            return
+        if not held:
             raise LeaseLost(claim.job_id)
 
     result_doc: dict[str, Any] | None = None
@@ -181,6 +194,10 @@ def run_inspection(
         overlay = jsonable(result.overlay_data(tclass, max_points=OVERLAY_POINTS), OVERLAY_DIGITS)
     except LeaseLost:
         raise
+    except DatabaseMissing:
+        raise
+    except StorageFault as fault:  # e.g. the stored scan cannot be read now: no verdict
+        raise JobDeferred(f"{claim.job_id}: {fault}") from fault
     except Exception as exc:  # every failure of an accepted scan ends 'rejected'
         err = problem_for_exception(exc)
         if err.status >= 500:
@@ -190,25 +207,35 @@ def run_inspection(
     state = "completed" if problem is None else "rejected"
     outcome = Outcome(state=state, verdict=verdict, problem=problem, fit_seconds=fit_seconds)
 
-    with db.transaction() as s:
-        if not finish_job(
-            session=s,
-            job_id=claim.job_id,
-            token=claim.token,
-            state="succeeded" if problem is None else "failed",
-        ):
-            raise LeaseLost(claim.job_id)
-        insp = s.get(InspectionRow, inspection_id)
-        assert insp is not None
-        now = utcnow()
-        insp.state = state
-        insp.verdict = verdict
-        insp.result = result_doc
-        insp.overlay = overlay
-        insp.problem = problem
-        insp.fit_seconds = fit_seconds
-        insp.completed_at = now
-        insp.updated_at = now
+    try:
+        with db.transaction() as s:
+            if not finish_job(
+                session=s,
+                job_id=claim.job_id,
+                token=claim.token,
+                state="succeeded" if problem is None else "failed",
+            ):
+                raise LeaseLost(claim.job_id)
+            insp = s.get(InspectionRow, inspection_id)
+            assert insp is not None
+            now = utcnow()
+            insp.state = state
+            insp.verdict = verdict
+            insp.result = result_doc
+            insp.overlay = overlay
+            insp.problem = problem
+            insp.fit_seconds = fit_seconds
+            insp.completed_at = now
+            insp.updated_at = now
+    except DatabaseMissing:
+        raise  # nothing to resume: the caller answers database-missing
+    except StorageFault as fault:
+        _log.warning(
+            "inspection outcome not written; the job resumes after its lease: %s",
+            fault,
+            extra={"inspection_id": inspection_id, "job_id": claim.job_id},
+        )
+        raise JobDeferred(f"{claim.job_id}: {fault}") from fault
     if metrics is not None:
         record(metrics, outcome)
     _log.info(

@@ -2,25 +2,43 @@
 
 A scan lives at ``<data_dir>/scans/<aa>/<bb>/<sha256>`` where ``aa``/``bb`` are the
 first hex pairs of its SHA-256. Nothing user-supplied ever becomes a path: uploads
-are first written to ``<data_dir>/tmp/<random>`` (same file system) while hashing,
+are first written to ``<data_dir>/tmp/upload-<random>`` (same file system) while hashing,
 then moved into place with an atomic rename. Files are written once and never
 modified; :meth:`BlobStore.discard` removes a file only when the database holds
 no row for it (a refused request leaves no file).
+
+Temp files of crashed uploads: the writer of a temp file holds an exclusive ``flock`` on it
+until its request ends (:meth:`BlobStore.open_temp`); :meth:`BlobStore.sweep_temp` removes
+files older than a given age that it can lock, so an upload in flight in any process of the
+data directory is never removed. File-system errors surface as storage faults
+(service/storage/faults.py): a full disk as ``InsufficientStorage``, a read-only or
+unwritable directory as ``StorageUnwritable``.
 """
 
 from __future__ import annotations
 
+import contextlib
+import fcntl
 import hashlib
+import logging
 import os
 import re
 import secrets
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
-__all__ = ["BlobStore", "TempUpload"]
+from service.storage.db import free_bytes
+from service.storage.faults import InsufficientStorage, StorageFault, os_faults
+
+__all__ = ["BlobStore", "TempFile", "TempSweeper", "TempUpload"]
+
+_log = logging.getLogger("jawqc.storage")
 
 _SHA = re.compile(r"^[0-9a-f]{64}$")
+_PROBE_BYTES = 4096  # one block: a 0-byte file proves nothing about free space
 
 
 @dataclass(slots=True)
@@ -32,18 +50,60 @@ class TempUpload:
     size: int
 
 
-class BlobStore:
-    """Write-once, content-addressed files under ``root``."""
+class TempFile:
+    """A new temp file open for writing, locked (``flock``) until :meth:`close`.
 
-    def __init__(self, data_dir: Path) -> None:
+    Writes go through :meth:`write` (a full disk raises ``InsufficientStorage``); the lock
+    tells :meth:`BlobStore.sweep_temp` of every process that the upload is in flight.
+    """
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        with os_faults(f"creating a temp file in {path.parent}"):
+            fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BaseException:
+            os.close(fd)
+            path.unlink(missing_ok=True)
+            raise
+        self._fh: BinaryIO = os.fdopen(fd, "wb", buffering=0)
+
+    def write(self, data: bytes) -> None:
+        with os_faults(f"writing {self.path.name} in {self.path.parent}"):
+            view = memoryview(data)
+            while view:
+                view = view[self._fh.write(view) or 0 :]
+
+    def close(self, *, remove: bool = True) -> None:
+        """Release the lock (and remove the file unless it was moved away or ``remove=False``)."""
+        if remove:  # (a read-only directory keeps it: the sweeper of a later start removes it)
+            with contextlib.suppress(OSError):
+                self.path.unlink(missing_ok=True)
+        self._fh.close()
+
+
+class BlobStore:
+    """Write-once, content-addressed files under ``root``.
+
+    Parameters
+    ----------
+    data_dir : the data directory (``scans/`` and ``tmp/`` live in it)
+    min_free_bytes : int, bytes the file system keeps free: uploads that would go below it
+        are refused (:meth:`check_space`) and :meth:`probe` reports the directory as full
+    """
+
+    def __init__(self, data_dir: Path, *, min_free_bytes: int = 0) -> None:
         self.root = Path(data_dir).resolve()
         self.scans = self.root / "scans"
         self.tmp = self.root / "tmp"
+        self.min_free_bytes = min_free_bytes
         self.lock = threading.Lock()
 
     def ensure(self) -> None:
-        self.scans.mkdir(parents=True, exist_ok=True)
-        self.tmp.mkdir(parents=True, exist_ok=True)
+        with os_faults(f"creating the folders of {self.root}"):
+            self.scans.mkdir(parents=True, exist_ok=True)
+            self.tmp.mkdir(parents=True, exist_ok=True)
 
     def path_for(self, sha256: str) -> Path:
         """Path of the blob with this digest (digest validated, never a user path)."""
@@ -52,19 +112,39 @@ class BlobStore:
         return self.scans / sha256[:2] / sha256[2:4] / sha256
 
     def new_temp(self) -> Path:
-        self.tmp.mkdir(parents=True, exist_ok=True)
+        with os_faults(f"creating {self.tmp}"):
+            self.tmp.mkdir(parents=True, exist_ok=True)
         return self.tmp / f"upload-{secrets.token_hex(12)}"
+
+    def open_temp(self) -> TempFile:
+        """A new locked temp file for an upload (close it when the request ends)."""
+        return TempFile(self.new_temp())
 
     def write_temp(self, data: bytes) -> TempUpload:
         """Spool bytes to a temp file (used by tests and small uploads)."""
         path = self.new_temp()
-        path.write_bytes(data)
+        with os_faults(f"writing {path}"):
+            path.write_bytes(data)
         return TempUpload(path, hashlib.sha256(data).hexdigest(), len(data))
+
+    def free_bytes(self) -> int | None:
+        """Bytes available on the data directory's file system (None: cannot tell)."""
+        return free_bytes(self.root if self.root.exists() else self.root.parent)
+
+    def check_space(self, need: int = 0) -> None:
+        """Raise ``InsufficientStorage`` unless ``need`` bytes fit above ``min_free_bytes``."""
+        free = self.free_bytes()
+        if free is not None and free < self.min_free_bytes + need:
+            what = f"an upload of {need} bytes" if need else "uploads"
+            raise InsufficientStorage(
+                f"{free} bytes are free in {self.root}: too little for {what} "
+                f"(JAWQC_MIN_FREE_BYTES keeps {self.min_free_bytes} bytes free)"
+            )
 
     def commit(self, upload: TempUpload) -> tuple[Path, bool]:
         """Move a temp upload into place; returns (path, created). Identical content is shared."""
         dest = self.path_for(upload.sha256)
-        with self.lock:
+        with self.lock, os_faults(f"storing the scan in {self.scans}"):
             if dest.exists():
                 upload.path.unlink(missing_ok=True)
                 return dest, False
@@ -76,7 +156,7 @@ class BlobStore:
 
     def discard(self, sha256: str) -> None:
         """Remove a blob written by a request that was then refused (caller checked no row)."""
-        with self.lock:
+        with self.lock, os_faults(f"removing a refused scan from {self.scans}"):
             self.path_for(sha256).unlink(missing_ok=True)
 
     def exists(self, sha256: str) -> bool:
@@ -84,17 +164,102 @@ class BlobStore:
 
     def files(self) -> list[Path]:
         """All stored blobs (for tests and operations)."""
-        return sorted(p for p in self.scans.rglob("*") if p.is_file())
+        return sorted(
+            p for p in self.scans.rglob("*") if p.is_file() and not p.name.startswith(".")
+        )
 
     def temp_files(self) -> list[Path]:
         return sorted(p for p in self.tmp.glob("*") if p.is_file()) if self.tmp.exists() else []
 
+    def sweep_temp(self, max_age: float, *, now: float | None = None) -> list[Path]:
+        """Remove temp files last written more than ``max_age`` seconds ago that no process
+        holds (a writer's ``flock``); returns the files removed."""
+        now = time.time() if now is None else now
+        removed: list[Path] = []
+        for p in self.temp_files():
+            try:
+                if now - p.stat().st_mtime < max_age:
+                    continue
+                fd = os.open(p, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+            except OSError:
+                continue
+            try:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    continue  # an upload in flight (this or another process)
+                if os.fstat(fd).st_ino != p.stat().st_ino:
+                    continue  # the name was reused meanwhile
+                p.unlink()
+                removed.append(p)
+            except OSError:
+                continue
+            finally:
+                os.close(fd)
+        return removed
+
+    def probe(self) -> None:
+        """A real write: free space above ``min_free_bytes``, one block written and fsynced in
+        ``tmp/``, renamed into ``scans/`` (as a blob is stored) and removed. Raises the
+        storage fault that an upload would meet."""
+        self.check_space()
+        self.ensure()
+        name = f"probe-{secrets.token_hex(8)}"
+        path, dest = self.tmp / name, self.scans / f".{name}"
+        with os_faults(f"writing to {self.root}"):
+            try:
+                fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_CLOEXEC, 0o600)
+                try:
+                    os.write(fd, b"\0" * _PROBE_BYTES)
+                    os.fsync(fd)
+                finally:
+                    os.close(fd)
+                os.replace(path, dest)
+                dest.unlink()
+            finally:
+                with contextlib.suppress(OSError):
+                    path.unlink(missing_ok=True)
+                with contextlib.suppress(OSError):
+                    dest.unlink(missing_ok=True)
+
     def writable(self) -> bool:
-        """True when a file can be created in the data directory (readiness)."""
+        """True when :meth:`probe` passes."""
         try:
-            probe = self.new_temp()
-            probe.write_bytes(b"")
-            probe.unlink()
+            self.probe()
             return True
-        except OSError:
+        except StorageFault:
             return False
+
+
+class TempSweeper:
+    """Removes stale temp files (:meth:`BlobStore.sweep_temp`) now and then every
+    ``min(max_age / 2, 600)`` seconds in a daemon thread."""
+
+    def __init__(self, blobs: BlobStore, max_age: float) -> None:
+        self.blobs = blobs
+        self.max_age = max_age
+        self.interval = min(max_age / 2, 600.0)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+
+    def sweep(self) -> list[Path]:
+        removed = self.blobs.sweep_temp(self.max_age)
+        if removed:
+            _log.info("removed stale temp files", extra={"count": len(removed)})
+        return removed
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self._run, name="jawqc-temp-sweeper", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=5)
+
+    def _run(self) -> None:
+        while not self._stop.wait(self.interval):
+            try:
+                self.sweep()
+            except Exception:
+                _log.exception("temp sweep failed")

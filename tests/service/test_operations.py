@@ -12,12 +12,15 @@ from tests.service.conftest import Svc, install_class, start
 
 
 def test_readyz_reports_an_unwritable_data_dir(svc: Svc) -> None:
-    assert svc.client.get("/readyz").json() == {"status": "ok", "database": "ok", "data_dir": "ok"}
+    ready = svc.client.get("/readyz").json()
+    assert ready.pop("free_bytes") > 0
+    assert ready == {"status": "ok", "database": "ok", "data_dir": "ok", "job_pool": "ok"}
     tmp = svc.runtime.blobs.tmp
     shutil.rmtree(tmp)
     tmp.write_text("not a directory")
     r = svc.client.get("/readyz")
-    assert r.status_code == 503 and r.json()["data_dir"].startswith("error")
+    assert r.status_code == 503 and r.json()["data_dir"].startswith("storage-unwritable: ")
+    assert r.headers["Retry-After"]
     assert svc.client.get("/healthz").status_code == 200  # the process itself is fine
     tmp.unlink()
 
