@@ -1829,6 +1829,508 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/webhooks:
+    post:
+      tags:
+      - webhooks
+      summary: Create Webhook
+      description: Register an MES endpoint. The answer carries the signing `secret` (`whsec_…`) once.
+      operationId: webhooks-create_webhook
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/WebhookCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookCreated'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    get:
+      tags:
+      - webhooks
+      summary: List Webhooks
+      operationId: webhooks-list_webhooks
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhooksPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/webhooks/{webhook_id}:
+    get:
+      tags:
+      - webhooks
+      summary: Get Webhook
+      operationId: webhooks-get_webhook
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    patch:
+      tags:
+      - webhooks
+      summary: Update Webhook
+      description: Change the URL, events, description, or `enabled` (disabling fails pending deliveries).
+      operationId: webhooks-update_webhook
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/WebhookUpdate'
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    delete:
+      tags:
+      - webhooks
+      summary: Delete Webhook
+      description: Remove the endpoint and its delivery log; nothing more is sent to it.
+      operationId: webhooks-delete_webhook
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      responses:
+        '204':
+          description: Successful Response
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/webhooks/{webhook_id}/deliveries:
+    get:
+      tags:
+      - webhooks
+      summary: List Deliveries
+      description: 'Deliveries newest first, each with its attempts (status code, latency, error) and,
+
+        while pending, the next retry.'
+      operationId: webhooks-list_deliveries
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      - name: state
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - pending
+            - delivered
+            - failed
+            type: string
+          - type: 'null'
+          title: State
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookDeliveriesPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/webhooks/{webhook_id}/deliveries/{delivery_id}:
+    get:
+      tags:
+      - webhooks
+      summary: Get Delivery
+      operationId: webhooks-get_delivery
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      - name: delivery_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Delivery Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookDeliveryPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/webhooks/{webhook_id}/deliveries/{delivery_id}/redeliver:
+    post:
+      tags:
+      - webhooks
+      summary: Redeliver
+      description: 'Send the delivery again now (same `webhook-id`, a fresh retry horizon); 409 while
+        the
+
+        endpoint is disabled.'
+      operationId: webhooks-redeliver
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: webhook_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Webhook Id
+      - name: delivery_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Delivery Id
+      responses:
+        '202':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/WebhookDeliveryPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
 components:
   schemas:
     AdmissibilityRequest:
@@ -2181,6 +2683,107 @@ components:
       - data
       - count
       title: DesignsPublic
+    DispositionActionResult:
+      properties:
+        characteristic:
+          type: string
+          title: Characteristic
+          description: the characteristic's `name`
+        feature:
+          type: string
+          title: Feature
+          description: the characteristic's `feature`
+        category:
+          type: string
+          enum:
+          - rework
+          - remachine_or_scrap
+          - concession
+          title: Category
+        instruction:
+          type: string
+          title: Instruction
+          description: one sentence for the shop floor, with the amounts
+        face:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Face
+          description: what to machine (`"R1"`, `"horizontal through R1.p"`); null for a concession
+        amount_mm:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Amount Mm
+          description: 'rework: the least removal after which it conforms (limit shrunk by U); re-machine/scrap:
+            the material missing beyond the limit; mm'
+        target_mm:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Target Mm
+          description: 'rework: the removal to the manufacturing target, mm'
+        evidence:
+          additionalProperties: true
+          type: object
+          title: Evidence
+          description: the numbers the action was derived from (keys depend on the kind of characteristic,
+            docs/formats.md)
+      type: object
+      required:
+      - characteristic
+      - feature
+      - category
+      - instruction
+      - face
+      - amount_mm
+      - target_mm
+      - evidence
+      title: DispositionActionResult
+      description: What to do with one nonconforming characteristic (core.scan.disposition).
+    DispositionResult:
+      properties:
+        overall:
+          type: string
+          enum:
+          - rework
+          - remachine_or_scrap
+          - concession
+          title: Overall
+          description: the worst action (remachine_or_scrap > rework > concession)
+        summary:
+          type: string
+          title: Summary
+          description: the overall disposition in words, with counts
+        actions:
+          items:
+            $ref: '#/components/schemas/DispositionActionResult'
+          type: array
+          title: Actions
+          description: one per nonconforming characteristic, in the order of `characteristics`
+        remeasure:
+          items:
+            type: string
+          type: array
+          title: Remeasure
+          description: names of the inconclusive characteristics
+      type: object
+      required:
+      - overall
+      - summary
+      - actions
+      - remeasure
+      title: DispositionResult
+      description: 'The disposition of a failed inspection: the worst action, in words, and each action.'
+    EventType:
+      type: string
+      enum:
+      - inspection.completed
+      - inspection.rejected
+      - batch.completed
+      title: EventType
+      description: The events an endpoint can subscribe to (the registry; the API's enum derives from
+        it).
     Health:
       properties:
         status:
@@ -2360,6 +2963,9 @@ components:
           type: array
           title: Notes
           description: modelling notes (e.g. what functional admissibility does not model)
+        disposition:
+          $ref: '#/components/schemas/DispositionResult'
+          description: 'only on a FAIL: what to do with each nonconforming characteristic'
       type: object
       required:
       - verdict
@@ -2781,6 +3387,342 @@ components:
       - data
       - count
       title: ToleranceClassesPublic
+    WebhookAttemptPublic:
+      properties:
+        number:
+          type: integer
+          title: Number
+          description: 1 for the first attempt.
+        started_at:
+          type: string
+          format: date-time
+          title: Started At
+        latency_ms:
+          type: number
+          title: Latency Ms
+          description: From resolving the host to the end of the answer.
+        address:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Address
+          description: The checked address connected to (ip:port).
+        status_code:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Status Code
+          description: The receiver's HTTP status, if it answered.
+        error:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Error
+          description: Why the attempt did not deliver.
+        response_excerpt:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Response Excerpt
+          description: The start of the receiver's answer.
+      type: object
+      required:
+      - number
+      - started_at
+      - latency_ms
+      - address
+      - status_code
+      - error
+      - response_excerpt
+      title: WebhookAttemptPublic
+    WebhookCreate:
+      properties:
+        url:
+          type: string
+          maxLength: 2000
+          minLength: 1
+          title: Url
+          description: http(s) URL the events are POSTed to. Loopback, link-local and private addresses
+            are refused unless JAWQC_WEBHOOK_ALLOW lists them (422 webhook-url-refused).
+        events:
+          items:
+            $ref: '#/components/schemas/EventType'
+          type: array
+          minItems: 1
+          title: Events
+          description: Event types to receive.
+        description:
+          type: string
+          maxLength: 2000
+          title: Description
+          default: ''
+      additionalProperties: false
+      type: object
+      required:
+      - url
+      - events
+      title: WebhookCreate
+    WebhookCreated:
+      properties:
+        id:
+          type: string
+          title: Id
+        url:
+          type: string
+          title: Url
+        events:
+          items:
+            $ref: '#/components/schemas/EventType'
+          type: array
+          title: Events
+        description:
+          type: string
+          title: Description
+        enabled:
+          type: boolean
+          title: Enabled
+        disabled_reason:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Disabled Reason
+          description: Why it was disabled (e.g. a 410 answer).
+        disabled_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Disabled At
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        updated_at:
+          type: string
+          format: date-time
+          title: Updated At
+        links:
+          $ref: '#/components/schemas/Links'
+        secret:
+          type: string
+          title: Secret
+          description: The signing secret `whsec_<base64>` (Standard Webhooks); shown once.
+      type: object
+      required:
+      - id
+      - url
+      - events
+      - description
+      - enabled
+      - disabled_reason
+      - disabled_at
+      - created_at
+      - updated_at
+      - links
+      - secret
+      title: WebhookCreated
+    WebhookDeliveriesPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/WebhookDeliveryPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: WebhookDeliveriesPublic
+    WebhookDeliveryPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+          description: 'The `webhook-id` header of every attempt (stable: de-duplicate).'
+        webhook_id:
+          type: string
+          title: Webhook Id
+        event_type:
+          $ref: '#/components/schemas/EventType'
+        state:
+          type: string
+          enum:
+          - pending
+          - delivered
+          - failed
+          title: State
+        attempt_count:
+          type: integer
+          title: Attempt Count
+        next_attempt_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Next Attempt At
+          description: The next retry while pending.
+        last_status_code:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Last Status Code
+        last_error:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Last Error
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        delivered_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Delivered At
+        payload:
+          additionalProperties: true
+          type: object
+          title: Payload
+          description: 'The body sent: {type, timestamp, data}.'
+        attempts:
+          items:
+            $ref: '#/components/schemas/WebhookAttemptPublic'
+          type: array
+          title: Attempts
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - webhook_id
+      - event_type
+      - state
+      - attempt_count
+      - next_attempt_at
+      - last_status_code
+      - last_error
+      - created_at
+      - delivered_at
+      - payload
+      - attempts
+      - links
+      title: WebhookDeliveryPublic
+    WebhookPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        url:
+          type: string
+          title: Url
+        events:
+          items:
+            $ref: '#/components/schemas/EventType'
+          type: array
+          title: Events
+        description:
+          type: string
+          title: Description
+        enabled:
+          type: boolean
+          title: Enabled
+        disabled_reason:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Disabled Reason
+          description: Why it was disabled (e.g. a 410 answer).
+        disabled_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Disabled At
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        updated_at:
+          type: string
+          format: date-time
+          title: Updated At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - url
+      - events
+      - description
+      - enabled
+      - disabled_reason
+      - disabled_at
+      - created_at
+      - updated_at
+      - links
+      title: WebhookPublic
+    WebhookUpdate:
+      properties:
+        url:
+          anyOf:
+          - type: string
+            maxLength: 2000
+            minLength: 1
+          - type: 'null'
+          title: Url
+        events:
+          anyOf:
+          - items:
+              $ref: '#/components/schemas/EventType'
+            type: array
+            minItems: 1
+          - type: 'null'
+          title: Events
+        description:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Description
+        enabled:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Enabled
+      additionalProperties: false
+      type: object
+      title: WebhookUpdate
+      description: 'Fields to change (absent = unchanged). ``enabled: true`` re-enables a disabled endpoint.'
+    WebhooksPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/WebhookPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: WebhooksPublic
     Problem:
       additionalProperties: true
       description: RFC 9457 problem document (extension members allowed).
@@ -2835,6 +3777,8 @@ tags:
   description: Scan uploads and their verdicts.
 - name: jobs
   description: Asynchronous work and its progress.
+- name: webhooks
+  description: Signed MES push (Standard Webhooks; admin).
 - name: api-keys
   description: API keys (admin).
 - name: operations
