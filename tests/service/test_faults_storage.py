@@ -13,6 +13,8 @@ from __future__ import annotations
 import contextlib
 import errno
 import sqlite3
+import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -211,3 +213,44 @@ def test_fault_deleted_database(
         assert len(svc.runtime.blobs.files()) == 1  # the refused upload kept no file
     for svc in start(settings):  # a restart starts an empty database: nothing was acknowledged
         assert _inspections(svc) == 0
+
+
+@SQLITE_ONLY
+def test_fault_database_locked_during_a_sync_fit_answers_202(
+    settings_factory: Any, seed_tclass: Any, seed_scan: bytes
+) -> None:
+    """The scan was accepted (rows committed) but its outcome cannot be written: the request
+    answers 202 with the job, and the job finishes once the lock is gone — one inspection."""
+    settings = settings_factory(database_busy_timeout_seconds=0.5, job_lease_seconds=1.0)
+    for svc in start(settings):
+        rev = install_class(svc.runtime, seed_tclass)
+        path = svc.runtime.db.sqlite_path
+        assert path is not None
+        answer: list[Any] = []
+        upload = threading.Thread(
+            target=lambda s=svc, c=rev, out=answer: out.append(_upload(s, c, seed_scan))
+        )
+        watch = sqlite3.connect(path, isolation_level=None, timeout=10)
+        try:
+            upload.start()
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline:  # the rows are committed: the fit runs now
+                if watch.execute("SELECT count(*) FROM inspections").fetchone()[0]:
+                    break
+                time.sleep(0.002)
+            watch.execute("BEGIN IMMEDIATE")
+            upload.join(30)
+        finally:
+            watch.rollback()
+            watch.close()
+        r = answer[0]
+        assert r.status_code == 202, r.text
+        assert r.json()["state"] == "running" and r.headers["Location"].startswith("/v1/jobs/")
+        deadline = time.monotonic() + 30
+        while time.monotonic() < deadline:
+            job = svc.client.get(r.headers["Location"], headers=svc.h()).json()
+            if job["state"] in ("succeeded", "failed"):
+                break
+            time.sleep(0.1)
+        assert job["state"] == "succeeded" and job["attempts"] == 2, job
+        assert _inspections(svc) == 1

@@ -71,3 +71,10 @@ def test_operator_page_needs_no_key_and_asks_for_one(svc: Svc) -> None:
     r = svc.client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
     assert 'id="apikey"' in r.text and "/v1/inspections" in r.text and "X-API-Key" in r.text
+
+
+def test_readyz_reports_a_job_pool_that_does_not_run(svc: Svc) -> None:
+    assert svc.client.get("/readyz").json()["job_pool"] == "ok"
+    svc.runtime.pool.stop()
+    r = svc.client.get("/readyz")
+    assert r.status_code == 503 and r.json()["job_pool"] == "error: the job pool is stopped"
