@@ -51,6 +51,7 @@ def create_celery(settings: Settings) -> Celery:
     def runtime() -> tuple[Database, BlobStore, LeaseRegistry]:
         if not state:
             db = Database.from_settings(settings)
+            db.check_files()  # as `jawqc serve` does: an unwritable -shm would crash SQLite
             leases = LeaseRegistry(db, settings.job_lease_seconds)
             leases.start()
             state["rt"] = (db, BlobStore(settings.data_dir), leases)

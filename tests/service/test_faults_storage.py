@@ -22,6 +22,7 @@ import pytest
 from sqlalchemy import create_engine, text
 
 from service.storage import blobs as blobs_mod
+from service.storage.faults import os_faults
 from service.storage.models import InspectionRow
 from tests.service.conftest import PG_URL, Svc, install_class, start
 from tests.support.faults import can_mount, fill, read_only, tmpfs
@@ -94,7 +95,8 @@ def test_fault_full_disk_answers_507(
                 filler = fs / "filler"
 
                 def full(self: Any, data: bytes) -> None:
-                    raise OSError(errno.ENOSPC, "No space left on device")
+                    with os_faults(f"writing {self.path.name}"):  # as TempFile.write does
+                        raise OSError(errno.ENOSPC, "No space left on device")
 
                 monkeypatch.setattr(blobs_mod.TempFile, "write", full)
                 monkeypatch.setattr(blobs_mod.BlobStore, "free_bytes", lambda self: 0)

@@ -25,8 +25,9 @@ def _run(*cmd: str) -> bool:
 
 
 def can_mount(probe_dir: Path) -> bool:
-    """True when this process may mount file systems (root with CAP_SYS_ADMIN)."""
-    if not IS_ROOT:
+    """True when this process may mount file systems (root with CAP_SYS_ADMIN);
+    ``JAWQC_TESTS_NO_MOUNT=1`` forces the fallbacks (to test them as root)."""
+    if not IS_ROOT or os.environ.get("JAWQC_TESTS_NO_MOUNT") == "1":
         return False
     probe_dir.mkdir(parents=True, exist_ok=True)
     if not _run("mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", str(probe_dir)):
