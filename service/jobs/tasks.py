@@ -30,6 +30,7 @@ from service.storage.blobs import BlobStore
 from service.storage.db import Database
 from service.storage.faults import DatabaseMissing, StorageFault
 from service.storage.models import InspectionRow, JobRow, ScanRow, ToleranceClassRow, utcnow
+from service.webhooks.events import inspection_finished
 
 if TYPE_CHECKING:
     from core.mechanics.tolerance_class import ToleranceClass
@@ -227,6 +228,7 @@ def run_inspection(
             insp.fit_seconds = fit_seconds
             insp.completed_at = now
             insp.updated_at = now
+            inspection_finished(session=s, inspection=insp)  # its webhook deliveries
     except DatabaseMissing:
         raise  # nothing to resume: the caller answers database-missing
     except StorageFault as fault:

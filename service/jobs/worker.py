@@ -38,6 +38,7 @@ from service.storage.blobs import BlobStore
 from service.storage.db import Database
 from service.storage.faults import StorageFault
 from service.storage.models import InspectionRow, utcnow
+from service.webhooks.events import inspection_finished
 
 __all__ = ["CRASH_LIMIT", "FitProcess", "LeaseRegistry", "WorkerPool"]
 
@@ -282,5 +283,6 @@ class WorkerPool:
                     now = utcnow()
                     insp.state, insp.problem = "rejected", err.to_dict(f"/v1/inspections/{insp.id}")
                     insp.completed_at = insp.updated_at = now
+                    inspection_finished(session=s, inspection=insp)  # webhook deliveries
             if self.metrics is not None:
                 self.metrics.inspections.labels(verdict="rejected").inc()
