@@ -874,6 +874,16 @@ paths:
           description: Operator
           title: Operator
         description: Operator
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Production lot
+          title: Lot
+        description: Production lot
       - name: format
         in: query
         required: false
@@ -1034,6 +1044,8 @@ paths:
                   type: string
                 operator:
                   type: string
+                lot:
+                  type: string
                 format:
                   type: string
                   enum:
@@ -1105,6 +1117,14 @@ paths:
           - type: string
           - type: 'null'
           title: Station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Lot
       - name: verdict
         in: query
         required: false
@@ -1520,6 +1540,1066 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '409':
           description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/batches:
+    post:
+      tags:
+      - batches
+      summary: Create Batch
+      description: 'Upload a batch of scans with its manifest (or one zip) against one tolerance class.
+
+
+        Manifest errors (unknown file, missing side or serial, a duplicate (serial, side), a scan
+
+        with no manifest row) and archive refusals (too many entries, too many expanded bytes, a
+
+        compression ratio above the cap, a nested archive, a symbolic link) answer 422 or 413 with
+
+        `errors` naming each row or entry; nothing is kept. Otherwise 202: each item is an
+
+        ordinary inspection queued for the job pool.'
+      operationId: batches-create_batch
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: class_revision
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Tolerance-class revision
+          title: Class Revision
+        description: Tolerance-class revision
+      - name: idempotency-key
+        in: header
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            maxLength: 255
+          - type: 'null'
+          description: 'Retry-safe key: a retry creates nothing new'
+          title: Idempotency-Key
+        description: 'Retry-safe key: a retry creates nothing new'
+      responses:
+        '202':
+          description: 'Accepted: every item is an inspection job (or refused with its problem); `Location`
+            is the batch'
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BatchPublic'
+          headers:
+            Location:
+              description: /v1/batches/{id}
+              schema:
+                type: string
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '413':
+          description: Upload larger than the configured cap
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '200':
+          description: Idempotent replay of an accepted batch
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BatchPublic'
+      requestBody:
+        required: true
+        description: 'multipart/form-data: `class_revision`, a `manifest` (CSV with a header row or JSON;
+          columns file, side, serial, station, operator, lot: file, side, serial required) and several
+          `scan` file parts named as in the manifest''s `file` column; or `class_revision` and one `archive`
+          part (zip) holding the scans and `manifest.csv`.'
+        content:
+          multipart/form-data:
+            schema:
+              type: object
+              required:
+              - class_revision
+              properties:
+                class_revision:
+                  type: string
+                manifest:
+                  type: string
+                  format: binary
+                  description: CSV or JSON manifest (file or text field)
+                scan:
+                  type: array
+                  items:
+                    type: string
+                    format: binary
+                  description: scan files (ply, pcd, xyz, pts, stl, obj)
+                archive:
+                  type: string
+                  format: binary
+                  description: zip of the scans and manifest.csv
+    get:
+      tags:
+      - batches
+      summary: List Batches
+      description: 'Batches, newest first (summaries: state, counts, progress); follow `next_cursor`.'
+      operationId: batches-list_batches
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: class_revision
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Class Revision
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BatchesPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/batches/{batch_id}:
+    get:
+      tags:
+      - batches
+      summary: Get Batch
+      description: 'State, counts by state and verdict, progress 0..1, and every item with its inspection
+
+        link or its problem.'
+      operationId: batches-get_batch
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: batch_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Batch Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/BatchPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/batches/{batch_id}/report.csv:
+    get:
+      tags:
+      - batches
+      summary: Get Batch Report Csv
+      description: The batch report as one row per item (CSV, docs/formats.md) (items still running show
+        so).
+      operationId: batches-get_batch_report_csv
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: batch_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Batch Id
+      responses:
+        '200':
+          description: one row per item (CSV, docs/formats.md)
+          content:
+            text/csv: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/batches/{batch_id}/report.pdf:
+    get:
+      tags:
+      - batches
+      summary: Get Batch Report Pdf
+      description: The batch report as summary with yield chart, failures with overlay thumbnails, one
+        line per item (PDF) (items still running show so).
+      operationId: batches-get_batch_report_pdf
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: batch_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Batch Id
+      responses:
+        '200':
+          description: summary with yield chart, failures with overlay thumbnails, one line per item (PDF)
+          content:
+            application/pdf: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/batches/{batch_id}/report.json:
+    get:
+      tags:
+      - batches
+      summary: Get Batch Report Json
+      description: The batch report as the batch with every item's values and characteristics (JSON) (items
+        still running show so).
+      operationId: batches-get_batch_report_json
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: batch_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Batch Id
+      responses:
+        '200':
+          description: the batch with every item's values and characteristics (JSON)
+          content:
+            application/json: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/spc.json:
+    get:
+      tags:
+      - spc
+      summary: Get Class Spc Json
+      description: 'SPC of one tolerance-class revision: statistics, yields, formulas (JSON; `points=true`
+        adds every value).'
+      operationId: spc-get_class_spc_json
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: statistics, yields, formulas (JSON; `points=true` adds every value)
+          content:
+            application/json: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/designs/{design_id}/spc.json:
+    get:
+      tags:
+      - spc
+      summary: Get Design Spc Json
+      description: 'SPC of every class revision of a design (a series and limits per revision): statistics,
+        yields, formulas (JSON; `points=true` adds every value).'
+      operationId: spc-get_design_spc_json
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: design_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Design Id
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: statistics, yields, formulas (JSON; `points=true` adds every value)
+          content:
+            application/json: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/spc.csv:
+    get:
+      tags:
+      - spc
+      summary: Get Class Spc Csv
+      description: 'SPC of one tolerance-class revision: one row per series: n, mean, s, min, max, indices,
+        limits (CSV).'
+      operationId: spc-get_class_spc_csv
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: 'one row per series: n, mean, s, min, max, indices, limits (CSV)'
+          content:
+            text/csv: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/designs/{design_id}/spc.csv:
+    get:
+      tags:
+      - spc
+      summary: Get Design Spc Csv
+      description: 'SPC of every class revision of a design (a series and limits per revision): one row
+        per series: n, mean, s, min, max, indices, limits (CSV).'
+      operationId: spc-get_design_spc_csv
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: design_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Design Id
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: 'one row per series: n, mean, s, min, max, indices, limits (CSV)'
+          content:
+            text/csv: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/spc.pdf:
+    get:
+      tags:
+      - spc
+      summary: Get Class Spc Pdf
+      description: 'SPC of one tolerance-class revision: yields, capability table, run charts and I-MR
+        charts (PDF).'
+      operationId: spc-get_class_spc_pdf
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: yields, capability table, run charts and I-MR charts (PDF)
+          content:
+            application/pdf: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/designs/{design_id}/spc.pdf:
+    get:
+      tags:
+      - spc
+      summary: Get Design Spc Pdf
+      description: 'SPC of every class revision of a design (a series and limits per revision): yields,
+        capability table, run charts and I-MR charts (PDF).'
+      operationId: spc-get_design_spc_pdf
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: design_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Design Id
+      - name: created_after
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Inclusive, ISO 8601 (UTC if no offset)
+          title: Created After
+        description: Inclusive, ISO 8601 (UTC if no offset)
+      - name: created_before
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          description: Exclusive, ISO 8601 (UTC if no offset)
+          title: Created Before
+        description: Exclusive, ISO 8601 (UTC if no offset)
+      - name: station
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this QC station
+          title: Station
+        description: Only inspections of this QC station
+      - name: lot
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          description: Only inspections of this production lot
+          title: Lot
+        description: Only inspections of this production lot
+      - name: points
+        in: query
+        required: false
+        schema:
+          type: boolean
+          description: 'JSON: include every value'
+          default: false
+          title: Points
+        description: 'JSON: include every value'
+      responses:
+        '200':
+          description: yields, capability table, run charts and I-MR charts (PDF)
+          content:
+            application/pdf: {}
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
           content:
             application/problem+json:
               schema:
@@ -2461,6 +3541,278 @@ components:
       - data
       - count
       title: ApiKeysPublic
+    BatchCounts:
+      properties:
+        by_state:
+          additionalProperties:
+            type: integer
+          type: object
+          title: By State
+          description: queued, running, completed, rejected, refused (every key present)
+        by_verdict:
+          additionalProperties:
+            type: integer
+          type: object
+          title: By Verdict
+          description: pass, fail, inconclusive (every key present)
+      type: object
+      required:
+      - by_state
+      - by_verdict
+      title: BatchCounts
+      description: 'Items by state (``refused``: the scan was not accepted, e.g. unreadable) and by verdict.'
+    BatchItemPublic:
+      properties:
+        position:
+          type: integer
+          title: Position
+          description: 0-based manifest row (the manifest's row is position + 1)
+        file:
+          type: string
+          title: File
+        side:
+          type: string
+          enum:
+          - right
+          - left
+          title: Side
+        serial:
+          type: string
+          title: Serial
+        station:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Station
+        operator:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Operator
+        lot:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Lot
+        inspection_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Inspection Id
+        state:
+          anyOf:
+          - type: string
+            enum:
+            - queued
+            - running
+            - completed
+            - rejected
+          - type: string
+            const: refused
+          - type: 'null'
+          title: State
+        verdict:
+          anyOf:
+          - $ref: '#/components/schemas/InspectionVerdict'
+          - type: 'null'
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+        problem:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Problem
+          description: Why the scan was refused, or the inspection's problem when rejected
+        links:
+          additionalProperties:
+            type: string
+          type: object
+          title: Links
+      type: object
+      required:
+      - position
+      - file
+      - side
+      - serial
+      - station
+      - operator
+      - lot
+      - inspection_id
+      - state
+      - verdict
+      - progress
+      - problem
+      - links
+      title: BatchItemPublic
+    BatchLinks:
+      properties:
+        self:
+          type: string
+          title: Self
+        report_csv:
+          type: string
+          title: Report Csv
+        report_pdf:
+          type: string
+          title: Report Pdf
+        report_json:
+          type: string
+          title: Report Json
+        tolerance_class:
+          type: string
+          title: Tolerance Class
+      type: object
+      required:
+      - self
+      - report_csv
+      - report_pdf
+      - report_json
+      - tolerance_class
+      title: BatchLinks
+    BatchPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        class_revision:
+          type: string
+          title: Class Revision
+        state:
+          type: string
+          enum:
+          - accepting
+          - running
+          - completed
+          title: State
+        source:
+          type: string
+          enum:
+          - multipart
+          - archive
+          title: Source
+        n_items:
+          type: integer
+          title: N Items
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+          description: Share of items finished (0..1)
+        counts:
+          $ref: '#/components/schemas/BatchCounts'
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        accepted_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Accepted At
+        links:
+          $ref: '#/components/schemas/BatchLinks'
+        items:
+          items:
+            $ref: '#/components/schemas/BatchItemPublic'
+          type: array
+          title: Items
+      type: object
+      required:
+      - id
+      - class_revision
+      - state
+      - source
+      - n_items
+      - progress
+      - counts
+      - created_at
+      - accepted_at
+      - links
+      - items
+      title: BatchPublic
+    BatchSummary:
+      properties:
+        id:
+          type: string
+          title: Id
+        class_revision:
+          type: string
+          title: Class Revision
+        state:
+          type: string
+          enum:
+          - accepting
+          - running
+          - completed
+          title: State
+        source:
+          type: string
+          enum:
+          - multipart
+          - archive
+          title: Source
+        n_items:
+          type: integer
+          title: N Items
+        progress:
+          type: number
+          maximum: 1.0
+          minimum: 0.0
+          title: Progress
+          description: Share of items finished (0..1)
+        counts:
+          $ref: '#/components/schemas/BatchCounts'
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        accepted_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Accepted At
+        links:
+          $ref: '#/components/schemas/BatchLinks'
+      type: object
+      required:
+      - id
+      - class_revision
+      - state
+      - source
+      - n_items
+      - progress
+      - counts
+      - created_at
+      - accepted_at
+      - links
+      title: BatchSummary
+    BatchesPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/BatchSummary'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: BatchesPublic
     CharacteristicKind:
       type: string
       enum:
@@ -2834,6 +4186,11 @@ components:
           - type: string
           - type: 'null'
           title: Operator
+        lot:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Lot
         filename:
           anyOf:
           - type: string
@@ -2888,6 +4245,7 @@ components:
       - serial
       - station
       - operator
+      - lot
       - filename
       - scan
       - synchronous
@@ -3775,6 +5133,10 @@ tags:
   description: Stateless Problem (1) checks.
 - name: inspections
   description: Scan uploads and their verdicts.
+- name: batches
+  description: Many scans in one upload, and their report.
+- name: spc
+  description: Yield and process capability per class or design.
 - name: jobs
   description: Asynchronous work and its progress.
 - name: webhooks

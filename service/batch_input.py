@@ -36,7 +36,7 @@ import zipfile
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import PurePosixPath
-from typing import Any, BinaryIO
+from typing import Any, Protocol
 
 __all__ = [
     "MANIFEST_COLUMNS",
@@ -47,6 +47,7 @@ __all__ = [
     "BatchInputError",
     "InputProblem",
     "ManifestRow",
+    "Sink",
     "copy_member",
     "list_archive",
     "match_scans",
@@ -67,6 +68,12 @@ _ARCHIVE_SUFFIXES = (".zip", ".tar", ".tgz", ".gz", ".bz2", ".xz", ".zst", ".7z"
 _ARCHIVE_MAGIC = (b"PK\x03\x04", b"PK\x05\x06", b"\x1f\x8b", b"BZh", b"\xfd7zXZ\x00",
                   b"7z\xbc\xaf\x27\x1c", b"Rar!\x1a\x07", b"\x28\xb5\x2f\xfd")  # fmt: skip
 _CHUNK = 1 << 20
+
+
+class Sink(Protocol):
+    """Where :func:`copy_member` writes (a file, a hashing writer)."""
+
+    def write(self, data: bytes, /) -> object: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -473,7 +480,7 @@ def _relative(
 
 
 def copy_member(
-    zf: zipfile.ZipFile, member: ArchiveMember, out: BinaryIO, limits: ArchiveLimits
+    zf: zipfile.ZipFile, member: ArchiveMember, out: Sink, limits: ArchiveLimits
 ) -> int:
     """Copy one entry's bytes into ``out`` (the caller's file, of its own naming); returns
     the byte count. Refuses an entry that is an archive by its first bytes or that expands

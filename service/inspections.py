@@ -102,8 +102,12 @@ def accept_scan(
     fmt: str,
     idempotency_key: str | None,
     api_key_id: str | None,
+    allow_sync: bool = True,
 ) -> Accepted:
     """Check, store and inspect (now or as a job) one uploaded scan; see the module docstring.
+
+    ``allow_sync=False`` always queues the inspection as a job (the items of a batch, which
+    answers at once and is inspected by the pool).
 
     ``scan`` is the spooled upload, ``fmt`` its format name (``core.scan.formats``), ``meta`` the
     validated metadata. With ``idempotency_key`` a retry of the same request answers the first
@@ -125,7 +129,8 @@ def accept_scan(
             return replay
     _require_class(rt, meta.class_revision)
     cloud = _read(scan, fmt, filename)
-    token = repo.new_id() if cloud.n_points <= rt.settings.sync_max_points else None
+    small = cloud.n_points <= rt.settings.sync_max_points
+    token = repo.new_id() if allow_sync and small else None
     inspection_id = repo.new_id()
     _, blob_created = rt.blobs.commit(scan)
     try:
@@ -162,7 +167,9 @@ def accept_scan(
 
 def _fingerprint(sha: str, meta: InspectionMetadata, fmt: str) -> str:
     """What makes two uploads the same request (scan content, metadata, format)."""
-    doc = meta.model_dump() | {"format": fmt, "sha256": sha}
+    # (lot is left out when absent: requests from before the lot existed keep their print)
+    doc = meta.model_dump(exclude={"lot"} if meta.lot is None else None)
+    doc |= {"format": fmt, "sha256": sha}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
@@ -257,6 +264,7 @@ def _insert_rows(
                     serial=meta.serial,
                     station=meta.station,
                     operator=meta.operator,
+                    lot=meta.lot,
                     scan_sha256=scan.sha256,
                     filename=PurePath(filename).name[:255] if filename else None,
                     state="queued" if token is None else "running",

@@ -73,6 +73,8 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             },
             {"name": "admissibility", "description": "Stateless Problem (1) checks."},
             {"name": "inspections", "description": "Scan uploads and their verdicts."},
+            {"name": "batches", "description": "Many scans in one upload, and their report."},
+            {"name": "spc", "description": "Yield and process capability per class or design."},
             {"name": "jobs", "description": "Asynchronous work and its progress."},
             {"name": "webhooks", "description": "Signed MES push (Standard Webhooks; admin)."},
             {"name": "api-keys", "description": "API keys (admin)."},
@@ -87,6 +89,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         metrics=runtime.metrics,
         max_json_bytes=settings.max_json_bytes,
         max_upload_bytes=settings.max_upload_bytes,
+        max_batch_bytes=settings.max_batch_bytes,
         limiter=runtime.limiter,
         client_limit=runtime.limits.client,
     )

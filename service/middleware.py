@@ -31,11 +31,11 @@ class RequestContextMiddleware:
     (429), cap request bodies (413), count and time each request per route template, and log
     one structured line.
 
-    The body cap is ``max_upload_bytes`` for the scan upload and ``max_json_bytes`` for every
-    other route. A ``Content-Length`` above it is refused before the app runs; otherwise the
-    bytes are counted as the app reads them (chunked bodies included), and the moment the
-    count passes the cap the 413 is sent, the app sees ``http.disconnect`` and anything it
-    sends afterwards is dropped.
+    The body cap is ``max_upload_bytes`` for the scan upload, ``max_batch_bytes`` for a batch
+    upload and ``max_json_bytes`` for every other route. A ``Content-Length`` above it is
+    refused before the app runs; otherwise the bytes are counted as the app reads them (chunked
+    bodies included), and the moment the count passes the cap the 413 is sent, the app sees
+    ``http.disconnect`` and anything it sends afterwards is dropped.
     """
 
     def __init__(
@@ -45,6 +45,7 @@ class RequestContextMiddleware:
         metrics: Metrics,
         max_json_bytes: int,
         max_upload_bytes: int | None = None,
+        max_batch_bytes: int | None = None,
         limiter: RateLimiter | None = None,
         client_limit: Policy | None = None,
     ) -> None:
@@ -52,6 +53,7 @@ class RequestContextMiddleware:
         self.metrics = metrics
         self.max_json_bytes = max_json_bytes
         self.max_upload_bytes = max_upload_bytes or max_json_bytes
+        self.max_batch_bytes = max_batch_bytes or self.max_upload_bytes
         self.limiter = limiter
         self.client_limit = client_limit if limiter is not None else None
 
@@ -68,8 +70,11 @@ class RequestContextMiddleware:
         status = 500
         started = False
         answered = False  # this middleware sent the response; the app's messages are dropped
-        is_upload = path == "/v1/inspections" and method == "POST"
-        cap = self.max_upload_bytes if is_upload else self.max_json_bytes
+        is_upload = method == "POST" and path in ("/v1/inspections", "/v1/batches")
+        if not is_upload:
+            cap = self.max_json_bytes
+        else:
+            cap = self.max_upload_bytes if path == "/v1/inspections" else self.max_batch_bytes
         seen = 0
 
         async def send_wrapper(message: Message) -> None:

@@ -66,6 +66,26 @@ class Settings(BaseSettings):
     )
     max_upload_bytes: int = Field(512 * _MiB, ge=1, description="Upload size cap (413 above).")
     max_json_bytes: int = Field(16 * _MiB, ge=1, description="Cap of JSON request bodies.")
+    max_batch_bytes: int = Field(
+        4096 * _MiB, ge=1, description="Cap of a whole POST /v1/batches body (413 above)."
+    )
+    max_batch_items: int = Field(
+        500, ge=1, le=100_000, description="Most scans (manifest rows) in one batch (413 above)."
+    )
+    max_archive_entries: int = Field(
+        1001, ge=2, description="Most entries in a batch's zip archive (413 above)."
+    )
+    max_archive_bytes: int = Field(
+        8192 * _MiB,
+        ge=1,
+        description="Most bytes a batch's zip archive may expand to, all entries together (413).",
+    )
+    max_archive_ratio: float = Field(
+        100.0,
+        ge=1.0,
+        le=10_000.0,
+        description="Highest compression ratio of an archive entry above 1 MiB (413: a zip bomb).",
+    )
 
     job_workers: int = Field(1, ge=0, le=64, description="In-process job threads (0 = none).")
     job_executor: Literal["process", "thread"] = Field(

@@ -39,7 +39,7 @@ __all__ = ["router"]
 
 router = APIRouter(prefix="/inspections", tags=["inspections"])
 
-_META_FIELDS = ("class_revision", "side", "serial", "station", "operator", "format")
+_META_FIELDS = ("class_revision", "side", "serial", "station", "operator", "lot", "format")
 #: format name -> media type of the scan download (the registry's first one; else octet-stream)
 _MEDIA = {f.name: f.media_types[0] for f in REGISTRY if f.media_types}
 
@@ -63,6 +63,7 @@ _UPLOAD_BODY: dict[str, Any] = {
                     "serial": {"type": "string"},
                     "station": {"type": "string"},
                     "operator": {"type": "string"},
+                    "lot": {"type": "string"},
                     "format": {"type": "string", "enum": list(format_names())},
                 },
             }
@@ -178,6 +179,7 @@ def create_inspection(
     serial: Annotated[str | None, Query(description="Serial number of the jaw")] = None,
     station: Annotated[str | None, Query(description="QC station")] = None,
     operator: Annotated[str | None, Query(description="Operator")] = None,
+    lot: Annotated[str | None, Query(description="Production lot")] = None,
     format: Annotated[ScanFormatName | None, Query(description="Scan format")] = None,
     idempotency_key: Annotated[
         str | None,
@@ -196,7 +198,7 @@ def create_inspection(
     another scan or metadata answers 422 `idempotency-key-mismatch`.
     """
     query = {"class_revision": class_revision, "side": side, "serial": serial, "station": station,
-             "operator": operator, "format": format}  # fmt: skip
+             "operator": operator, "lot": lot, "format": format}  # fmt: skip
     meta = _metadata(query, upload.fields)
     fmt = _format(meta, upload.filename, upload.implied_format)
     done = inspections.accept_scan(
@@ -217,6 +219,7 @@ def list_inspections(
     class_revision: str | None = None,
     serial: str | None = None,
     station: str | None = None,
+    lot: str | None = None,
     verdict: InspectionVerdict | None = None,
     state: InspectionState | None = None,
     created_after: Annotated[
@@ -239,6 +242,7 @@ def list_inspections(
             class_revision=class_revision,
             serial=serial,
             station=station,
+            lot=lot,
             verdict=verdict,
             state=state,
             created_after=utc(created_after),

@@ -6,6 +6,7 @@ from fastapi import APIRouter
 
 from service.api import (
     admissibility,
+    batches,
     classes,
     designs,
     health,
@@ -14,6 +15,7 @@ from service.api import (
     keys,
     parts,
     reports,
+    spc,
     web,
     webhooks,
 )
@@ -32,6 +34,8 @@ for _r in (
     admissibility.router,
     inspections.router,
     reports.router,
+    batches.router,
+    spc.router,
     jobs.router,
     keys.router,
     webhooks.router,

@@ -26,6 +26,8 @@ from typing import TYPE_CHECKING, Any
 from service.jobs.queue import Claim, finish_job, report_progress
 from service.metrics import Metrics
 from service.problems import problem_for_exception
+from service.reports.context import characteristic_records
+from service.storage import repo
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
 from service.storage.faults import DatabaseMissing, StorageFault
@@ -229,6 +231,10 @@ def run_inspection(
             insp.completed_at = now
             insp.updated_at = now
             inspection_finished(session=s, inspection=insp)  # its webhook deliveries
+            if result_doc is not None:  # the rows SPC reads, in the transaction of the result
+                repo.add_characteristics(
+                    session=s, inspection_id=inspection_id, rows=characteristic_records(result_doc)
+                )
     except DatabaseMissing:
         raise  # nothing to resume: the caller answers database-missing
     except StorageFault as fault:

@@ -32,6 +32,7 @@ __all__ = [
     "REPORT_FORMATS",
     "ReportContext",
     "ReportFormat",
+    "characteristic_records",
     "jawqc_version",
     "method_of",
     "offline_context",
@@ -57,6 +58,34 @@ def method_of(characteristic: Mapping[str, Any]) -> str:
         return str(method)
     kind = str(characteristic.get("kind", ""))
     return DEFAULT_METHODS.get(kind, f"{kind}/fit-1")
+
+
+def _number(x: Any) -> float | None:
+    return float(x) if isinstance(x, int | float) and not isinstance(x, bool) else None
+
+
+def characteristic_records(result: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """The result's characteristics as the rows stored beside it (``characteristics`` table):
+    ``name, kind, feature, method, value, lower, upper, U, decision, reason`` with the method
+    of :func:`method_of`, in the result's order (SPC reads these; the migration that created
+    the table backfilled older results with the same names)."""
+    out: list[dict[str, Any]] = []
+    for c in result.get("characteristics") or []:
+        out.append(
+            {
+                "name": str(c["name"]),
+                "kind": str(c.get("kind") or ""),
+                "feature": str(c.get("feature") or ""),
+                "method": method_of(c),
+                "value": _number(c.get("value")),
+                "lower": _number(c.get("lower")),
+                "upper": _number(c.get("upper")),
+                "U": _number(c.get("U")),
+                "decision": str(c.get("decision") or ""),
+                "reason": str(c.get("reason") or ""),
+            }
+        )
+    return out
 
 
 def jawqc_version() -> str:

@@ -25,17 +25,14 @@ from __future__ import annotations
 import io
 from collections.abc import Mapping, Sequence
 from typing import Any
-from xml.sax.saxutils import escape
 
 import numpy as np
 from reportlab.graphics import renderPDF
 from reportlab.graphics.shapes import Circle, Drawing, Line, Polygon, String
 from reportlab.lib import colors
-from reportlab.lib.enums import TA_RIGHT
 from reportlab.lib.pagesizes import A4
-from reportlab.lib.styles import ParagraphStyle, getSampleStyleSheet
+from reportlab.lib.styles import ParagraphStyle
 from reportlab.lib.units import mm
-from reportlab.pdfgen.canvas import Canvas
 from reportlab.platypus import (
     Flowable,
     KeepTogether,
@@ -47,92 +44,24 @@ from reportlab.platypus import (
 )
 
 from service.reports.context import ReportContext
+from service.reports.pdf_kit import DASH as _DASH
+from service.reports.pdf_kit import ORANGE as _ORANGE
+from service.reports.pdf_kit import RED as _RED
+from service.reports.pdf_kit import VERDICT_COLOUR as _VERDICT_COLOUR
+from service.reports.pdf_kit import clean as _clean
+from service.reports.pdf_kit import esc as _esc
+from service.reports.pdf_kit import num as _num
+from service.reports.pdf_kit import numbered_canvas as _canvas_class
+from service.reports.pdf_kit import styles as _styles
 
 __all__ = ["OverlayFigure", "inspection_pdf", "overlay_figure"]
 
-_VERDICT_COLOUR = {
-    "pass": colors.HexColor("#2ca02c"),
-    "fail": colors.HexColor("#d62728"),
-    "inconclusive": colors.HexColor("#ff7f0e"),
-}
-_RED, _ORANGE = colors.HexColor("#d62728"), colors.HexColor("#ff7f0e")
 _NC_FILL, _INC_FILL = colors.HexColor("#fbe3e3"), colors.HexColor("#fff1df")
 _CATEGORY = {
     "rework": "REWORK",
     "remachine_or_scrap": "RE-MACHINE OR SCRAP",
     "concession": "CONCESSION",
 }
-_SPELL = {
-    "λ": "lambda",
-    "σ": "sigma",
-    "≤": "<=",
-    "≥": ">=",
-    "′": "'",
-    "−": "-",
-    "→": "->",
-    "×": "x",
-}
-_DASH = "—"  # shown for an absent value (in WinAnsi)
-
-
-def _clean(text: Any) -> str:
-    """Text the base-14 fonts can show: spelled-out symbols, anything else outside cp1252 '?'."""
-    s = "" if text is None else str(text)
-    for a, b in _SPELL.items():
-        s = s.replace(a, b)
-    return s.encode("cp1252", errors="replace").decode("cp1252")
-
-
-def _esc(text: Any) -> str:
-    """Cleaned and escaped for reportlab's paragraph markup."""
-    return escape(_clean(text))
-
-
-def _num(x: Any, digits: int = 4) -> str:
-    return _DASH if x is None else f"{float(x):.{digits}f}"
-
-
-def _styles() -> dict[str, ParagraphStyle]:
-    base = getSampleStyleSheet()
-    body = ParagraphStyle(
-        "body",
-        parent=base["BodyText"],
-        fontName="Helvetica",
-        fontSize=8.5,
-        leading=10.5,
-        spaceAfter=2,
-    )
-    return {
-        "title": ParagraphStyle(
-            "title", parent=body, fontName="Helvetica-Bold", fontSize=15, leading=18
-        ),
-        "subtitle": ParagraphStyle("subtitle", parent=body, fontSize=8, textColor=colors.grey),
-        "h": ParagraphStyle(
-            "h",
-            parent=body,
-            fontName="Helvetica-Bold",
-            fontSize=10.5,
-            leading=13,
-            spaceBefore=5,
-            spaceAfter=2,
-        ),
-        "body": body,
-        "small": ParagraphStyle("small", parent=body, fontSize=7, leading=8.5),
-        "cell": ParagraphStyle("cell", parent=body, fontSize=7.5, leading=9, spaceAfter=0),
-        "mono": ParagraphStyle(
-            "mono", parent=body, fontName="Courier", fontSize=6.6, leading=8, spaceAfter=0
-        ),
-        "verdict": ParagraphStyle(
-            "verdict",
-            parent=body,
-            fontName="Helvetica-Bold",
-            fontSize=22,
-            leading=26,
-            alignment=TA_RIGHT,
-        ),
-    }
-
-
 # --- the overlay picture ------------------------------------------------------------------
 
 
@@ -274,35 +203,6 @@ def overlay_figure(data: Mapping[str, Any], width: float, height: float) -> Over
 
 
 # --- page furniture -----------------------------------------------------------------------
-
-
-class _NumberedCanvas(Canvas):
-    """Canvas that writes "page i of n" once the page count is known."""
-
-    footer = ""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, **kwargs)
-        self._pages: list[dict[str, Any]] = []
-
-    def showPage(self) -> None:
-        self._pages.append(dict(self.__dict__))
-        self._startPage()
-
-    def save(self) -> None:
-        n = len(self._pages)
-        for state in self._pages:
-            self.__dict__.update(state)
-            self.setFont("Helvetica", 7)
-            self.setFillColor(colors.grey)
-            self.drawString(12 * mm, 7 * mm, self.footer)
-            self.drawRightString(A4[0] - 12 * mm, 7 * mm, f"page {self._pageNumber} of {n}")
-            super().showPage()
-        super().save()
-
-
-def _canvas_class(footer: str) -> type[_NumberedCanvas]:
-    return type("_FooterCanvas", (_NumberedCanvas,), {"footer": footer})
 
 
 # --- the report ---------------------------------------------------------------------------

@@ -57,6 +57,7 @@ class InspectionMetadata(Strict):
     serial: str | None = _Text
     station: str | None = _Text
     operator: str | None = _Text
+    lot: str | None = _Text
     format: ScanFormatName | None = Field(
         None, description="Scan format; default from the file name."
     )
@@ -235,6 +236,7 @@ class InspectionPublic(BaseModel):
     serial: str | None
     station: str | None
     operator: str | None
+    lot: str | None
     filename: str | None
     scan: ScanInfo
     synchronous: bool
@@ -267,6 +269,7 @@ class InspectionPublic(BaseModel):
             serial=row.serial,
             station=row.station,
             operator=row.operator,
+            lot=row.lot,
             filename=row.filename,
             scan=ScanInfo.from_row(scan),
             synchronous=row.synchronous,

@@ -32,6 +32,9 @@ from service.storage.db import Base
 
 __all__ = [
     "ApiKey",
+    "BatchItemRow",
+    "BatchRow",
+    "CharacteristicRow",
     "DesignRow",
     "InspectionRow",
     "JobRow",
@@ -143,6 +146,8 @@ class InspectionRow(Base):
         Index("ix_inspections_created", "created_at", "id"),
         Index("ix_inspections_serial", "serial"),
         Index("ix_inspections_station", "station"),
+        Index("ix_inspections_lot", "lot"),
+        Index("ix_inspections_class_created", "class_revision", "created_at"),
     )
     id: Mapped[str] = mapped_column(String(36), primary_key=True)
     class_revision: Mapped[str] = mapped_column(
@@ -152,6 +157,7 @@ class InspectionRow(Base):
     serial: Mapped[str | None] = mapped_column(String(200), nullable=True)
     station: Mapped[str | None] = mapped_column(String(200), nullable=True)
     operator: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    lot: Mapped[str | None] = mapped_column(String(200), nullable=True)
     scan_sha256: Mapped[str] = mapped_column(ForeignKey("scans.sha256"), index=True)
     filename: Mapped[str | None] = mapped_column(String(255), nullable=True)
     state: Mapped[str] = mapped_column(String(16), index=True)
@@ -187,6 +193,70 @@ class JobRow(Base):
     started_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     finished_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
     updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+
+
+class CharacteristicRow(Base):
+    """One judged characteristic of a completed inspection (the result's ``characteristics``,
+    docs/formats.md), written in the transaction that records the result; SPC reads these.
+
+    ``method`` names the definition the value was measured by (``lambda/fit-1``, …;
+    :data:`service.reports.context.DEFAULT_METHODS`): series never mix methods.
+    """
+
+    __tablename__ = "characteristics"
+    __table_args__ = (Index("ix_characteristics_name_method", "name", "method"),)
+    inspection_id: Mapped[str] = mapped_column(ForeignKey("inspections.id"), primary_key=True)
+    position: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(100))
+    kind: Mapped[str] = mapped_column(String(32))
+    feature: Mapped[str] = mapped_column(String(100))
+    method: Mapped[str] = mapped_column(String(64))
+    value: Mapped[float | None] = mapped_column(Float, nullable=True)
+    lower: Mapped[float | None] = mapped_column(Float, nullable=True)
+    upper: Mapped[float | None] = mapped_column(Float, nullable=True)
+    u: Mapped[float | None] = mapped_column(Float, nullable=True)  # expanded U, k = 2
+    decision: Mapped[str] = mapped_column(String(16))
+    reason: Mapped[str] = mapped_column(Text, default="")
+
+
+class BatchRow(Base):
+    """A batch of scans sent in one request (``POST /v1/batches``); its items are ordinary
+    inspections. ``state``: ``accepting`` while its items are being created, then
+    ``accepted``; whether it is running or completed is read from its items' inspections."""
+
+    __tablename__ = "batches"
+    __table_args__ = (Index("ix_batches_created", "created_at", "id"),)
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    class_revision: Mapped[str] = mapped_column(
+        ForeignKey("tolerance_classes.revision"), index=True
+    )
+    state: Mapped[str] = mapped_column(String(16))
+    n_items: Mapped[int] = mapped_column(Integer)
+    source: Mapped[str] = mapped_column(String(16))  # "multipart" or "archive"
+    idempotency_key: Mapped[str | None] = mapped_column(String(255), unique=True, nullable=True)
+    fingerprint: Mapped[str] = mapped_column(String(64))
+    api_key_id: Mapped[str | None] = mapped_column(ForeignKey("api_keys.id"), nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
+    accepted_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+
+
+class BatchItemRow(Base):
+    """One manifest row of a batch: the scan's name and metadata, then its inspection, or the
+    problem that kept the scan from being accepted (an unreadable file)."""
+
+    __tablename__ = "batch_items"
+    batch_id: Mapped[str] = mapped_column(ForeignKey("batches.id"), primary_key=True)
+    position: Mapped[int] = mapped_column(Integer, primary_key=True)
+    file: Mapped[str] = mapped_column(String(255))
+    side: Mapped[str] = mapped_column(String(8))
+    serial: Mapped[str] = mapped_column(String(200))
+    station: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    operator: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    lot: Mapped[str | None] = mapped_column(String(200), nullable=True)
+    inspection_id: Mapped[str | None] = mapped_column(
+        ForeignKey("inspections.id"), nullable=True, index=True
+    )
+    problem: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
 
 
 class RateBucketRow(Base):

@@ -11,7 +11,7 @@ import base64
 import datetime as dt
 import json
 import uuid
-from collections.abc import Collection, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
@@ -21,6 +21,9 @@ from sqlalchemy.orm import InstrumentedAttribute, Session
 from service.auth import generate_key, key_prefix, verify_key
 from service.storage.models import (
     ApiKey,
+    BatchItemRow,
+    BatchRow,
+    CharacteristicRow,
     DesignRow,
     InspectionRow,
     JobRow,
@@ -34,25 +37,35 @@ from service.storage.models import (
 )
 
 __all__ = [
+    "BatchItemState",
     "InvalidCursor",
     "Page",
     "ReportRows",
+    "SpcFilter",
+    "add_characteristics",
     "add_inspection",
     "add_scan",
     "add_webhook_delivery",
     "authenticate",
+    "batch_item_states",
+    "batch_items",
+    "characteristics_for",
     "claim_webhook_delivery",
+    "class_revisions_of_design",
     "count_api_keys",
     "create_api_key",
+    "create_batch",
     "create_design",
     "create_part",
     "create_webhook",
     "delete_webhook",
     "disable_webhook",
     "due_webhook_deliveries",
+    "find_batch_by_key",
     "find_class_by_params",
     "find_design_by_digest",
     "find_inspection_by_key",
+    "get_batch",
     "get_class",
     "get_design",
     "get_inspection",
@@ -62,9 +75,11 @@ __all__ = [
     "get_scan",
     "get_webhook",
     "get_webhook_delivery",
+    "inspections_by_id",
     "job_for_inspection",
     "jobs_for_inspections",
     "list_api_keys",
+    "list_batches",
     "list_classes",
     "list_designs",
     "list_inspections",
@@ -72,12 +87,16 @@ __all__ = [
     "list_parts",
     "list_webhook_deliveries",
     "list_webhooks",
+    "mark_batch_accepted",
     "new_id",
     "record_webhook_attempt",
     "report_rows",
     "reschedule_webhook_delivery",
     "revoke_api_key",
     "scans_by_digest",
+    "settle_batch_item",
+    "spc_inspections",
+    "spc_values",
     "store_class",
     "webhook_attempts",
     "webhooks_for_event",
@@ -359,6 +378,7 @@ def add_inspection(
     fingerprint: str,
     synchronous: bool,
     api_key_id: str | None,
+    lot: str | None = None,
 ) -> InspectionRow:
     """A new inspection row (its scan row must exist; its job row is the caller's next step)."""
     now = utcnow()
@@ -369,6 +389,7 @@ def add_inspection(
         serial=serial,
         station=station,
         operator=operator,
+        lot=lot,
         scan_sha256=scan_sha256,
         filename=filename,
         state=state,
@@ -406,8 +427,11 @@ def list_inspections(
     created_before: dt.datetime | None = None,
     cursor: str | None = None,
     limit: int = 50,
+    lot: str | None = None,
 ) -> Page[InspectionRow]:
     conds: list[ColumnElement[bool]] = []
+    if lot is not None:
+        conds.append(InspectionRow.lot == lot)
     if class_revision is not None:
         conds.append(InspectionRow.class_revision == class_revision)
     if serial is not None:
@@ -722,3 +746,297 @@ def reschedule_webhook_delivery(*, session: Session, delivery_id: str) -> Webhoo
     row.delivered_at = None
     session.flush()
     return row
+
+
+# --- characteristics, batches and SPC (issue 13) --------------------------------------------
+
+
+def add_characteristics(
+    *, session: Session, inspection_id: str, rows: Sequence[Mapping[str, Any]]
+) -> int:
+    """The characteristic rows of an inspection's result (replacing any earlier ones); each
+    row has the keys ``name, kind, feature, method, value, lower, upper, U, decision,
+    reason`` (service.reports.context.characteristic_records). Returns the count."""
+    session.execute(
+        delete(CharacteristicRow).where(CharacteristicRow.inspection_id == inspection_id)
+    )
+    session.add_all(
+        CharacteristicRow(
+            inspection_id=inspection_id,
+            position=i,
+            name=r["name"],
+            kind=r["kind"],
+            feature=r["feature"],
+            method=r["method"],
+            value=r["value"],
+            lower=r["lower"],
+            upper=r["upper"],
+            u=r["U"],
+            decision=r["decision"],
+            reason=r["reason"],
+        )
+        for i, r in enumerate(rows)
+    )
+    session.flush()
+    return len(rows)
+
+
+def characteristics_for(
+    *, session: Session, inspection_ids: Collection[str]
+) -> dict[str, list[CharacteristicRow]]:
+    """The characteristic rows of these inspections, by inspection id, in result order."""
+    out: dict[str, list[CharacteristicRow]] = {i: [] for i in inspection_ids}
+    if not out:
+        return out
+    stmt = (
+        select(CharacteristicRow)
+        .where(CharacteristicRow.inspection_id.in_(list(out)))
+        .order_by(CharacteristicRow.inspection_id, CharacteristicRow.position)
+    )
+    for row in session.scalars(stmt):
+        out[row.inspection_id].append(row)
+    return out
+
+
+def create_batch(
+    *,
+    session: Session,
+    batch_id: str,
+    class_revision: str,
+    source: str,
+    idempotency_key: str | None,
+    fingerprint: str,
+    api_key_id: str | None,
+    items: Sequence[Mapping[str, Any]],
+) -> BatchRow:
+    """A new batch (state ``accepting``) with one item row per manifest row (``file, side,
+    serial, station, operator, lot``), none linked to an inspection yet."""
+    now = utcnow()
+    row = BatchRow(
+        id=batch_id,
+        class_revision=class_revision,
+        state="accepting",
+        n_items=len(items),
+        source=source,
+        idempotency_key=idempotency_key,
+        fingerprint=fingerprint,
+        api_key_id=api_key_id,
+        created_at=now,
+    )
+    session.add(row)
+    session.flush()
+    session.add_all(
+        BatchItemRow(
+            batch_id=batch_id,
+            position=i,
+            file=it["file"],
+            side=it["side"],
+            serial=it["serial"],
+            station=it.get("station"),
+            operator=it.get("operator"),
+            lot=it.get("lot"),
+        )
+        for i, it in enumerate(items)
+    )
+    session.flush()
+    return row
+
+
+def get_batch(*, session: Session, batch_id: str) -> BatchRow | None:
+    return session.get(BatchRow, batch_id)
+
+
+def find_batch_by_key(*, session: Session, idempotency_key: str) -> BatchRow | None:
+    return session.scalar(select(BatchRow).where(BatchRow.idempotency_key == idempotency_key))
+
+
+def batch_items(*, session: Session, batch_id: str) -> list[BatchItemRow]:
+    """The items of a batch in manifest order."""
+    return list(
+        session.scalars(
+            select(BatchItemRow)
+            .where(BatchItemRow.batch_id == batch_id)
+            .order_by(BatchItemRow.position)
+        )
+    )
+
+
+def settle_batch_item(
+    *,
+    session: Session,
+    batch_id: str,
+    position: int,
+    inspection_id: str | None,
+    problem: dict[str, Any] | None,
+) -> None:
+    """Link an item to the inspection made of its scan, or record why there is none."""
+    session.execute(
+        update(BatchItemRow)
+        .where(BatchItemRow.batch_id == batch_id, BatchItemRow.position == position)
+        .values(inspection_id=inspection_id, problem=problem)
+    )
+
+
+def mark_batch_accepted(*, session: Session, batch_id: str) -> None:
+    """Every item of the batch is settled: state ``accepted``."""
+    session.execute(
+        update(BatchRow)
+        .where(BatchRow.id == batch_id, BatchRow.state == "accepting")
+        .values(state="accepted", accepted_at=utcnow())
+    )
+
+
+def list_batches(
+    *,
+    session: Session,
+    class_revision: str | None = None,
+    created_after: dt.datetime | None = None,
+    created_before: dt.datetime | None = None,
+    cursor: str | None = None,
+    limit: int = 50,
+) -> Page[BatchRow]:
+    conds: list[ColumnElement[bool]] = []
+    if class_revision is not None:
+        conds.append(BatchRow.class_revision == class_revision)
+    if created_after is not None:
+        conds.append(BatchRow.created_at >= created_after)
+    if created_before is not None:
+        conds.append(BatchRow.created_at < created_before)
+    stmt = select(BatchRow).where(*conds)
+    return _paginate(session, stmt, BatchRow.created_at, BatchRow.id, cursor, limit)
+
+
+@dataclass(frozen=True, slots=True)
+class BatchItemState:
+    """One item of a batch as its summary needs it (no result documents)."""
+
+    position: int
+    inspection_id: str | None
+    has_problem: bool
+    state: str | None
+    verdict: str | None
+    progress: float | None
+
+
+def batch_item_states(
+    *, session: Session, batch_ids: Collection[str]
+) -> dict[str, list[BatchItemState]]:
+    """Per batch, each item's inspection state, verdict and job progress (one query)."""
+    out: dict[str, list[BatchItemState]] = {b: [] for b in batch_ids}
+    if not out:
+        return out
+    stmt = (
+        select(
+            BatchItemRow.batch_id,
+            BatchItemRow.position,
+            BatchItemRow.inspection_id,
+            BatchItemRow.problem.is_not(None),
+            InspectionRow.state,
+            InspectionRow.verdict,
+            JobRow.progress,
+        )
+        .outerjoin(InspectionRow, InspectionRow.id == BatchItemRow.inspection_id)
+        .outerjoin(JobRow, JobRow.inspection_id == BatchItemRow.inspection_id)
+        .where(BatchItemRow.batch_id.in_(list(out)))
+        .order_by(BatchItemRow.batch_id, BatchItemRow.position)
+    )
+    for b, pos, insp, bad, state, verdict, progress in session.execute(stmt):
+        out[b].append(BatchItemState(pos, insp, bool(bad), state, verdict, progress))
+    return out
+
+
+def inspections_by_id(
+    *, session: Session, inspection_ids: Collection[str]
+) -> dict[str, InspectionRow]:
+    """The inspection rows of these ids, by id (unknown ids are absent)."""
+    if not inspection_ids:
+        return {}
+    rows = session.scalars(select(InspectionRow).where(InspectionRow.id.in_(list(inspection_ids))))
+    return {r.id: r for r in rows}
+
+
+@dataclass(frozen=True, slots=True)
+class SpcFilter:
+    """The SPC filters (the list filters' names): times UTC, ``created_before`` exclusive."""
+
+    created_after: dt.datetime | None = None
+    created_before: dt.datetime | None = None
+    station: str | None = None
+    lot: str | None = None
+
+    def conditions(self) -> list[ColumnElement[bool]]:
+        conds: list[ColumnElement[bool]] = []
+        if self.created_after is not None:
+            conds.append(InspectionRow.created_at >= self.created_after)
+        if self.created_before is not None:
+            conds.append(InspectionRow.created_at < self.created_before)
+        if self.station is not None:
+            conds.append(InspectionRow.station == self.station)
+        if self.lot is not None:
+            conds.append(InspectionRow.lot == self.lot)
+        return conds
+
+
+def spc_inspections(
+    *, session: Session, revisions: Collection[str], where: SpcFilter
+) -> list[tuple[str, dt.datetime, str | None, str, str, str | None]]:
+    """(id, created_at, station, class_revision, state, verdict) of the finished inspections
+    of these class revisions (completed or rejected), oldest first: the yield's records."""
+    stmt = (
+        select(
+            InspectionRow.id,
+            InspectionRow.created_at,
+            InspectionRow.station,
+            InspectionRow.class_revision,
+            InspectionRow.state,
+            InspectionRow.verdict,
+        )
+        .where(
+            InspectionRow.class_revision.in_(list(revisions)),
+            InspectionRow.state.in_(("completed", "rejected")),
+            *where.conditions(),
+        )
+        .order_by(InspectionRow.created_at, InspectionRow.id)
+    )
+    return [tuple(r) for r in session.execute(stmt)]  # type: ignore[misc]
+
+
+def spc_values(
+    *, session: Session, revisions: Collection[str], where: SpcFilter
+) -> list[tuple[Any, ...]]:
+    """The characteristic values of the completed inspections of these class revisions in
+    time order: ``(inspection_id, created_at, class_revision, name, kind, feature, method,
+    value, lower, upper, decision)`` per row (plain tuples: 100 000 rows in well under 1 s)."""
+    C, Insp = CharacteristicRow, InspectionRow
+    stmt = (
+        select(
+            Insp.id,
+            Insp.created_at,
+            Insp.class_revision,
+            C.name,
+            C.kind,
+            C.feature,
+            C.method,
+            C.value,
+            C.lower,
+            C.upper,
+            C.decision,
+        )
+        .join(C, C.inspection_id == Insp.id)
+        .where(
+            Insp.class_revision.in_(list(revisions)), Insp.state == "completed", *where.conditions()
+        )
+        .order_by(Insp.created_at, Insp.id, C.position)
+    )
+    return [tuple(r) for r in session.execute(stmt)]
+
+
+def class_revisions_of_design(*, session: Session, design_id: str) -> list[ToleranceClassRow]:
+    """Every tolerance-class revision of a design, oldest first."""
+    return list(
+        session.scalars(
+            select(ToleranceClassRow)
+            .where(ToleranceClassRow.design_id == design_id)
+            .order_by(ToleranceClassRow.created_at, ToleranceClassRow.revision)
+        )
+    )

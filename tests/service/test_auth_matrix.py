@@ -40,6 +40,18 @@ POLICY: dict[tuple[str, str], str | None] = {
     ("GET", "/v1/inspections/{inspection_id}/report.pdf"): "operator",
     ("GET", "/v1/inspections/{inspection_id}/report.csv"): "operator",
     ("GET", "/v1/inspections/{inspection_id}/report.qif"): "operator",
+    ("POST", "/v1/batches"): "operator",
+    ("GET", "/v1/batches"): "operator",
+    ("GET", "/v1/batches/{batch_id}"): "operator",
+    ("GET", "/v1/batches/{batch_id}/report.csv"): "operator",
+    ("GET", "/v1/batches/{batch_id}/report.pdf"): "operator",
+    ("GET", "/v1/batches/{batch_id}/report.json"): "operator",
+    ("GET", "/v1/tolerance-classes/{revision}/spc.json"): "operator",
+    ("GET", "/v1/tolerance-classes/{revision}/spc.csv"): "operator",
+    ("GET", "/v1/tolerance-classes/{revision}/spc.pdf"): "operator",
+    ("GET", "/v1/designs/{design_id}/spc.json"): "operator",
+    ("GET", "/v1/designs/{design_id}/spc.csv"): "operator",
+    ("GET", "/v1/designs/{design_id}/spc.pdf"): "operator",
     ("GET", "/v1/jobs"): "operator",
     ("GET", "/v1/jobs/{job_id}"): "operator",
     ("GET", "/v1/api-keys"): "admin",
@@ -99,6 +111,7 @@ def test_auth_matrix(svc: Svc) -> None:
                 key_id=X,
                 webhook_id=X,
                 delivery_id=X,
+                batch_id=X,
             )
             r = svc.client.request(
                 method, url, headers=headers, json={} if method == "POST" else None
