@@ -3,12 +3,16 @@
 Lifecycle (DESIGN.md §6, issue 5). Before anything is kept the upload is checked: the
 router has parsed the metadata (422 naming the field) and the format (415), the size cap
 held while the body was received (413); here the class revision must exist (422) and the
-scan must be readable by ``core.scan.formats.read_scan`` (422 with the scan-* problem type).
-Only then the scan is stored content-addressed and, in one transaction, the scan row, the
-inspection row and its job row are written. Scans with at most ``sync_max_points`` points
-are inspected in this request (the answer carries the verdict); larger ones are queued for
-the job pool. An accepted scan whose inspection fails ends ``rejected`` with its problem
-document; the scan is kept.
+scan's points are counted from its header or in one streaming pass
+(``core.scan.formats.count_points``, memory independent of the file's size): a malformed
+header is a 422 with the scan-* problem type, more than ``max_points`` points a 413. Scans
+with at most ``sync_max_points`` points are then read whole (``read_scan``: 422 when they do
+not read); larger ones are never parsed in the request, only in the fit process. Only then the
+scan is stored content-addressed and, in one transaction, the scan row, the inspection row and
+its job row are written. Scans that were read are inspected in this request (the answer
+carries the verdict) unless ``allow_sync`` is off; the others are queued for the job pool. An
+accepted scan whose inspection fails ends ``rejected`` with its problem document; the scan is
+kept.
 
 Sessions follow the rule of :mod:`service.deps`: the read functions take the caller's
 ``session``; :func:`accept_scan` opens its own short sessions and write transactions.
@@ -128,8 +132,11 @@ def accept_scan(
         if replay is not None:
             return replay
     _require_class(rt, meta.class_revision)
-    cloud = _read(scan, fmt, filename)
-    small = cloud.n_points <= rt.settings.sync_max_points
+    n_points = _count(rt, scan, fmt, filename)
+    cloud = _read(scan, fmt, filename) if n_points <= rt.settings.sync_max_points else None
+    if cloud is not None:
+        n_points = cloud.n_points  # (a mesh: the points sampled from it)
+    small = cloud is not None and cloud.n_points <= rt.settings.sync_max_points
     token = repo.new_id() if allow_sync and small else None
     inspection_id = repo.new_id()
     _, blob_created = rt.blobs.commit(scan)
@@ -141,7 +148,7 @@ def accept_scan(
             scan=scan,
             filename=filename,
             fmt=fmt,
-            n_points=cloud.n_points,
+            n_points=n_points,
             token=token,
             idempotency_key=idempotency_key,
             fingerprint=fingerprint,
@@ -161,6 +168,7 @@ def accept_scan(
     if token is None:
         rt.dispatch(job_id)
     else:
+        assert cloud is not None  # (a token only for a scan read here)
         _inspect_now(rt, job_id, token, cloud)
     return Accepted(inspection=_public(rt, inspection_id), replayed=False)
 
@@ -218,6 +226,28 @@ def _require_class(rt: Runtime, revision: str) -> None:
         )
 
 
+def _count(rt: Runtime, scan: TempUpload, fmt: str, filename: str | None) -> int:
+    """The scan's point count (header or one streaming pass): 422 when the header is
+    malformed, 413 above ``max_points``."""
+    from core.scan.formats import count_points
+
+    try:
+        n = count_points(scan.path, fmt)
+    except Exception as exc:
+        raise _scan_problem(exc, scan, filename) from None
+    limit = rt.settings.max_points
+    if n > limit:
+        raise ProblemError(
+            413,
+            "payload-too-large",
+            "Payload too large",
+            f"the scan holds {n} points; at most {limit} are accepted (JAWQC_MAX_POINTS)",
+            points=n,
+            limit=limit,
+        )
+    return n
+
+
 def _read(scan: TempUpload, fmt: str, filename: str | None) -> ScanCloud:
     """The scan's points, or its problem (naming the upload, never the temp file)."""
     from core.scan.formats import read_scan
@@ -225,10 +255,14 @@ def _read(scan: TempUpload, fmt: str, filename: str | None) -> ScanCloud:
     try:
         return read_scan(scan.path, fmt)
     except Exception as exc:
-        err = problem_for_exception(exc)
-        if err.detail:
-            err.detail = err.detail.replace(scan.path.name, filename or "upload")
-        raise err from None
+        raise _scan_problem(exc, scan, filename) from None
+
+
+def _scan_problem(exc: Exception, scan: TempUpload, filename: str | None) -> ProblemError:
+    err = problem_for_exception(exc)
+    if err.detail:
+        err.detail = err.detail.replace(scan.path.name, filename or "upload")
+    return err
 
 
 def _insert_rows(

@@ -65,6 +65,12 @@ class Settings(BaseSettings):
         description="Scans with at most this many points are inspected synchronously.",
     )
     max_upload_bytes: int = Field(512 * _MiB, ge=1, description="Upload size cap (413 above).")
+    max_points: int = Field(
+        25_000_000,
+        ge=1,
+        description="Most points in one scan (a mesh: vertices), counted from the header or in "
+        "one streaming pass before the scan is parsed (413 above).",
+    )
     max_json_bytes: int = Field(16 * _MiB, ge=1, description="Cap of JSON request bodies.")
     max_batch_bytes: int = Field(
         4096 * _MiB, ge=1, description="Cap of a whole POST /v1/batches body (413 above)."

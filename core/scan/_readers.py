@@ -16,6 +16,12 @@ Who parses what:
 Open3D is lenient with broken files, so the header checks here are what turns a truncated or
 malformed file into a :class:`~core.errors.ScanFormatError` that names the problem. Every number
 read from a header goes through :func:`_count`, so a malformed one is such an error too.
+
+Each format also has a counter, ``counter(source) -> int``: the number of points the reader will
+hold, known before any point is parsed. PLY, PCD, binary STL and a PTS with its count line take
+it from the header; XYZ, a PTS without one, ASCII STL and OBJ from one streaming pass over the
+file in :data:`_CHUNK` blocks (memory independent of the file's size). The text checks use the
+same pass (:func:`_text_stats`), so no reader builds a list of the file's lines.
 """
 
 from __future__ import annotations
@@ -39,8 +45,15 @@ from core.typed import Array
 __all__ = [
     "HEAD_BYTES",
     "RawScan",
+    "ScanCounter",
     "ScanReader",
     "ScanSource",
+    "count_obj",
+    "count_pcd",
+    "count_ply",
+    "count_pts",
+    "count_stl",
+    "count_xyz",
     "read_obj",
     "read_pcd",
     "read_ply",
@@ -54,6 +67,11 @@ HEAD_BYTES = 1 << 20
 _PCD_HEAD = 1 << 16
 _STL_PROBE = 4096  # ASCII STL: "facet" near the start, "endsolid" near the end
 _MAX_DIGITS = 18  # a header count longer than this is malformed (and would overflow int64)
+_CHUNK = 1 << 20  # block size of the streaming passes over a file
+_LINE_KEPT = 1 << 12  # bytes of a line the streaming pass keeps (for error messages)
+#: bytes that are white space in a text scan (a line of only these is blank)
+_WS = np.zeros(256, dtype=bool)
+_WS[[9, 10, 11, 12, 13, 32]] = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,6 +112,81 @@ class RawScan(NamedTuple):
 
 #: the reader of one registry entry: ``reader(source, tol) -> RawScan``
 ScanReader = Callable[[ScanSource, Tolerances], RawScan]
+#: the point counter of one registry entry: ``counter(source) -> int`` (module docstring)
+ScanCounter = Callable[[ScanSource], int]
+
+
+def _chunks(src: ScanSource, offset: int = 0) -> Iterator[bytes]:
+    """The file from ``offset`` in blocks of :data:`_CHUNK` bytes."""
+    try:
+        with open(src.path, "rb") as fh:
+            fh.seek(offset)
+            while block := fh.read(_CHUNK):
+                yield block
+    except OSError as exc:
+        raise ScanFormatError(f"{src.name}: cannot read the file ({exc.strerror or exc})") from None
+
+
+class _TextStats(NamedTuple):
+    """What one streaming pass learns of a text body: its non-blank lines, the first and the
+    last of them (at most :data:`_LINE_KEPT` bytes each, None when there are none)."""
+
+    lines: int
+    first: bytes | None
+    last: bytes | None
+
+
+def _text_stats(src: ScanSource, offset: int = 0) -> _TextStats:
+    """Count the non-blank lines of the file from ``offset`` in one pass of constant memory.
+
+    A block is cut after its last newline (the rest is carried into the next block); in the
+    part before, the newline positions and a running count of non-white bytes give each line's
+    count of non-white bytes in a few numpy passes, with no per-line Python objects.
+    """
+    lines = 0
+    first: bytes | None = None
+    last: bytes | None = None
+    carry = b""
+    for block in _chunks(src, offset):
+        buf = carry + block
+        cut = buf.rfind(b"\n")
+        if cut < 0:
+            carry = buf if len(buf) <= _LINE_KEPT else buf[:_LINE_KEPT] + b"x"
+            continue
+        body, carry = buf[: cut + 1], buf[cut + 1 :]
+        arr = np.frombuffer(body, dtype=np.uint8)
+        nl = np.flatnonzero(arr == 0x0A)
+        solid = np.zeros(len(arr) + 1, dtype=np.int32)
+        np.cumsum(~_WS[arr], out=solid[1:])
+        starts = np.empty_like(nl)
+        starts[0] = 0
+        starts[1:] = nl[:-1] + 1
+        full = np.flatnonzero(solid[nl] - solid[starts] > 0)
+        if len(full) == 0:
+            continue
+        lines += len(full)
+        if first is None:
+            i = int(full[0])
+            first = body[int(starts[i]) : int(nl[i])][:_LINE_KEPT]
+        j = int(full[-1])
+        last = body[int(starts[j]) : int(nl[j])][:_LINE_KEPT]
+    if carry.strip():
+        lines += 1
+        first = carry[:_LINE_KEPT] if first is None else first
+        last = carry[:_LINE_KEPT]
+    return _TextStats(lines, first, last)
+
+
+def _count_token(src: ScanSource, token: bytes) -> int:
+    """Occurrences of ``token`` in the file, in one pass of constant memory."""
+    n = 0
+    tail = b""
+    for block in _chunks(src):
+        buf = tail + block
+        n += buf.count(token)
+        # keep fewer bytes than the token: an occurrence is never counted twice
+        tail = buf[-(len(token) - 1) :] if len(token) > 1 else b""
+    return n
 
 
 def _count(token: str | bytes) -> int | None:
@@ -325,6 +418,12 @@ def read_ply(src: ScanSource, tol: Tolerances) -> RawScan:
     return _o3d_points(src, "ply")
 
 
+def count_ply(src: ScanSource) -> int:
+    """The vertex count of the PLY header (points, or a mesh's vertices)."""
+    hdr = _ply_header(src.head, src.name)
+    return sum(count for el, count, _ in hdr.elements if el == "vertex")
+
+
 # --- PCD ------------------------------------------------------------------------------------
 
 
@@ -343,23 +442,39 @@ def _pcd_numbers(head: str, key: str, name: str, one: bool = False) -> list[int]
     return [v for v in values if v is not None]
 
 
-def read_pcd(src: ScanSource, tol: Tolerances) -> RawScan:
-    """PCD (Point Cloud Library), ascii, binary or binary_compressed; sizes and counts checked."""
+class _PcdHeader(NamedTuple):
+    text: str  # the header up to the DATA line
+    kind: str  # ascii | binary | binary_compressed
+    length: int  # bytes up to and including the DATA line
+    points: int  # POINTS
+
+
+def _pcd_header(src: ScanSource) -> _PcdHeader:
     name = src.name
     m = re.search(rb"^DATA\s+(\S+)[^\n]*\n", src.head[:_PCD_HEAD], re.M)
     if m is None:
         raise ScanFormatError(f"{name}: PCD header is truncated or malformed (no DATA line)")
     head = src.head[: m.start()].decode("ascii", "replace")
-    kind = m.group(1).decode("ascii", "replace")
     points = _pcd_numbers(head, "POINTS", name, one=True)
     if points is None:
         raise ScanFormatError(f"{name}: PCD header has no POINTS line")
-    n = points[0]
-    if n == 0:
+    if points[0] == 0:
         raise ScanFormatError(f"{name}: the PCD header declares no points")
+    return _PcdHeader(head, m.group(1).decode("ascii", "replace"), m.end(), points[0])
+
+
+def count_pcd(src: ScanSource) -> int:
+    """The POINTS count of the PCD header."""
+    return _pcd_header(src).points
+
+
+def read_pcd(src: ScanSource, tol: Tolerances) -> RawScan:
+    """PCD (Point Cloud Library), ascii, binary or binary_compressed; sizes and counts checked."""
+    name = src.name
+    hdr = _pcd_header(src)
+    head, kind, n = hdr.text, hdr.kind, hdr.points
     if kind == "ascii":
-        body = src.read_all()[m.end() :]
-        lines = len([ln for ln in body.split(b"\n") if ln.strip()])
+        lines = _text_stats(src, hdr.length).lines
         if lines < n:
             raise ScanFormatError(f"{name}: truncated PCD: {lines} data lines, header declares {n}")
     elif kind == "binary":
@@ -372,7 +487,7 @@ def read_pcd(src: ScanSource, tol: Tolerances) -> RawScan:
                 f"{name}: malformed PCD header: {len(sizes)} SIZE values but {len(counts)} COUNT values"
             )
         need = n * sum(s * c for s, c in zip(sizes, counts, strict=True))
-        body_bytes = src.size - m.end()
+        body_bytes = src.size - hdr.length
         if body_bytes < need:
             raise ScanFormatError(f"{name}: truncated PCD: {body_bytes} data bytes, need {need}")
     return _o3d_points(src, "pcd")
@@ -381,29 +496,46 @@ def read_pcd(src: ScanSource, tol: Tolerances) -> RawScan:
 # --- text -----------------------------------------------------------------------------------
 
 
-def _check_text(data: bytes, name: str, n_read: int, pts_header: bool) -> None:
-    lines = [ln for ln in data.split(b"\n") if ln.strip()]
-    if pts_header and lines and len(lines[0].split()) == 1:
-        count = _count(lines[0])
+def _check_text(stats: _TextStats, name: str, n_read: int, pts_header: bool) -> None:
+    lines, last = stats.lines, stats.last
+    if pts_header and lines and stats.first is not None and len(stats.first.split()) == 1:
+        count = _count(stats.first)
         declared = -1 if count is None else count
-        lines = lines[1:]
-        got = min(n_read, len(lines))
+        lines -= 1
+        got = min(n_read, lines)
         if declared >= 0 and got < declared:
             raise ScanFormatError(
                 f"{name}: truncated PTS: {got} points, header declares {declared}"
             )
-    if lines and len(lines[-1].split()) < 3:
-        raise ScanFormatError(f"{name}: truncated: the last line {lines[-1][:40]!r} is not 'x y z'")
-    if n_read < len(lines):
+    if lines and last is not None and len(last.split()) < 3:
+        raise ScanFormatError(f"{name}: truncated: the last line {last[:40]!r} is not 'x y z'")
+    if n_read < lines:
         raise ScanFormatError(
-            f"{name}: {len(lines) - n_read} of {len(lines)} lines are not 'x y z' points (truncated or malformed)"
+            f"{name}: {lines - n_read} of {lines} lines are not 'x y z' points (truncated or malformed)"
         )
 
 
 def _read_text(src: ScanSource, fmt: str) -> RawScan:
     raw = _o3d_points(src, fmt)
-    _check_text(src.read_all(), src.name, len(raw.points), fmt == "pts")
+    _check_text(_text_stats(src), src.name, len(raw.points), fmt == "pts")
     return raw
+
+
+def count_xyz(src: ScanSource) -> int:
+    """The non-blank lines of the file (one streaming pass)."""
+    return _text_stats(src).lines
+
+
+def count_pts(src: ScanSource) -> int:
+    """The count line of a PTS file when it has one, else its non-blank lines (streamed)."""
+    for line in src.head.split(b"\n", 64)[:64]:
+        tok = line.split()
+        if not tok:
+            continue
+        if len(tok) == 1 and (declared := _count(tok[0])) is not None:
+            return declared
+        break
+    return _text_stats(src).lines
 
 
 def read_xyz(src: ScanSource, tol: Tolerances) -> RawScan:
@@ -421,7 +553,7 @@ def read_pts(src: ScanSource, tol: Tolerances) -> RawScan:
 
 def _check_stl(src: ScanSource) -> None:
     name, head, size = src.name, src.head, src.size
-    if head[:5].lower() == b"solid" and b"facet" in head[:_STL_PROBE]:
+    if _ascii_stl(src):
         try:
             with open(src.path, "rb") as fh:
                 fh.seek(max(0, size - _STL_PROBE))
@@ -438,6 +570,25 @@ def _check_stl(src: ScanSource) -> None:
         raise ScanFormatError(f"{name}: the STL holds no triangles")
     if size < 84 + 50 * n:
         raise ScanFormatError(f"{name}: truncated binary STL: {size} bytes, {84 + 50 * n} declared")
+
+
+def _ascii_stl(src: ScanSource) -> bool:
+    return src.head[:5].lower() == b"solid" and b"facet" in src.head[:_STL_PROBE]
+
+
+def count_stl(src: ScanSource) -> int:
+    """Three vertices per triangle: the binary header's triangle count, or the ``vertex``
+    lines of an ASCII STL (streamed). (The inspection samples ``tol.mesh_*`` points from it.)"""
+    if _ascii_stl(src):
+        return _count_token(src, b"vertex")
+    _check_stl(src)
+    return 3 * int(np.frombuffer(src.head[80:84], dtype="<u4")[0])
+
+
+def count_obj(src: ScanSource) -> int:
+    """The vertex (``v``) lines of an OBJ file (streamed)."""
+    first = src.head.lstrip()[:2]
+    return int(first in (b"v ", b"v\t")) + _count_token(src, b"\nv ") + _count_token(src, b"\nv\t")
 
 
 def read_stl(src: ScanSource, tol: Tolerances) -> RawScan:

@@ -34,8 +34,15 @@ from core.errors import (
 )
 from core.scan._readers import (
     HEAD_BYTES,
+    ScanCounter,
     ScanReader,
     ScanSource,
+    count_obj,
+    count_pcd,
+    count_ply,
+    count_pts,
+    count_stl,
+    count_xyz,
     read_obj,
     read_pcd,
     read_ply,
@@ -53,6 +60,7 @@ __all__ = [
     "ScanFormat",
     "WriteKind",
     "check_scan_extent",
+    "count_points",
     "file_extensions",
     "format_for_media_type",
     "format_for_path",
@@ -84,6 +92,9 @@ class ScanFormat:
     description : one line for people (CLI help, API docs).
     reader : ``reader(source, tol) -> RawScan`` (``core.scan._readers``); it goes by this
         format whatever the file is called.
+    counter : ``counter(source) -> int``: the points the reader will hold (a mesh: its
+        vertices), from the header or one streaming pass, without parsing a point
+        (:func:`count_points`).
     writes : what :func:`write_scan` / :func:`write_mesh` can write in this format, the first
         the canonical one (``jawqc sample --formats`` names its variants after these).
     """
@@ -95,6 +106,7 @@ class ScanFormat:
     multi_scan: bool
     description: str
     reader: ScanReader = field(repr=False, compare=False)
+    counter: ScanCounter = field(repr=False, compare=False)
     writes: tuple[WriteKind, ...] = ()
 
 
@@ -104,33 +116,34 @@ SCAN_FORMATS: tuple[ScanFormat, ...] = (
         name="ply", extensions=(".ply",), media_types=("application/x-ply",),
         content="points-or-mesh", multi_scan=False,
         description="PLY, ASCII or binary; with faces it is a mesh",
-        reader=read_ply, writes=("binary", "ascii", "mesh"),
+        reader=read_ply, counter=count_ply, writes=("binary", "ascii", "mesh"),
     ),
     ScanFormat(
         name="pcd", extensions=(".pcd",), media_types=("application/x-pcd",),
         content="points", multi_scan=False,
         description="Point Cloud Library PCD, ascii/binary/binary_compressed",
-        reader=read_pcd, writes=("binary", "ascii"),
+        reader=read_pcd, counter=count_pcd, writes=("binary", "ascii"),
     ),
     ScanFormat(
         name="xyz", extensions=(".xyz",), media_types=(), content="points", multi_scan=False,
-        description="text, one 'x y z' per line", reader=read_xyz, writes=("ascii",),
+        description="text, one 'x y z' per line",
+        reader=read_xyz, counter=count_xyz, writes=("ascii",),
     ),
     ScanFormat(
         name="pts", extensions=(".pts",), media_types=(), content="points", multi_scan=False,
         description="text with an optional point-count first line",
-        reader=read_pts, writes=("ascii",),
+        reader=read_pts, counter=count_pts, writes=("ascii",),
     ),
     ScanFormat(
         name="stl", extensions=(".stl",), media_types=("model/stl", "application/sla"),
         content="mesh", multi_scan=False,
         description="STL mesh, ASCII or binary (sampled to points)",
-        reader=read_stl, writes=("mesh",),
+        reader=read_stl, counter=count_stl, writes=("mesh",),
     ),
     ScanFormat(
         name="obj", extensions=(".obj",), media_types=("model/obj",), content="mesh",
         multi_scan=False, description="Wavefront OBJ mesh (sampled to points)",
-        reader=read_obj, writes=("mesh",),
+        reader=read_obj, counter=count_obj, writes=("mesh",),
     ),
 )  # fmt: skip
 
@@ -263,6 +276,24 @@ def _open(path: Path, name: str) -> ScanSource:
     if not head:
         raise ScanFormatError(f"{name}: the file is empty")
     return ScanSource(path=path, name=name, head=head, size=size)
+
+
+def count_points(path: str | Path, fmt: str | None = None) -> int:
+    """The number of points a scan file holds (a mesh: its vertices), without reading them.
+
+    From the header where the format has a count (PLY, PCD, binary STL, PTS with its count
+    line), else from one streaming pass over the file (XYZ, ASCII STL, OBJ): memory does not
+    grow with the file. The header is checked as :func:`read_scan` checks it; the points are
+    not, so a file that counts may still fail to read.
+
+    Raises
+    ------
+    ScanFormatError
+        Unknown format, unreadable file or malformed header.
+    """
+    p = Path(path)
+    entry = scan_format(fmt) if fmt is not None else _format_of_name(p)
+    return entry.counter(_open(p, p.name))
 
 
 def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAULT_TOL) -> ScanCloud:
