@@ -2738,11 +2738,271 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/stations:
+    post:
+      tags:
+      - stations
+      summary: Create Station
+      description: 'Register a station (the name is unique: 409 when taken). From now on uploads naming
+        it
+
+        are inspected with its scanner sigma and registration error.'
+      operationId: stations-create_station
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/StationCreate'
+      responses:
+        '201':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StationPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    get:
+      tags:
+      - stations
+      summary: List Stations
+      operationId: stations-list_stations
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: cursor
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Cursor
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 500
+          minimum: 1
+          default: 50
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StationsPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+  /v1/stations/{station_id}:
+    get:
+      tags:
+      - stations
+      summary: Get Station
+      operationId: stations-get_station
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: station_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Station Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StationPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+    patch:
+      tags:
+      - stations
+      summary: Update Station
+      description: 'Change the fields given (``null`` clears sigma, registration_error or fixture).
+
+        Inspections already made keep the scanner values recorded in their result.'
+      operationId: stations-update_station
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: station_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Station Id
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/StationUpdate'
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/StationPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '409':
+          description: Conflict
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/api-keys:
     post:
       tags:
       - api-keys
       summary: Create Api Key
+      description: 'Issue a key; with ``station`` (a registered station''s name) the key''s uploads are
+
+        attributed to that station, and an upload naming another station is a 422.'
       operationId: api-keys-create_api_key
       security:
       - APIKeyHeader: []
@@ -3444,6 +3704,15 @@ components:
           - engineer
           - admin
           title: Role
+        station:
+          anyOf:
+          - type: string
+            maxLength: 200
+            minLength: 1
+          - type: 'null'
+          title: Station
+          description: 'A registered station''s name: the key''s uploads are attributed to it, and an
+            upload naming another station is refused (422).'
       additionalProperties: false
       type: object
       required:
@@ -3474,6 +3743,12 @@ components:
             format: date-time
           - type: 'null'
           title: Revoked At
+        station:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Station
+          description: the station the key is bound to
         key:
           type: string
           title: Key
@@ -3486,6 +3761,7 @@ components:
       - prefix
       - created_at
       - revoked_at
+      - station
       - key
       title: ApiKeyCreated
     ApiKeyPublic:
@@ -3512,6 +3788,12 @@ components:
             format: date-time
           - type: 'null'
           title: Revoked At
+        station:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Station
+          description: the station the key is bound to
       type: object
       required:
       - id
@@ -3520,6 +3802,7 @@ components:
       - prefix
       - created_at
       - revoked_at
+      - station
       title: ApiKeyPublic
     ApiKeysPublic:
       properties:
@@ -4136,6 +4419,38 @@ components:
       title: EventType
       description: The events an endpoint can subscribe to (the registry; the API's enum derives from
         it).
+    Fixture:
+      properties:
+        scan_from_jaw:
+          items:
+            items:
+              type: number
+            type: array
+          type: array
+          maxItems: 4
+          minItems: 4
+          title: Scan From Jaw
+          description: '4x4 row-major rigid transform, mm: jaw frame W -> scanner coordinates'
+        u_translation_mm:
+          type: number
+          maximum: 10.0
+          minimum: 0.0
+          title: U Translation Mm
+          description: standard uncertainty, mm
+        u_rotation_deg:
+          type: number
+          maximum: 10.0
+          minimum: 0.0
+          title: U Rotation Deg
+          description: standard uncertainty, degrees
+      additionalProperties: false
+      type: object
+      required:
+      - scan_from_jaw
+      - u_translation_mm
+      - u_rotation_deg
+      title: Fixture
+      description: The calibrated fixture frame of a station (also the ``jawqc inspect --fixture`` file).
     Health:
       properties:
         status:
@@ -4324,6 +4639,10 @@ components:
         disposition:
           $ref: '#/components/schemas/DispositionResult'
           description: 'only on a FAIL: what to do with each nonconforming characteristic'
+        scanner:
+          $ref: '#/components/schemas/ScannerResult'
+          description: 'only when the upload named a registered station: its scanner, which replaced the
+            class''s scanner sigma'
       type: object
       required:
       - verdict
@@ -4563,6 +4882,37 @@ components:
       - format
       - n_points
       title: ScanInfo
+    ScannerResult:
+      properties:
+        station:
+          type: string
+          title: Station
+          description: the station's name
+        sigma:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Sigma
+          description: 'the station''s scanner sigma, mm; null: the class''s'
+        registration_error:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Registration Error
+          description: the station's multi-view registration error, mm (1 sigma)
+        sigma_used:
+          type: number
+          title: Sigma Used
+          description: 'the point error the fits used: sigma (or the class''s) and registration error
+            combined in quadrature, mm'
+      type: object
+      required:
+      - station
+      - sigma
+      - registration_error
+      - sigma_used
+      title: ScannerResult
+      description: The registered station's scanner an inspection ran with (DESIGN.md §6, issue 12).
     SegmentResult:
       properties:
         label:
@@ -4641,6 +4991,149 @@ components:
       - reason
       title: SegmentResult
       description: One contact segment of the measured jaw, in nominal order (W frame, mm).
+    StationCreate:
+      properties:
+        name:
+          type: string
+          maxLength: 200
+          minLength: 1
+          title: Name
+          description: what an upload's station names
+        description:
+          type: string
+          maxLength: 2000
+          title: Description
+          default: ''
+        sigma:
+          anyOf:
+          - type: number
+            maximum: 10.0
+            exclusiveMinimum: 0.0
+          - type: 'null'
+          title: Sigma
+          description: 'mm (1 sigma); null: the tolerance class''s scanner sigma'
+        registration_error:
+          anyOf:
+          - type: number
+            maximum: 10.0
+            minimum: 0.0
+          - type: 'null'
+          title: Registration Error
+          description: multi-view registration error, mm (1 sigma)
+        fixture:
+          anyOf:
+          - $ref: '#/components/schemas/Fixture'
+          - type: 'null'
+      additionalProperties: false
+      type: object
+      required:
+      - name
+      title: StationCreate
+    StationPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        name:
+          type: string
+          title: Name
+        description:
+          type: string
+          title: Description
+        sigma:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Sigma
+        registration_error:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Registration Error
+        fixture:
+          anyOf:
+          - $ref: '#/components/schemas/Fixture'
+          - type: 'null'
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        updated_at:
+          type: string
+          format: date-time
+          title: Updated At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - name
+      - description
+      - sigma
+      - registration_error
+      - fixture
+      - created_at
+      - updated_at
+      - links
+      title: StationPublic
+    StationUpdate:
+      properties:
+        name:
+          anyOf:
+          - type: string
+            maxLength: 200
+            minLength: 1
+          - type: 'null'
+          title: Name
+        description:
+          anyOf:
+          - type: string
+            maxLength: 2000
+          - type: 'null'
+          title: Description
+        sigma:
+          anyOf:
+          - type: number
+            maximum: 10.0
+            exclusiveMinimum: 0.0
+          - type: 'null'
+          title: Sigma
+          description: 'mm (1 sigma); null: the tolerance class''s scanner sigma'
+        registration_error:
+          anyOf:
+          - type: number
+            maximum: 10.0
+            minimum: 0.0
+          - type: 'null'
+          title: Registration Error
+        fixture:
+          anyOf:
+          - $ref: '#/components/schemas/Fixture'
+          - type: 'null'
+      additionalProperties: false
+      type: object
+      title: StationUpdate
+      description: Only the fields present change; ``null`` clears sigma, registration_error, fixture.
+    StationsPublic:
+      properties:
+        data:
+          items:
+            $ref: '#/components/schemas/StationPublic'
+          type: array
+          title: Data
+        count:
+          type: integer
+          title: Count
+        next_cursor:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Next Cursor
+      type: object
+      required:
+      - data
+      - count
+      title: StationsPublic
     ToleranceClassCreate:
       properties:
         design_id:

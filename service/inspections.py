@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
+from service import stations
 from service.jobs import queue
 from service.jobs.tasks import LeaseLost, run_inspection
 from service.problems import ProblemError, not_found, problem_for_exception
@@ -116,7 +117,8 @@ def accept_scan(
     ``scan`` is the spooled upload, ``fmt`` its format name (``core.scan.formats``), ``meta`` the
     validated metadata. With ``idempotency_key`` a retry of the same request answers the first
     inspection (``replayed``), the same key with another scan or metadata is a 422
-    ``idempotency-key-mismatch``.
+    ``idempotency-key-mismatch``. The upload of a station-bound key (``api_key_id``) is that
+    station's; naming another station is a 422 (:func:`service.stations.attributed_station`).
     """
     if scan.size == 0:
         raise ProblemError(
@@ -126,6 +128,7 @@ def accept_scan(
             "the upload is empty",
             error="ScanFormatError",
         )
+    meta = _attribute_station(rt, meta, api_key_id)
     fingerprint = _fingerprint(scan.sha256, meta, fmt)
     if idempotency_key is not None:
         replay = _replay(rt, idempotency_key, fingerprint)
@@ -179,6 +182,15 @@ def _fingerprint(sha: str, meta: InspectionMetadata, fmt: str) -> str:
     doc = meta.model_dump(exclude={"lot"} if meta.lot is None else None)
     doc |= {"format": fmt, "sha256": sha}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def _attribute_station(
+    rt: Runtime, meta: InspectionMetadata, api_key_id: str | None
+) -> InspectionMetadata:
+    """The metadata with the station of a station-bound key (422 when it names another)."""
+    with rt.db.session() as s:
+        station = stations.attributed_station(session=s, api_key_id=api_key_id, named=meta.station)
+    return meta if station == meta.station else meta.model_copy(update={"station": station})
 
 
 def _public(rt: Runtime, inspection_id: str) -> InspectionPublic:

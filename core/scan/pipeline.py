@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -74,11 +74,14 @@ Progress = Callable[[float, str], None]
 class InspectOptions:
     """alignment: "datum" (default, DESIGN.md §5.3) or "best-fit" (in-plane refinement on
     the class-invariant faces, reported); fmt: scan format override; check_side: compare
-    the match with the other jaw's nominal and reject a scan of the other side."""
+    the match with the other jaw's nominal and reject a scan of the other side;
+    scanner_sigma: mm (1 sigma), replaces the class's scanner sigma when given (a station's
+    scanner, issue 12)."""
 
     alignment: AlignmentMode = "datum"
     fmt: str | None = None
     check_side: bool = True
+    scanner_sigma: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -472,6 +475,12 @@ def inspect_scan(
     t_read = time.perf_counter() - t0
     nominal = nominal_from_class(tclass, side, tol)
     other = nominal_from_class(tclass, _side_of(side), tol)
+    if opt.scanner_sigma is not None:
+        sigma = float(opt.scanner_sigma)
+        if not (np.isfinite(sigma) and sigma > 0):
+            raise ValueError(f"scanner_sigma must be a positive number of mm, got {sigma!r}")
+        nominal = replace(nominal, scanner_sigma=sigma)
+        other = replace(other, scanner_sigma=sigma)
     meas = measure_scan(
         cloud, nominal, other=other, options=opt, seed=seed, tol=tol, progress=progress
     )

@@ -24,7 +24,9 @@ router = APIRouter(prefix="/api-keys", tags=["api-keys"], dependencies=ADMIN)
     responses=problems(400, 415),
 )
 def create_api_key(body: ApiKeyCreate, rt: RuntimeDep, response: Response) -> ApiKeyCreated:
-    row, key = keys.issue_key(db=rt.db, name=body.name, role=body.role)
+    """Issue a key; with ``station`` (a registered station's name) the key's uploads are
+    attributed to that station, and an upload naming another station is a 422."""
+    row, key = keys.issue_key(db=rt.db, name=body.name, role=body.role, station=body.station)
     response.headers["Location"] = f"/v1/api-keys/{row.id}"
     return ApiKeyCreated(**ApiKeyPublic.from_row(row).model_dump(), key=key)
 

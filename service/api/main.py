@@ -16,6 +16,7 @@ from service.api import (
     parts,
     reports,
     spc,
+    stations,
     web,
     webhooks,
 )
@@ -37,6 +38,7 @@ for _r in (
     batches.router,
     spc.router,
     jobs.router,
+    stations.router,
     keys.router,
     webhooks.router,
 ):

@@ -27,6 +27,7 @@ from service.jobs.queue import Claim, finish_job, report_progress
 from service.metrics import Metrics
 from service.problems import problem_for_exception
 from service.reports.context import characteristic_records
+from service.stations import scanner_of
 from service.storage import repo
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
@@ -146,7 +147,7 @@ def run_inspection(
     on_progress: Callable[[float, str], None] | None = None,
 ) -> Outcome:
     """Run the inspection of a claimed job to its final state (see module docstring)."""
-    from core.scan.pipeline import inspect_scan
+    from core.scan.pipeline import InspectOptions, inspect_scan
 
     with db.session() as s:
         job = s.get(JobRow, claim.job_id)
@@ -158,6 +159,7 @@ def run_inspection(
         srow = s.get(ScanRow, insp.scan_sha256)
         assert crow is not None and srow is not None
         inspection_id, side, sha, fmt = insp.id, insp.side, srow.sha256, srow.format
+        scanner = scanner_of(session=s, station=insp.station)
 
     last = [0.0]
     lock = threading.Lock()
@@ -191,9 +193,19 @@ def run_inspection(
             from core.scan.formats import read_scan
 
             cloud = read_scan(blobs.path_for(sha), fmt)
-        result = inspect_scan(cloud, tclass, side, progress=progress)
+        options = None
+        if scanner is not None:  # a registered station's scanner replaces the class's sigma
+            options = InspectOptions(scanner_sigma=scanner.combined_with(tclass.scanner_sigma))
+        result = inspect_scan(cloud, tclass, side, options=options, progress=progress)
         verdict = str(result.verdict)
         result_doc = jsonable(result.to_dict())
+        if scanner is not None and options is not None:
+            result_doc["scanner"] = {
+                "station": scanner.station,
+                "sigma": scanner.sigma,
+                "registration_error": scanner.registration_error,
+                "sigma_used": options.scanner_sigma,
+            }
         overlay = jsonable(result.overlay_data(tclass, max_points=OVERLAY_POINTS), OVERLAY_DIGITS)
     except LeaseLost:
         raise

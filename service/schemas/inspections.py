@@ -35,6 +35,7 @@ __all__ = [
     "JobPublic",
     "ScanFormatName",
     "ScanInfo",
+    "ScannerResult",
     "SegmentResult",
     "Side",
 ]
@@ -198,6 +199,20 @@ class DispositionResult(BaseModel):
     remeasure: list[str] = Field(description="names of the inconclusive characteristics")
 
 
+class ScannerResult(BaseModel):
+    """The registered station's scanner an inspection ran with (DESIGN.md §6, issue 12)."""
+
+    station: str = Field(description="the station's name")
+    sigma: float | None = Field(description="the station's scanner sigma, mm; null: the class's")
+    registration_error: float | None = Field(
+        description="the station's multi-view registration error, mm (1 sigma)"
+    )
+    sigma_used: float = Field(
+        description="the point error the fits used: sigma (or the class's) and registration "
+        "error combined in quadrature, mm"
+    )
+
+
 class InspectionResult(BaseModel):
     """The outcome of one inspection (``core.scan.pipeline.InspectionResult.to_dict()``, the
     JSON of ``jawqc inspect --format json``; W frame of DESIGN.md §2, mm; docs/formats.md)."""
@@ -224,6 +239,10 @@ class InspectionResult(BaseModel):
     )
     disposition: DispositionResult | None = _optional_key(
         "only on a FAIL: what to do with each nonconforming characteristic"
+    )
+    scanner: ScannerResult | None = _optional_key(
+        "only when the upload named a registered station: its scanner, which replaced the "
+        "class's scanner sigma"
     )
 
 

@@ -16,6 +16,13 @@ __all__ = ["ApiKeyCreate", "ApiKeyCreated", "ApiKeyPublic", "ApiKeysPublic"]
 class ApiKeyCreate(Strict):
     name: str = Field(min_length=1, max_length=200)
     role: Role
+    station: str | None = Field(
+        None,
+        min_length=1,
+        max_length=200,
+        description="A registered station's name: the key's uploads are attributed to it, and "
+        "an upload naming another station is refused (422).",
+    )
 
 
 class ApiKeyPublic(BaseModel):
@@ -25,6 +32,7 @@ class ApiKeyPublic(BaseModel):
     prefix: str
     created_at: dt.datetime
     revoked_at: dt.datetime | None
+    station: str | None = Field(description="the station the key is bound to")
 
     @classmethod
     def from_row(cls, row: ApiKey) -> ApiKeyPublic:
@@ -35,6 +43,7 @@ class ApiKeyPublic(BaseModel):
             prefix=row.prefix,
             created_at=row.created_at,
             revoked_at=row.revoked_at,
+            station=None if row.station is None else row.station.name,
         )
 
 

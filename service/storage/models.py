@@ -1,7 +1,7 @@
 """ORM rows (SQLAlchemy 2 ``Mapped``). Kept apart from the pydantic schemas in service/schemas.
 
 Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs,
-rate_limit_buckets, webhooks, webhook_deliveries, webhook_attempts.
+rate_limit_buckets, webhooks, webhook_deliveries, webhook_attempts, stations.
 Tolerance classes and scans are immutable; an inspection changes state only
 together with its job row, in one transaction (service/jobs/queue.py).
 """
@@ -26,7 +26,7 @@ from sqlalchemy import (
     UniqueConstraint,
 )
 from sqlalchemy.engine import Dialect
-from sqlalchemy.orm import Mapped, mapped_column
+from sqlalchemy.orm import Mapped, mapped_column, relationship
 
 from service.storage.db import Base
 
@@ -41,6 +41,7 @@ __all__ = [
     "PartRow",
     "RateBucketRow",
     "ScanRow",
+    "StationRow",
     "ToleranceClassRow",
     "UTCDateTime",
     "WebhookAttemptRow",
@@ -86,6 +87,28 @@ class ApiKey(Base):
     role: Mapped[str] = mapped_column(String(16))
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
     revoked_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    #: the station an operator key is bound to (its uploads are that station's); None: free
+    station_id: Mapped[str | None] = mapped_column(
+        ForeignKey("stations.id"), nullable=True, default=None
+    )
+    station: Mapped[StationRow | None] = relationship(lazy="joined")
+
+
+class StationRow(Base):
+    """A scanning station: what an upload's ``station`` names, and its scanner's properties."""
+
+    __tablename__ = "stations"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    name: Mapped[str] = mapped_column(String(200), unique=True)
+    description: Mapped[str] = mapped_column(Text, default="")
+    #: the scanner's stated accuracy (1 sigma), mm; overrides the class's for this station
+    sigma: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: multi-view registration error (1 sigma), mm
+    registration_error: Mapped[float | None] = mapped_column(Float, nullable=True)
+    #: the calibrated fixture frame {scan_from_jaw, u_translation_mm, u_rotation_deg} or None
+    fixture: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+    updated_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow)
 
 
 class PartRow(Base):

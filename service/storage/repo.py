@@ -29,6 +29,7 @@ from service.storage.models import (
     JobRow,
     PartRow,
     ScanRow,
+    StationRow,
     ToleranceClassRow,
     WebhookAttemptRow,
     WebhookDeliveryRow,
@@ -57,6 +58,7 @@ __all__ = [
     "create_batch",
     "create_design",
     "create_part",
+    "create_station",
     "create_webhook",
     "delete_webhook",
     "disable_webhook",
@@ -73,6 +75,8 @@ __all__ = [
     "get_part",
     "get_part_by_name",
     "get_scan",
+    "get_station",
+    "get_station_by_name",
     "get_webhook",
     "get_webhook_delivery",
     "inspections_by_id",
@@ -85,6 +89,7 @@ __all__ = [
     "list_inspections",
     "list_jobs",
     "list_parts",
+    "list_stations",
     "list_webhook_deliveries",
     "list_webhooks",
     "mark_batch_accepted",
@@ -97,7 +102,9 @@ __all__ = [
     "settle_batch_item",
     "spc_inspections",
     "spc_values",
+    "station_of_key",
     "store_class",
+    "update_station",
     "webhook_attempts",
     "webhooks_for_event",
 ]
@@ -162,11 +169,20 @@ def _paginate(
 # --- API keys -----------------------------------------------------------------------------
 
 
-def create_api_key(*, session: Session, name: str, role: str) -> tuple[ApiKey, str]:
-    """A new key row; returns (row, plaintext key). The plaintext is never stored."""
+def create_api_key(
+    *, session: Session, name: str, role: str, station_id: str | None = None
+) -> tuple[ApiKey, str]:
+    """A new key row (bound to ``station_id`` when given); returns (row, plaintext key). The
+    plaintext is never stored."""
     key, prefix, digest = generate_key()
     row = ApiKey(
-        id=new_id(), name=name, prefix=prefix, key_hash=digest, role=role, created_at=utcnow()
+        id=new_id(),
+        name=name,
+        prefix=prefix,
+        key_hash=digest,
+        role=role,
+        created_at=utcnow(),
+        station_id=station_id,
     )
     session.add(row)
     session.flush()
@@ -1040,3 +1056,68 @@ def class_revisions_of_design(*, session: Session, design_id: str) -> list[Toler
             .order_by(ToleranceClassRow.created_at, ToleranceClassRow.revision)
         )
     )
+
+
+# --- stations -------------------------------------------------------------------------------
+
+
+def create_station(
+    *,
+    session: Session,
+    name: str,
+    description: str,
+    sigma: float | None,
+    registration_error: float | None,
+    fixture: dict[str, Any] | None,
+) -> StationRow:
+    now = utcnow()
+    row = StationRow(
+        id=new_id(),
+        name=name,
+        description=description,
+        sigma=sigma,
+        registration_error=registration_error,
+        fixture=fixture,
+        created_at=now,
+        updated_at=now,
+    )
+    session.add(row)
+    session.flush()
+    return row
+
+
+def get_station(*, session: Session, station_id: str) -> StationRow | None:
+    return session.get(StationRow, station_id)
+
+
+def get_station_by_name(*, session: Session, name: str) -> StationRow | None:
+    return session.scalar(select(StationRow).where(StationRow.name == name))
+
+
+def list_stations(
+    *, session: Session, cursor: str | None = None, limit: int = 50
+) -> Page[StationRow]:
+    stmt = select(StationRow)
+    return _paginate(session, stmt, StationRow.created_at, StationRow.id, cursor, limit)
+
+
+def update_station(
+    *, session: Session, station_id: str, changes: dict[str, Any]
+) -> StationRow | None:
+    """Apply ``changes`` (column name -> value) to a station; None when there is none."""
+    row = session.get(StationRow, station_id)
+    if row is None:
+        return None
+    for name, value in changes.items():
+        setattr(row, name, value)
+    row.updated_at = utcnow()
+    session.flush()
+    return row
+
+
+def station_of_key(*, session: Session, key_id: str) -> StationRow | None:
+    """The station an API key is bound to, or None (unbound, or no such key)."""
+    key = session.get(ApiKey, key_id)
+    if key is None or key.station_id is None:
+        return None
+    return session.get(StationRow, key.station_id)

@@ -52,6 +52,10 @@ POLICY: dict[tuple[str, str], str | None] = {
     ("GET", "/v1/designs/{design_id}/spc.json"): "operator",
     ("GET", "/v1/designs/{design_id}/spc.csv"): "operator",
     ("GET", "/v1/designs/{design_id}/spc.pdf"): "operator",
+    ("GET", "/v1/stations"): "operator",
+    ("POST", "/v1/stations"): "engineer",
+    ("GET", "/v1/stations/{station_id}"): "operator",
+    ("PATCH", "/v1/stations/{station_id}"): "engineer",
     ("GET", "/v1/jobs"): "operator",
     ("GET", "/v1/jobs/{job_id}"): "operator",
     ("GET", "/v1/api-keys"): "admin",
@@ -112,6 +116,7 @@ def test_auth_matrix(svc: Svc) -> None:
                 webhook_id=X,
                 delivery_id=X,
                 batch_id=X,
+                station_id=X,
             )
             r = svc.client.request(
                 method, url, headers=headers, json={} if method == "POST" else None
