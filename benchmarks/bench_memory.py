@@ -11,8 +11,8 @@ each time in a separate process whose peak resident set (``VmHWM``) is read:
   and one small upload is what receiving, counting and storing cost.
 * **fit**: a fresh Python process does what a job's fit process does
   (``core.scan.formats.read_scan`` of the stored file, then ``core.scan.pipeline.inspect_scan``
-  against the seed class); its ``ru_maxrss`` (``os.wait4``) minus that of the same process
-  stopping right before ``read_scan`` is what the inspection costs.
+  against the seed class); its ``VmHWM`` minus that of the same process
+  stopping right before ``read_scan`` (Open3D imported) is what the inspection costs.
 
 Both are divided by the point array, N x 3 float64 = 24 N bytes (targets: request <= 3 x,
 fit <= 6 x, plus a constant). Writes a section into docs/benchmarks.md.
@@ -23,6 +23,7 @@ fit <= 6 x, plus a constant). Writes a section into docs/benchmarks.md.
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import re
 import subprocess
@@ -39,22 +40,27 @@ ROOT = Path(__file__).resolve().parents[1]
 SECTION = "## Memory: large uploads and their inspection (bench_memory.py)"
 
 FIT = """
-import json, os, resource, sys, time
+import json, re, sys, time
 from pathlib import Path
 sys.path.insert(0, {root!r})
 from core.mechanics.design import parse_design
 from core.mechanics.tolerance_class import tolerance_class
 from core.scan.formats import read_scan
 from core.scan.pipeline import inspect_scan
+import open3d  # (read_scan imports it lazily: part of the constant, not of the scan)
 tc = tolerance_class(parse_design(Path({design!r}).read_text()))
+def hwm():
+    st = Path("/proc/self/status").read_text()
+    return int(re.search(r"^VmHWM:\\s+(\\d+) kB", st, re.M).group(1)) * 1024
 if sys.argv[2] == "baseline":
+    print(json.dumps({{"hwm": hwm()}}))
     sys.exit(0)
 t0 = time.perf_counter()
 cloud = read_scan(sys.argv[1], "xyz")
 t1 = time.perf_counter()
 res = inspect_scan(cloud, tc, "right")
 print(json.dumps({{"read_s": t1 - t0, "fit_s": time.perf_counter() - t1,
-                  "verdict": str(res.verdict), "n": cloud.n_points}}))
+                  "verdict": str(res.verdict), "n": cloud.n_points, "hwm": hwm()}}))
 """
 
 
@@ -79,20 +85,19 @@ def _write_scan(path: Path, n_points: int) -> None:
 
 
 def _fit_rss(path: Path, mode: str) -> tuple[int, dict[str, Any]]:
-    """ru_maxrss (bytes) of a process doing a fit's work on ``path`` (or stopping before it)."""
+    """Peak RSS (bytes, its own ``VmHWM`` at the end: ``ru_maxrss`` would count the memory of
+    the forked benchmark process before ``exec``) of a process doing a fit's work on ``path``
+    (or stopping before it)."""
     code = FIT.format(root=str(ROOT), design=str(ROOT / "samples" / "seed" / "design.json"))
     proc = subprocess.Popen(
         [sys.executable, "-c", code, str(path), mode], cwd=ROOT, stdout=subprocess.PIPE, text=True
     )
     assert proc.stdout is not None
     out = proc.stdout.read()
-    _, status, usage = os.wait4(proc.pid, 0)
-    proc.returncode = os.waitstatus_to_exitcode(status)
-    if proc.returncode != 0:
+    if proc.wait() != 0:
         raise SystemExit(f"fit process failed ({proc.returncode})")
-    import json
-
-    return usage.ru_maxrss * 1024, (json.loads(out) if out.strip() else {})
+    doc: dict[str, Any] = json.loads(out)
+    return int(doc["hwm"]), doc
 
 
 def _request_rss(path: Path, tmp: Path, n_points: int) -> dict[str, Any]:
@@ -188,7 +193,7 @@ def main() -> int:
         "docstring). Synthetic ASCII XYZ scans of the seed jaw; the array is the point array "
         "N x 3 float64. *Request*: peak RSS (VmHWM) of the `jawqc serve` worker before the upload "
         "(after start and a small upload) and after receiving, counting (one streaming pass) "
-        "and storing it, the scan queued (202). *Fit*: ru_maxrss of a process doing a job's "
+        "and storing it, the scan queued (202). *Fit*: VmHWM of a process doing a job's "
         "work (`read_scan` + `inspect_scan`), the baseline the same process stopping before "
         "`read_scan`. The 1-minute load average before / after each row is the last column "
         "(the machine was shared).",

@@ -11,6 +11,7 @@ import logging
 import multiprocessing
 import os
 import sys
+from collections.abc import Collection
 from typing import Any
 
 from service.auth import AuthCache
@@ -20,6 +21,7 @@ from service.jobs.worker import LeaseRegistry, WorkerPool
 from service.metrics import Metrics
 from service.ratelimit import RateLimiter, RateLimits, build_store
 from service.settings import Settings
+from service.storage import repo
 from service.storage.blobs import BlobStore, TempSweeper
 from service.storage.db import Database
 from service.webhooks.delivery import SenderConfig, WebhookSender
@@ -34,7 +36,9 @@ class Runtime:
         self.settings = settings
         self.db = Database.from_settings(settings)
         self.blobs = BlobStore(settings.data_dir, min_free_bytes=settings.min_free_bytes)
-        self.sweeper = TempSweeper(self.blobs, settings.temp_max_age_seconds)
+        self.sweeper = TempSweeper(
+            self.blobs, settings.temp_max_age_seconds, referenced=self._referenced_scans
+        )
         self.metrics = Metrics()
         self.leases = LeaseRegistry(self.db, settings.job_lease_seconds)
         self.pool = WorkerPool(
@@ -71,6 +75,15 @@ class Runtime:
         except Exception:
             _log.exception("could not hand the job to Celery", extra={"job_id": job_id})
 
+    def _referenced_scans(self, digests: Collection[str]) -> Collection[str]:
+        """Which of these scan digests have a scan row (the orphan sweep keeps those)."""
+        found: set[str] = set()
+        ordered = sorted(digests)
+        with self.db.session() as s:
+            for i in range(0, len(ordered), 500):  # (bound the IN list)
+                found |= set(repo.scans_by_digest(session=s, sha256s=ordered[i : i + 500]))
+        return found
+
     def _depth(self) -> dict[str, int]:
         with self.db.session() as s:
             return queue.queue_depth(session=s)
@@ -82,13 +95,13 @@ class Runtime:
 
         self.db.check_files()  # an unwritable -shm would crash SQLite later (SIGBUS)
         self.blobs.ensure()
-        self.sweeper.sweep()
         with self.db.migration_lock(self.settings.data_dir):
             upgrade(self.db)
             if self.settings.bootstrap_admin:
                 self.bootstrap_key = bootstrap_admin(self.db)
             if self.settings.seed:
                 seed_example(self.db, self.settings.effective_seed_path)
+        self.sweeper.sweep()  # (after the migration: the orphan sweep reads the scan rows)
         if announce and self.bootstrap_key:
             print(
                 f"jawqc: bootstrap admin API key (shown once, store it now): {self.bootstrap_key}",

@@ -10,7 +10,17 @@ no row for it (a refused request leaves no file).
 Temp files of crashed uploads: the writer of a temp file holds an exclusive ``flock`` on it
 until its request ends (:meth:`BlobStore.open_temp`); :meth:`BlobStore.sweep_temp` removes
 files older than a given age that it can lock, so an upload in flight in any process of the
-data directory is never removed. File-system errors surface as storage faults
+data directory is never removed.
+
+Orphan blobs: a scan is stored (renamed into ``scans/``) before its rows are inserted, so a
+crash between the two leaves a blob no row refers to. They are collected, not prevented
+(:meth:`BlobStore.sweep_orphans`, at start and periodically with the temp files): a blob older
+than the temp-file age that no scan row names is removed. An upload in flight is safe because
+:meth:`BlobStore.commit` always renames the request's own temp file into place (identical
+content replaces the stored copy), and that inode stays ``flock``-ed by the request until it
+ends, rows included; the sweeper skips what it cannot lock, and removes only under the
+exclusive lock of ``scans/.lock`` that every commit's rename holds shared, after checking the
+name still is the inode it locked. File-system errors surface as storage faults
 (service/storage/faults.py): a full disk as ``InsufficientStorage``, a read-only or
 unwritable directory as ``StorageUnwritable``.
 """
@@ -26,6 +36,7 @@ import re
 import secrets
 import threading
 import time
+from collections.abc import Callable, Collection, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import BinaryIO
@@ -142,17 +153,83 @@ class BlobStore:
             )
 
     def commit(self, upload: TempUpload) -> tuple[Path, bool]:
-        """Move a temp upload into place; returns (path, created). Identical content is shared."""
+        """Move a temp upload into place; returns (path, created). Identical content is shared.
+
+        The temp file is renamed into place even when the blob exists (same bytes: readers of
+        the old copy keep their open file), so the stored inode is the one the request's
+        :class:`TempFile` holds locked until it ends: :meth:`sweep_orphans` never takes the
+        blob of a request whose rows are not written yet. ``created`` is False when the blob
+        existed (another row may use it: the caller must not discard it).
+        """
         dest = self.path_for(upload.sha256)
         with self.lock, os_faults(f"storing the scan in {self.scans}"):
-            if dest.exists():
-                upload.path.unlink(missing_ok=True)
-                return dest, False
+            existed = dest.exists()
             dest.parent.mkdir(parents=True, exist_ok=True)
             with open(upload.path, "rb") as fh:
                 os.fsync(fh.fileno())
-            os.replace(upload.path, dest)
-            return dest, True
+            with self._scans_lock(fcntl.LOCK_SH):
+                os.replace(upload.path, dest)
+            return dest, not existed
+
+    @contextlib.contextmanager
+    def _scans_lock(self, how: int) -> Iterator[None]:
+        """``flock`` of ``scans/.lock``: commits rename under it shared, the orphan sweep
+        removes under it exclusive."""
+        fd = os.open(self.scans / ".lock", os.O_RDWR | os.O_CREAT | os.O_CLOEXEC, 0o600)
+        try:
+            fcntl.flock(fd, how)
+            yield
+        finally:
+            os.close(fd)
+
+    def sweep_orphans(
+        self,
+        max_age: float,
+        referenced: Callable[[Collection[str]], Collection[str]],
+        *,
+        now: float | None = None,
+    ) -> list[Path]:
+        """Remove blobs older than ``max_age`` seconds that no scan row names; returns them.
+
+        ``referenced(digests)`` answers which of the digests have a scan row. A blob whose
+        inode is locked (an upload in flight: see :meth:`commit`) is skipped; so is one whose
+        name was replaced by a commit meanwhile.
+        """
+        now = time.time() if now is None else now
+        if not self.scans.is_dir():
+            return []
+        old: dict[str, Path] = {}
+        for p in self.files():
+            with contextlib.suppress(OSError):
+                if _SHA.match(p.name) and now - p.stat().st_mtime >= max_age:
+                    old[p.name] = p
+        if not old:
+            return []
+        unreferenced = set(old) - set(referenced(list(old)))
+        removed: list[Path] = []
+        for sha in sorted(unreferenced):
+            p = old[sha]
+            try:
+                fd = os.open(p, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
+            except OSError:
+                continue
+            try:
+                try:
+                    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+                except BlockingIOError:
+                    continue  # the blob of an upload in flight
+                if now - os.fstat(fd).st_mtime < max_age or referenced([sha]):
+                    continue  # (a row came meanwhile)
+                with self.lock, self._scans_lock(fcntl.LOCK_EX):
+                    if os.stat(p).st_ino != os.fstat(fd).st_ino:
+                        continue  # a commit replaced it: that upload's blob
+                    p.unlink()
+                removed.append(p)
+            except OSError:
+                continue
+            finally:
+                os.close(fd)
+        return removed
 
     def discard(self, sha256: str) -> None:
         """Remove a blob written by a request that was then refused (caller checked no row)."""
@@ -232,12 +309,19 @@ class BlobStore:
 
 
 class TempSweeper:
-    """Removes stale temp files (:meth:`BlobStore.sweep_temp`) now and then every
+    """Removes stale temp files (:meth:`BlobStore.sweep_temp`) and, given ``referenced``,
+    orphan blobs (:meth:`BlobStore.sweep_orphans`) now and then every
     ``min(max_age / 2, 600)`` seconds in a daemon thread."""
 
-    def __init__(self, blobs: BlobStore, max_age: float) -> None:
+    def __init__(
+        self,
+        blobs: BlobStore,
+        max_age: float,
+        referenced: Callable[[Collection[str]], Collection[str]] | None = None,
+    ) -> None:
         self.blobs = blobs
         self.max_age = max_age
+        self.referenced = referenced
         self.interval = min(max_age / 2, 600.0)
         self._stop = threading.Event()
         self._thread: threading.Thread | None = None
@@ -246,6 +330,11 @@ class TempSweeper:
         removed = self.blobs.sweep_temp(self.max_age)
         if removed:
             _log.info("removed stale temp files", extra={"count": len(removed)})
+        if self.referenced is not None:
+            orphans = self.blobs.sweep_orphans(self.max_age, self.referenced)
+            if orphans:
+                _log.info("removed orphan scan files", extra={"count": len(orphans)})
+            removed += orphans
         return removed
 
     def start(self) -> None:
