@@ -52,7 +52,7 @@ class Server:
             self.proc = subprocess.Popen(
                 _cmd(), cwd=ROOT, env=full | env, stdout=out, stderr=subprocess.STDOUT
             )
-        deadline = time.monotonic() + 90
+        deadline = time.monotonic() + 180  # two uvicorn workers on a loaded 2-core machine
         while time.monotonic() < deadline:
             if self.proc.poll() is not None:
                 pytest.fail(f"jawqc serve exited {self.proc.returncode}: {self.log.read_text()}")
