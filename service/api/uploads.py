@@ -29,7 +29,6 @@ __all__ = ["RAW_MEDIA_TYPES", "ScanUpload", "UploadDep"]
 RAW_MEDIA_TYPES: dict[str, str | None] = {
     m: (f.name if (f := format_for_media_type(m)) is not None else None) for m in raw_media_types()
 }
-_CHUNK = 1 << 20
 
 
 @dataclass(slots=True)
