@@ -1017,7 +1017,18 @@ paths:
       requestBody:
         required: true
         description: 'The scan: a multipart form (file part `scan` plus metadata fields) or the raw file
-          as the body with the metadata as query parameters.'
+          as the body with the metadata as query parameters. A raw body may be sent as `application/octet-stream`
+          or as any of `application/sla`, `application/x-pcd`, `application/x-ply`, `model/obj`, `model/stl`,
+          `text/plain` (`x-jawqc-raw-media-types`); the format then comes from `format`, the media type
+          or the file name.'
+        x-jawqc-raw-media-types:
+        - application/octet-stream
+        - application/sla
+        - application/x-pcd
+        - application/x-ply
+        - model/obj
+        - model/stl
+        - text/plain
         content:
           multipart/form-data:
             schema:
@@ -1056,30 +1067,6 @@ paths:
                   - stl
                   - obj
           application/octet-stream:
-            schema:
-              type: string
-              format: binary
-          application/sla:
-            schema:
-              type: string
-              format: binary
-          application/x-pcd:
-            schema:
-              type: string
-              format: binary
-          application/x-ply:
-            schema:
-              type: string
-              format: binary
-          model/obj:
-            schema:
-              type: string
-              format: binary
-          model/stl:
-            schema:
-              type: string
-              format: binary
-          text/plain:
             schema:
               type: string
               format: binary

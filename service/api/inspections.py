@@ -43,10 +43,19 @@ _META_FIELDS = ("class_revision", "side", "serial", "station", "operator", "lot"
 #: format name -> media type of the scan download (the registry's first one; else octet-stream)
 _MEDIA = {f.name: f.media_types[0] for f in REGISTRY if f.media_types}
 
+#: The published request body. Raw bodies are published as application/octet-stream only, so
+#: that code generators (openapi-python-client) accept the operation; the server accepts every
+#: raw media type of the scan-format registry, listed in ``x-jawqc-raw-media-types`` and the
+#: description (issue 14: wire-compatible, docs/api.md).
 _UPLOAD_BODY: dict[str, Any] = {
     "required": True,
     "description": "The scan: a multipart form (file part `scan` plus metadata fields) or the raw "
-    "file as the body with the metadata as query parameters.",
+    "file as the body with the metadata as query parameters. A raw body may be sent as "
+    "`application/octet-stream` or as any of "
+    + ", ".join(f"`{m}`" for m in sorted(raw_media_types()) if m != "application/octet-stream")
+    + " (`x-jawqc-raw-media-types`); the format then comes from `format`, the media type or the "
+    "file name.",
+    "x-jawqc-raw-media-types": sorted(raw_media_types()),
     "content": {
         "multipart/form-data": {
             "schema": {
@@ -68,9 +77,7 @@ _UPLOAD_BODY: dict[str, Any] = {
                 },
             }
         },
-        **{
-            m: {"schema": {"type": "string", "format": "binary"}} for m in sorted(raw_media_types())
-        },
+        "application/octet-stream": {"schema": {"type": "string", "format": "binary"}},
     },
 }
 

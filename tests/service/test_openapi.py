@@ -51,4 +51,7 @@ def test_the_scan_formats_of_the_contract_are_the_registry() -> None:
     body = op["requestBody"]["content"]
     form = body["multipart/form-data"]["schema"]["properties"]
     assert form["format"]["enum"] == list(format_names())
-    assert set(body) - {"multipart/form-data"} == set(raw_media_types())
+    # raw bodies are published as octet-stream (code generators take it); the server accepts
+    # each raw media type of the registry, listed in the extension
+    assert set(body) == {"multipart/form-data", "application/octet-stream"}
+    assert op["requestBody"]["x-jawqc-raw-media-types"] == sorted(raw_media_types())
