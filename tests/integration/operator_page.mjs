@@ -37,14 +37,14 @@ async function until(expr, ms = 60000) {
 
 await until("document.readyState === 'complete'");
 await js(`document.getElementById('apikey').value = ${JSON.stringify(apiKey)}; document.getElementById('savekey').click(); true`);
-const classes = await until("document.getElementById('cls').options.length");
+const classes = await until("document.getElementById('single-class').options.length");
 const doc = await send("DOM.getDocument", {});
-const node = await send("DOM.querySelector", { nodeId: doc.result.root.nodeId, selector: "#scan" });
+const node = await send("DOM.querySelector", { nodeId: doc.result.root.nodeId, selector: "#single-scan" });
 await send("DOM.setFileInputFiles", { nodeId: node.result.nodeId, files: [scanPath] });
-await js("document.getElementById('serial').value = 'SN-page'; document.getElementById('upload').requestSubmit(); true");
-const verdict = await until("document.getElementById('verdict').textContent");
-const overlay = await until("!!document.querySelector('#overlay img') && document.querySelector('#overlay img').complete", 30000);
-const status = await js("document.getElementById('status').textContent");
+await js("document.getElementById('single-serial').value = 'SN-page'; document.getElementById('single-form').requestSubmit(); true");
+const verdict = await until("document.querySelector('#single-result .verdict .word')?.textContent");
+const overlay = await until("!!document.querySelector('#single-result figure img') && document.querySelector('#single-result figure img').complete", 30000);
+const status = await js("document.getElementById('single-status').textContent");
 console.log(JSON.stringify({ verdict, overlay: !!overlay, classes, status }));
 ws.close();
 process.exit(0);
