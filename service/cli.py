@@ -21,6 +21,8 @@ COMMANDS: dict[str, str] = {
     "tolerance": "Problem (2): compute the tolerance class [J_min, J_max] of a design",
     "inspect": "judge a 3D scan of one machined jaw against a tolerance class (offline)",
     "sample": "write synthetic scans of a jaw design (any state, noise, pose, formats)",
+    "batch": "inspect a directory or zip of scans with a manifest offline; write the batch report",
+    "report": "fetch a report (inspection, batch, SPC) from a running service",
 }
 
 

@@ -80,7 +80,7 @@ def test_cli_help_lists_every_subcommand() -> None:
         text=True,
         check=True,
     ).stdout
-    for name in ("serve", "check", "tolerance", "inspect", "sample"):
+    for name in ("serve", "check", "tolerance", "inspect", "sample", "batch", "report"):
         assert name in out, f"`jawqc --help` does not list {name!r}"
 
 

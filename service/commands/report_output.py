@@ -13,14 +13,12 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from service.commands._common import cli_error
+from service.commands._common import cli_error, write_atomic
 
 if TYPE_CHECKING:
     from core.mechanics.tolerance_class import ToleranceClass
@@ -51,17 +49,6 @@ def add_report_arguments(parser: argparse.ArgumentParser) -> None:
         parser.add_argument(f"--{name}", default=None, help=f"{what} (printed on the reports)")
 
 
-def _write(path: Path, body: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as fh:
-            fh.write(body)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-
-
 def write_output(
     args: argparse.Namespace,
     result: InspectionResult,
@@ -90,7 +77,7 @@ def write_output(
     if args.output:
         out = Path(args.output)
         try:
-            _write(out, body)
+            write_atomic(out, body)
         except OSError as exc:
             return cli_error(f"cannot write {out}: {exc.strerror or exc}", 2)
         return 0

@@ -20,6 +20,7 @@ import datetime as dt
 import io
 import json
 import math
+from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -51,11 +52,41 @@ ATTRIBUTE_KINDS = frozenset({"admissibility"})
 
 #: spc.csv columns, in order (docs/formats.md); new ones are only appended
 SPC_CSV_COLUMNS: tuple[str, ...] = (
-    "revision", "name", "kind", "feature", "method", "unit", "lower", "upper", "n", "n_missing",
-    "conform", "nonconform", "inconclusive", "mean", "s", "min", "max", "sigma_within",
-    "cp", "cpk", "cpu", "cpl", "pp", "ppk", "ppu", "ppl", "index_note", "i_lcl", "i_ucl",
-    "mr_ucl", "provisional", "out_of_control", "first", "last",
-)  # fmt: skip
+    "revision",
+    "name",
+    "kind",
+    "feature",
+    "method",
+    "unit",
+    "lower",
+    "upper",
+    "n",
+    "n_missing",
+    "conform",
+    "nonconform",
+    "inconclusive",
+    "mean",
+    "s",
+    "min",
+    "max",
+    "sigma_within",
+    "cp",
+    "cpk",
+    "cpu",
+    "cpl",
+    "pp",
+    "ppk",
+    "ppu",
+    "ppl",
+    "index_note",
+    "i_lcl",
+    "i_ucl",
+    "mr_ucl",
+    "provisional",
+    "out_of_control",
+    "first",
+    "last",
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -146,10 +177,9 @@ def _iso(t: dt.datetime) -> str:
 
 
 def _mode(xs: Iterable[float | None]) -> float | None:
-    counts: dict[float | None, int] = {}
-    for x in xs:
-        counts[x] = counts.get(x, 0) + 1
-    return max(counts, key=lambda k: counts[k]) if counts else None
+    """The most common limit of a series (it is one value within a class revision)."""
+    common = Counter(xs).most_common(1)
+    return common[0][0] if common else None
 
 
 def build_spc(
@@ -164,51 +194,59 @@ def build_spc(
 ) -> SpcReport:
     """The report from the stored rows (module docstring).
 
-    ``values``: ``(inspection_id, created_at, class_revision, name, kind, feature, method,
-    value, lower, upper, decision)`` in time order; ``inspections``: ``(id, created_at,
-    station, class_revision, state, verdict)`` of the finished inspections.
+    ``values``: ``(inspection_id, class_revision, name, kind, feature, method, value, lower,
+    upper, decision)`` in any order; ``inspections``: ``(id, created_at, station,
+    class_revision, state, verdict)`` of the finished inspections in time order (their order
+    is the series' order).
     """
+    recs = list(inspections)
+    when = {r[0]: r[1] for r in recs}
+    rank = {r[0]: k for k, r in enumerate(recs)}
     order = {r.revision: i for i, r in enumerate(revisions)}
-    groups: dict[tuple[str, str, str], dict[str, Any]] = {}
-    for ident, t, rev, name, kind, feature, method, value, lower, upper, decision in values:
+    # one pass, appending to each series' columns (100 000 rows: a few tens of ms)
+    groups: dict[
+        tuple[str, str, str], tuple[str, str, list[Any], list[Any], list[Any], list[Any], list[str]]
+    ] = {}
+    for ident, rev, name, kind, feature, method, value, lower, upper, decision in values:
         g = groups.get((rev, name, method))
         if g is None:
-            g = groups[(rev, name, method)] = {
-                "kind": kind, "feature": feature, "t": [], "x": [], "id": [], "lo": [], "hi": [],
-                "missing": 0, "dec": {"conform": 0, "nonconform": 0, "inconclusive": 0},
-            }  # fmt: skip
-        g["dec"][decision] = g["dec"].get(decision, 0) + 1
-        g["lo"].append(lower)
-        g["hi"].append(upper)
-        if value is None or not math.isfinite(value):
-            g["missing"] += 1
-            continue
-        g["t"].append(t)
-        g["x"].append(float(value))
-        g["id"].append(ident)
+            g = groups[(rev, name, method)] = (kind, feature, [], [], [], [], [])
+        g[2].append(ident)
+        g[3].append(value)
+        g[4].append(lower)
+        g[5].append(upper)
+        g[6].append(decision)
     series: list[Series] = []
     for (rev, name, method), g in sorted(groups.items(), key=lambda kv: order.get(kv[0][0], 0)):
-        lower, upper = _mode(g["lo"]), _mode(g["hi"])
-        attribute = g["kind"] in ATTRIBUTE_KINDS
-        stats = None if attribute else series_stats(g["x"], lower=lower, upper=upper, rules=rules)
+        kind, feature, ids, xs, los, his, decs = g
+        # (a value of an inspection the second query did not see is left out: no time)
+        keep = sorted(
+            (k for k, x in enumerate(xs) if x is not None and math.isfinite(x) and ids[k] in rank),
+            key=lambda k: rank[ids[k]],
+        )
+        vals = [float(xs[k]) for k in keep]
+        lower, upper = _mode(los), _mode(his)
+        attribute = kind in ATTRIBUTE_KINDS
+        stats = None if attribute else series_stats(vals, lower=lower, upper=upper, rules=rules)
+        decisions = dict.fromkeys(("conform", "nonconform", "inconclusive"), 0)
+        decisions.update(Counter(decs))
         series.append(
             Series(
                 revision=rev,
                 name=name,
-                kind=g["kind"],
-                feature=g["feature"],
+                kind=kind,
+                feature=feature,
                 method=method,
                 lower=lower,
                 upper=upper,
-                times=g["t"],
-                values=g["x"],
-                inspections=g["id"],
-                n_missing=g["missing"],
-                decisions=g["dec"],
+                times=[when[ids[k]] for k in keep],
+                values=vals,
+                inspections=[ids[k] for k in keep],
+                n_missing=len(xs) - len(keep),
+                decisions=decisions,
                 stats=stats,
             )
         )
-    recs = list(inspections)
     verdicts = [(r[5] if r[4] == "completed" else None) for r in recs]
     total = yield_rows(("all", v) for v in verdicts)
     notes = []
@@ -280,24 +318,46 @@ def spc_csv(report: SpcReport) -> bytes:
     w.writerow(SPC_CSV_COLUMNS)
     for s in report.series:
         st = s.stats
-        idx = {k: (None if st is None else getattr(st, k)) for k in
-               ("cp", "cpk", "cpu", "cpl", "pp", "ppk", "ppu", "ppl")}  # fmt: skip
-        reasons = sorted({i.reason for i in idx.values() if i is not None and i.value is None
-                          and i.reason and not i.reason.startswith("no ")})  # fmt: skip
+        idx = {
+            k: (None if st is None else getattr(st, k))
+            for k in ("cp", "cpk", "cpu", "cpl", "pp", "ppk", "ppu", "ppl")
+        }
+        reasons = sorted(
+            {
+                i.reason
+                for i in idx.values()
+                if i is not None and i.value is None and i.reason and not i.reason.startswith("no ")
+            }
+        )
         note = "attribute (0/1): no index" if st is None else "; ".join(reasons)
-        w.writerow([
-            s.revision, s.name, s.kind, s.feature, s.method, s.unit, _num(s.lower), _num(s.upper),
-            len(s.values), s.n_missing, s.decisions.get("conform", 0),
-            s.decisions.get("nonconform", 0), s.decisions.get("inconclusive", 0),
-            *(_num(None if st is None else getattr(st, k)) for k in
-              ("mean", "s", "min", "max", "sigma_within")),
-            *(_num(None if i is None else i.value) for i in idx.values()),
-            note,
-            _num(None if st is None or st.individuals is None else st.individuals.lcl),
-            _num(None if st is None or st.individuals is None else st.individuals.ucl),
-            _num(None if st is None or st.moving_range is None else st.moving_range.ucl),
-            "" if st is None else str(st.provisional).lower(),
-            "" if st is None else len(st.out_of_control),
-            _iso(s.times[0]) if s.times else "", _iso(s.times[-1]) if s.times else "",
-        ])  # fmt: skip
+        w.writerow(
+            [
+                s.revision,
+                s.name,
+                s.kind,
+                s.feature,
+                s.method,
+                s.unit,
+                _num(s.lower),
+                _num(s.upper),
+                len(s.values),
+                s.n_missing,
+                s.decisions.get("conform", 0),
+                s.decisions.get("nonconform", 0),
+                s.decisions.get("inconclusive", 0),
+                *(
+                    _num(None if st is None else getattr(st, k))
+                    for k in ("mean", "s", "min", "max", "sigma_within")
+                ),
+                *(_num(None if i is None else i.value) for i in idx.values()),
+                note,
+                _num(None if st is None or st.individuals is None else st.individuals.lcl),
+                _num(None if st is None or st.individuals is None else st.individuals.ucl),
+                _num(None if st is None or st.moving_range is None else st.moving_range.ucl),
+                "" if st is None else str(st.provisional).lower(),
+                "" if st is None else len(st.out_of_control),
+                _iso(s.times[0]) if s.times else "",
+                _iso(s.times[-1]) if s.times else "",
+            ]
+        )
     return buf.getvalue().encode("utf-8")

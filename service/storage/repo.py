@@ -1019,15 +1019,16 @@ def spc_inspections(
 
 def spc_values(
     *, session: Session, revisions: Collection[str], where: SpcFilter
-) -> list[tuple[Any, ...]]:
-    """The characteristic values of the completed inspections of these class revisions in
-    time order: ``(inspection_id, created_at, class_revision, name, kind, feature, method,
-    value, lower, upper, decision)`` per row (plain tuples: 100 000 rows in well under 1 s)."""
-    C, Insp = CharacteristicRow, InspectionRow
+) -> Sequence[Sequence[Any]]:
+    """The characteristic values of the completed inspections of these class revisions:
+    ``(inspection_id, class_revision, name, kind, feature, method, value, lower, upper,
+    decision)`` per row, in no particular order (the times, and so the order, come with
+    :func:`spc_inspections`). Read on the Core connection without ORM row processing and
+    without a sort: 100 000 rows are one indexed join and a fetch."""
+    C, Insp = CharacteristicRow.__table__.c, InspectionRow.__table__.c
     stmt = (
         select(
             Insp.id,
-            Insp.created_at,
             Insp.class_revision,
             C.name,
             C.kind,
@@ -1038,13 +1039,14 @@ def spc_values(
             C.upper,
             C.decision,
         )
-        .join(C, C.inspection_id == Insp.id)
+        .select_from(
+            InspectionRow.__table__.join(CharacteristicRow.__table__, C.inspection_id == Insp.id)
+        )
         .where(
             Insp.class_revision.in_(list(revisions)), Insp.state == "completed", *where.conditions()
         )
-        .order_by(Insp.created_at, Insp.id, C.position)
     )
-    return [tuple(r) for r in session.execute(stmt)]
+    return session.connection().execute(stmt).all()
 
 
 def class_revisions_of_design(*, session: Session, design_id: str) -> list[ToleranceClassRow]:

@@ -39,14 +39,50 @@ def _rows(rng: np.random.Generator) -> tuple[list[tuple], list[tuple], dict[str,
         method = "lambda/fit-2" if 35 <= i < 40 else "lambda/fit-1"
         upper = 29.3 if rev == REV_A else 28.0
         values.append(
-            (ident, t, rev, "lambda:R1.p", "lambda", "R1.p", method, lam, 0.0, upper, "conform")
+            (ident, rev, "lambda:R1.p", "lambda", "R1.p", method, lam, 0.0, upper, "conform")
         )
-        values.append((ident, t, rev, "profile:R1", "profile", "R1", "profile/fit-1", prof, None, 0.05,
-                       "conform" if prof < 0.04 else "nonconform"))  # fmt: skip
-        values.append((ident, t, rev, "vertex:R2.q", "vertex_position", "R2.q", "vertex/fit-1",
-                       None if i % 10 == 3 else 0.01, None, 0.1, "conform"))  # fmt: skip
-        values.append((ident, t, rev, "admissibility", "admissibility", "jaw", "admissibility/problem1-1",
-                       1.0, 1.0, None, "conform"))  # fmt: skip
+        values.append(
+            (
+                ident,
+                rev,
+                "profile:R1",
+                "profile",
+                "R1",
+                "profile/fit-1",
+                prof,
+                None,
+                0.05,
+                "conform" if prof < 0.04 else "nonconform",
+            )
+        )
+        values.append(
+            (
+                ident,
+                rev,
+                "vertex:R2.q",
+                "vertex_position",
+                "R2.q",
+                "vertex/fit-1",
+                None if i % 10 == 3 else 0.01,
+                None,
+                0.1,
+                "conform",
+            )
+        )
+        values.append(
+            (
+                ident,
+                rev,
+                "admissibility",
+                "admissibility",
+                "jaw",
+                "admissibility/problem1-1",
+                1.0,
+                1.0,
+                None,
+                "conform",
+            )
+        )
         insp.append((ident, t, station, rev, "completed", verdict))
         if rev == REV_B:
             truth["B"].append(lam)
@@ -60,10 +96,19 @@ def _rows(rng: np.random.Generator) -> tuple[list[tuple], list[tuple], dict[str,
 def report():  # type: ignore[no-untyped-def]
     values, insp, truth = _rows(np.random.default_rng(13))
     revs = [RevisionInfo(REV_A, T0, 29.3, 0.1, 0.1), RevisionInfo(REV_B, T0, 28.0, 0.1, 0.1)]
-    rep = build_spc(scope={"kind": "design", "design_id": "d1", "design_name": "seed",
-                           "part_name": "seed part"},
-                    filters={"station": None, "created_after": T0}, revisions=revs,
-                    values=values, inspections=insp, now=T0)  # fmt: skip
+    rep = build_spc(
+        scope={
+            "kind": "design",
+            "design_id": "d1",
+            "design_name": "seed",
+            "part_name": "seed part",
+        },
+        filters={"station": None, "created_after": T0},
+        revisions=revs,
+        values=values,
+        inspections=insp,
+        now=T0,
+    )
     return rep, truth
 
 
@@ -71,12 +116,16 @@ def test_series_never_mix_methods_or_revisions(report) -> None:  # type: ignore[
     rep, truth = report
     keys = [(s.revision[:1], s.name, s.method) for s in rep.series]
     assert keys == [
-        ("a", "lambda:R1.p", "lambda/fit-1"), ("a", "profile:R1", "profile/fit-1"),
-        ("a", "vertex:R2.q", "vertex/fit-1"), ("a", "admissibility", "admissibility/problem1-1"),
+        ("a", "lambda:R1.p", "lambda/fit-1"),
+        ("a", "profile:R1", "profile/fit-1"),
+        ("a", "vertex:R2.q", "vertex/fit-1"),
+        ("a", "admissibility", "admissibility/problem1-1"),
         ("a", "lambda:R1.p", "lambda/fit-2"),
-        ("b", "lambda:R1.p", "lambda/fit-1"), ("b", "profile:R1", "profile/fit-1"),
-        ("b", "vertex:R2.q", "vertex/fit-1"), ("b", "admissibility", "admissibility/problem1-1"),
-    ]  # fmt: skip
+        ("b", "lambda:R1.p", "lambda/fit-1"),
+        ("b", "profile:R1", "profile/fit-1"),
+        ("b", "vertex:R2.q", "vertex/fit-1"),
+        ("b", "admissibility", "admissibility/problem1-1"),
+    ]
     by = {(s.revision[:1], s.name, s.method): s for s in rep.series}
     fit1 = by[("a", "lambda:R1.p", "lambda/fit-1")]
     assert fit1.values == truth["fit-1"] and (fit1.lower, fit1.upper) == (0.0, 29.3)
@@ -139,12 +188,29 @@ def test_pdf_has_yields_capability_and_charts(report, tmp_path: Path) -> None:  
     body = spc_pdf(rep)
     assert body.startswith(b"%PDF")
     (tmp_path / "spc.pdf").write_bytes(body)
-    text = subprocess.run(["pdftotext", "-layout", str(tmp_path / "spc.pdf"), "-"],
-                          capture_output=True, text=True, check=True).stdout  # fmt: skip
-    for needle in ("SPC report", "seed part", "Yield by station", "Yield by day", "QC-1",
-                   "Capability per characteristic", "lambda/fit-2", "profile:R1",
-                   "lambda per tip", "profile per contact face", "Individuals: lambda:R1.p",
-                   "Moving range: profile:R1", "n >= 25", "Cpk = min(Cpu, Cpl)", REV_B):  # fmt: skip
+    text = subprocess.run(
+        ["pdftotext", "-layout", str(tmp_path / "spc.pdf"), "-"],
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
+    for needle in (
+        "SPC report",
+        "seed part",
+        "Yield by station",
+        "Yield by day",
+        "QC-1",
+        "Capability per characteristic",
+        "lambda/fit-2",
+        "profile:R1",
+        "lambda per tip",
+        "profile per contact face",
+        "Individuals: lambda:R1.p",
+        "Moving range: profile:R1",
+        "n >= 25",
+        "Cpk = min(Cpu, Cpl)",
+        REV_B,
+    ):
         assert needle in text, needle
     assert "n = 5 < 25 values" in text  # the reason an index is absent
     assert "page 1 of" in text
