@@ -168,7 +168,15 @@ def _wrk(
         cmd += ["-H", f"{k}: {v}"]
     if lua is not None:
         cmd += ["-s", str(lua)]
-    out = subprocess.run([*cmd, url], capture_output=True, text=True, check=True).stdout
+    load = os.getloadavg()[0]
+    t0 = time.perf_counter()
+    proc = subprocess.Popen([*cmd, url], stdout=subprocess.PIPE, text=True)
+    assert proc.stdout is not None
+    out = proc.stdout.read()
+    _, status, usage = os.wait4(proc.pid, 0)
+    wall = time.perf_counter() - t0
+    if os.waitstatus_to_exitcode(status) != 0:
+        raise SystemExit(f"wrk failed: {out}")
     rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out).group(1))  # type: ignore[union-attr]
     n = int(re.search(r"(\d+) requests in", out).group(1))  # type: ignore[union-attr]
     err = re.search(r"Non-2xx or 3xx responses: (\d+)", out)
@@ -179,6 +187,10 @@ def _wrk(
         "rps": rps,
         "p50": _ms(pct["50"]),
         "p99": _ms(pct["99"]),
+        # wrk's own CPU time over the run's wall time: the share of a core the load generator
+        # took from the machine (1.0 = one core)
+        "gen_cpu": (usage.ru_utime + usage.ru_stime) / wall,
+        "load": load,
     }
 
 
@@ -285,8 +297,8 @@ def main() -> int:
         "connections both land on one of 2 workers half the time, which made the 2-worker upload "
         "rate a coin flip between ~2.2 and ~4.8 req/s in earlier runs of this script.)",
         "",
-        "| workers | request | requests | errors | req/s | p50 ms | p99 ms |",
-        "|---|---|---|---|---|---|---|",
+        "| workers | request | requests | errors | req/s | p50 ms | p99 ms | generator CPU (cores) | load before |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for w, r in results.items():
         for name, label in (
@@ -295,7 +307,9 @@ def main() -> int:
         ):
             x = r[name]
             lines.append(
-                f"| {w} | {label} | {x['n']} | {x['errors']} | {x['rps']:.1f} | {x['p50']:.1f} | {x['p99']:.1f} |"
+                f"| {w} | {label} | {x['n']} | {x['errors']} | {x['rps']:.1f} | {x['p50']:.1f} | "
+                f"{x['p99']:.1f} | {x.get('gen_cpu', float('nan')):.2f} | "
+                f"{x.get('load', float('nan')):.1f} |"
             )
     first = next(iter(results.values()))["upload"]
     lines += [

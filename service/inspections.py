@@ -59,14 +59,10 @@ class Accepted:
 
 
 def find_inspection(*, session: Session, inspection_id: str) -> InspectionPublic | None:
-    """The public representation of one inspection (with its scan and job), or None."""
-    row = repo.get_inspection(session=session, inspection_id=inspection_id)
-    if row is None:
-        return None
-    scan = repo.get_scan(session=session, sha256=row.scan_sha256)
-    job = repo.job_for_inspection(session=session, inspection_id=row.id)
-    assert scan is not None  # a foreign key: every inspection row has its scan row
-    return InspectionPublic.from_rows(row, scan, job)
+    """The public representation of one inspection (with its scan and job), or None (one
+    query: :func:`service.storage.repo.inspection_view`)."""
+    found = repo.inspection_view(session=session, inspection_id=inspection_id)
+    return None if found is None else InspectionPublic.from_rows(*found)
 
 
 def public_inspections(

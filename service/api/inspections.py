@@ -268,8 +268,12 @@ def list_inspections(
     dependencies=OPERATOR,
     responses=problems(404),
 )
-def get_inspection(inspection_id: str, session: SessionDep) -> InspectionPublic:
-    return _found(session, inspection_id)
+def get_inspection(inspection_id: str, session: SessionDep) -> Response:
+    # encoded once by pydantic-core: returning the model would have FastAPI validate it
+    # against the response model again and encode it through jsonable_encoder (the same JSON;
+    # benchmarks.md "Service: HTTP throughput" has the profile)
+    body = _found(session, inspection_id)
+    return Response(body.model_dump_json(by_alias=True), media_type="application/json")
 
 
 @router.get(

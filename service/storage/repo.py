@@ -16,7 +16,7 @@ from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
 from sqlalchemy import ColumnElement, Select, and_, delete, func, or_, select, update
-from sqlalchemy.orm import InstrumentedAttribute, Session
+from sqlalchemy.orm import InstrumentedAttribute, Session, defer
 
 from service.auth import generate_key, key_prefix, verify_key
 from service.storage.models import (
@@ -423,6 +423,23 @@ def add_inspection(
 
 def get_inspection(*, session: Session, inspection_id: str) -> InspectionRow | None:
     return session.get(InspectionRow, inspection_id)
+
+
+def inspection_view(
+    *, session: Session, inspection_id: str
+) -> tuple[InspectionRow, ScanRow, JobRow | None] | None:
+    """One inspection with its scan row and job row (None when it has none) in one query;
+    the overlay column (the largest JSON, unused by the representation) is not loaded."""
+    stmt = (
+        select(InspectionRow, ScanRow, JobRow)
+        .join(ScanRow, ScanRow.sha256 == InspectionRow.scan_sha256)
+        .outerjoin(JobRow, JobRow.inspection_id == InspectionRow.id)
+        .where(InspectionRow.id == inspection_id)
+        .options(defer(InspectionRow.overlay))
+        .limit(1)
+    )
+    found = session.execute(stmt).first()
+    return None if found is None else (found[0], found[1], found[2])
 
 
 def find_inspection_by_key(*, session: Session, idempotency_key: str) -> InspectionRow | None:
