@@ -36,9 +36,11 @@ from sqlalchemy.exc import IntegrityError
 from sqlalchemy.orm import Session
 
 from core.scan.formats import format_for_path
+from service import stations
 from service.batch_input import (
     ArchiveLimits,
     BatchInputError,
+    InputProblem,
     ManifestRow,
     copy_member,
     list_archive,
@@ -94,16 +96,26 @@ class BatchScans:
 def batch_problem(err: BatchInputError) -> ProblemError:
     """The 413/422 problem of a refused batch (``errors`` names each row or entry)."""
     if err.too_large:
-        return ProblemError(413, "payload-too-large", "Payload too large", err.summary,
-                            limit=err.limit, errors=problems_json(err.problems))  # fmt: skip
+        return ProblemError(
+            413,
+            "payload-too-large",
+            "Payload too large",
+            err.summary,
+            limit=err.limit,
+            errors=problems_json(err.problems),
+        )
     title = "Batch manifest refused" if err.kind == "batch-manifest" else "Archive refused"
     return ProblemError(422, err.kind, title, err.summary, errors=problems_json(err.problems))
 
 
 def archive_limits(rt: Runtime) -> ArchiveLimits:
     st = rt.settings
-    return ArchiveLimits(max_entries=st.max_archive_entries, max_total_bytes=st.max_archive_bytes,
-                         max_entry_bytes=st.max_upload_bytes, max_ratio=st.max_archive_ratio)  # fmt: skip
+    return ArchiveLimits(
+        max_entries=st.max_archive_entries,
+        max_total_bytes=st.max_archive_bytes,
+        max_entry_bytes=st.max_upload_bytes,
+        max_ratio=st.max_archive_ratio,
+    )
 
 
 def _known(name: str) -> bool:
@@ -116,8 +128,9 @@ def match_parts(
     """The scans sent as ``scan`` parts (``(file name, upload)``) matched with the manifest."""
     try:
         rows = parse_manifest(manifest, name=manifest_name)
-        pairs = match_scans(rows, [n for n, _ in parts], max_items=rt.settings.max_batch_items,
-                            known_format=_known)  # fmt: skip
+        pairs = match_scans(
+            rows, [n for n, _ in parts], max_items=rt.settings.max_batch_items, known_format=_known
+        )
     except BatchInputError as err:
         raise batch_problem(err) from None
     return BatchScans([r for r, _ in pairs], [parts[i][1] for _, i in pairs], "multipart")
@@ -141,8 +154,12 @@ def unpack_archive(rt: Runtime, path: Path, stack: contextlib.ExitStack) -> Batc
                 "the archive holds no manifest.csv (or manifest.json) beside the scans",
             )
         rows = parse_manifest(read_member(zf, listing.manifest, limits), name="manifest.csv")
-        pairs = match_scans(rows, [m.name for m in listing.files],
-                            max_items=rt.settings.max_batch_items, known_format=_known)  # fmt: skip
+        pairs = match_scans(
+            rows,
+            [m.name for m in listing.files],
+            max_items=rt.settings.max_batch_items,
+            known_format=_known,
+        )
         rt.blobs.check_space(sum(listing.files[i].info.file_size for _, i in pairs))
         scans: list[TempUpload] = []
         for _, i in pairs:
@@ -155,8 +172,9 @@ def unpack_archive(rt: Runtime, path: Path, stack: contextlib.ExitStack) -> Batc
     except BatchInputError as err:
         raise batch_problem(err) from None
     except zipfile.BadZipFile as exc:
-        raise ProblemError(422, "archive-unsafe", "Archive refused",
-                           f"the archive is damaged: {exc}") from None  # fmt: skip
+        raise ProblemError(
+            422, "archive-unsafe", "Archive refused", f"the archive is damaged: {exc}"
+        ) from None
     return BatchScans([r for r, _ in pairs], scans, "archive")
 
 
@@ -177,8 +195,10 @@ class _HashingSink:
 
 
 def _fingerprint(class_revision: str, got: BatchScans) -> str:
-    items = [[r.file, r.side, r.serial, r.station, r.operator, r.lot, s.sha256]
-             for r, s in zip(got.rows, got.scans, strict=True)]  # fmt: skip
+    items = [
+        [r.file, r.side, r.serial, r.station, r.operator, r.lot, s.sha256]
+        for r, s in zip(got.rows, got.scans, strict=True)
+    ]
     doc = {"class_revision": class_revision, "items": items}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
@@ -187,10 +207,19 @@ def _require_class(rt: Runtime, revision: str) -> None:
     with rt.db.session() as s:
         found = repo.get_class(session=s, revision=revision) is not None
     if not found:
-        raise ProblemError(422, "validation", "Request validation failed",
-                           "invalid: class_revision",
-                           errors=[{"field": "class_revision", "pointer": "/class_revision",
-                                    "message": f"no tolerance class with revision {revision!r}"}])  # fmt: skip
+        raise ProblemError(
+            422,
+            "validation",
+            "Request validation failed",
+            "invalid: class_revision",
+            errors=[
+                {
+                    "field": "class_revision",
+                    "pointer": "/class_revision",
+                    "message": f"no tolerance class with revision {revision!r}",
+                }
+            ],
+        )
 
 
 def accept_batch(
@@ -203,6 +232,7 @@ def accept_batch(
 ) -> BatchAccepted:
     """Create the batch and its inspections (module docstring); returns it as it stands."""
     _require_class(rt, class_revision)
+    _check_stations(rt, got.rows, api_key_id)
     fingerprint = _fingerprint(class_revision, got)
     batch_id = repo.new_id()
     replayed = False
@@ -214,10 +244,16 @@ def accept_batch(
                     _check_same(earlier, fingerprint)
                     batch_id, replayed = earlier.id, True
             if not replayed:
-                repo.create_batch(session=s, batch_id=batch_id, class_revision=class_revision,
-                                  source=got.source, idempotency_key=idempotency_key,
-                                  fingerprint=fingerprint, api_key_id=api_key_id,
-                                  items=[{"file": r.file, **r.metadata()} for r in got.rows])  # fmt: skip
+                repo.create_batch(
+                    session=s,
+                    batch_id=batch_id,
+                    class_revision=class_revision,
+                    source=got.source,
+                    idempotency_key=idempotency_key,
+                    fingerprint=fingerprint,
+                    api_key_id=api_key_id,
+                    items=[{"file": r.file, **r.metadata()} for r in got.rows],
+                )
     except IntegrityError:  # a concurrent request with this key was first
         assert idempotency_key is not None
         with rt.db.session() as s:
@@ -232,13 +268,34 @@ def accept_batch(
     return BatchAccepted(body, replayed)
 
 
+def _check_stations(rt: Runtime, rows: Sequence[ManifestRow], api_key_id: str | None) -> None:
+    """A station-bound key's batch names no other station (422 naming each row, before
+    anything is kept; service.stations.attributed_station decides as for one upload)."""
+    bad: list[InputProblem] = []
+    with rt.db.session() as s:
+        for r in rows:
+            if r.station is None:
+                continue
+            try:
+                stations.attributed_station(session=s, api_key_id=api_key_id, named=r.station)
+            except ProblemError as err:
+                msg = (err.extensions.get("errors") or [{}])[0].get("message", err.detail)
+                bad.append(
+                    InputProblem(str(msg), row=r.row, line=r.line, file=r.file, field="station")
+                )
+    if bad:
+        raise batch_problem(BatchInputError("batch-manifest", "rows name another station", bad))
+
+
 def _check_same(row: BatchRow, fingerprint: str) -> None:
     if row.fingerprint != fingerprint:
         raise ProblemError(
-            422, "idempotency-key-mismatch", "Idempotency-Key reused with a different request",
+            422,
+            "idempotency-key-mismatch",
+            "Idempotency-Key reused with a different request",
             "this Idempotency-Key was used for another batch (other scans or manifest)",
             batch=f"/v1/batches/{row.id}",
-        )  # fmt: skip
+        )
 
 
 def _settle(
@@ -246,8 +303,11 @@ def _settle(
 ) -> None:
     """Accept every item not settled yet, then mark the batch accepted."""
     with rt.db.session() as s:
-        pending = {i.position for i in repo.batch_items(session=s, batch_id=batch_id)
-                   if i.inspection_id is None and i.problem is None}  # fmt: skip
+        pending = {
+            i.position
+            for i in repo.batch_items(session=s, batch_id=batch_id)
+            if i.inspection_id is None and i.problem is None
+        }
     for pos, (row, scan) in enumerate(zip(got.rows, got.scans, strict=True)):
         if pos not in pending:
             continue
@@ -259,17 +319,29 @@ def _settle(
         inspection_id: str | None = None
         problem: dict[str, Any] | None = None
         try:
-            done = accept_scan(rt=rt, scan=scan, filename=row.file, meta=meta, fmt=fmt.name,
-                               idempotency_key=f"batch:{batch_id}:{pos}", api_key_id=api_key_id,
-                               allow_sync=False)  # fmt: skip
+            done = accept_scan(
+                rt=rt,
+                scan=scan,
+                filename=row.file,
+                meta=meta,
+                fmt=fmt.name,
+                idempotency_key=f"batch:{batch_id}:{pos}",
+                api_key_id=api_key_id,
+                allow_sync=False,
+            )
             inspection_id = done.inspection.id
         except ProblemError as err:
             if err.status >= 500:  # a storage fault: no verdict on the scan; retry the POST
                 raise
             problem = err.to_dict() | {"row": row.row, "file": row.file}
         with rt.db.transaction() as s:
-            repo.settle_batch_item(session=s, batch_id=batch_id, position=pos,
-                                   inspection_id=inspection_id, problem=problem)  # fmt: skip
+            repo.settle_batch_item(
+                session=s,
+                batch_id=batch_id,
+                position=pos,
+                inspection_id=inspection_id,
+                problem=problem,
+            )
     with rt.db.transaction() as s:
         repo.mark_batch_accepted(session=s, batch_id=batch_id)
 
@@ -281,9 +353,13 @@ _FINAL = ("completed", "rejected")
 
 def _links(row: BatchRow) -> BatchLinks:
     base = f"/v1/batches/{row.id}"
-    return BatchLinks(self=base, report_csv=f"{base}/report.csv", report_pdf=f"{base}/report.pdf",
-                      report_json=f"{base}/report.json",
-                      tolerance_class=f"/v1/tolerance-classes/{row.class_revision}")  # fmt: skip
+    return BatchLinks(
+        self=base,
+        report_csv=f"{base}/report.csv",
+        report_pdf=f"{base}/report.pdf",
+        report_json=f"{base}/report.json",
+        tolerance_class=f"/v1/tolerance-classes/{row.class_revision}",
+    )
 
 
 def _summary(row: BatchRow, states: Sequence[repo.BatchItemState]) -> dict[str, Any]:
@@ -301,19 +377,25 @@ def _summary(row: BatchRow, states: Sequence[repo.BatchItemState]) -> dict[str, 
         if it.verdict in by_verdict:
             by_verdict[str(it.verdict)] += 1
         done += 1.0 if state in _FINAL else float(it.progress or 0.0) * 0.99
-    finished = sum(1 for it in states if it.state in _FINAL or (it.inspection_id is None
-                                                                 and it.has_problem))  # fmt: skip
+    finished = sum(
+        1 for it in states if it.state in _FINAL or (it.inspection_id is None and it.has_problem)
+    )
     if row.state == "accepting":
         state = "accepting"
     else:
         state = "completed" if finished == row.n_items else "running"
     return {
-        "id": row.id, "class_revision": row.class_revision, "state": state,
-        "source": row.source, "n_items": row.n_items,
+        "id": row.id,
+        "class_revision": row.class_revision,
+        "state": state,
+        "source": row.source,
+        "n_items": row.n_items,
         "progress": 1.0 if row.n_items == 0 else min(done / row.n_items, 1.0),
         "counts": BatchCounts(by_state=by_state, by_verdict=by_verdict),
-        "created_at": row.created_at, "accepted_at": row.accepted_at, "links": _links(row),
-    }  # fmt: skip
+        "created_at": row.created_at,
+        "accepted_at": row.accepted_at,
+        "links": _links(row),
+    }
 
 
 def _item(
@@ -322,15 +404,28 @@ def _item(
     links = (
         {} if it.inspection_id is None else {"inspection": f"/v1/inspections/{it.inspection_id}"}
     )
-    state = "refused" if it.inspection_id is None and it.problem is not None else (st and st.state)
+    state: str | None = None if st is None else st.state
+    if it.inspection_id is None and it.problem is not None:
+        state = "refused"
     final = state in (*_FINAL, "refused")
     progress = 1.0 if final else float((st.progress if st else None) or 0.0)
-    return BatchItemPublic(
-        position=it.position, file=it.file, side=it.side, serial=it.serial,  # type: ignore[arg-type]
-        station=it.station, operator=it.operator, lot=it.lot, inspection_id=it.inspection_id,
-        state=state, verdict=st.verdict if st else None,  # type: ignore[arg-type]
-        progress=progress, problem=it.problem or problem, links=links,
-    )  # fmt: skip
+    return BatchItemPublic.model_validate(
+        {
+            "position": it.position,
+            "file": it.file,
+            "side": it.side,
+            "serial": it.serial,
+            "station": it.station,
+            "operator": it.operator,
+            "lot": it.lot,
+            "inspection_id": it.inspection_id,
+            "state": state,
+            "verdict": st.verdict if st else None,
+            "progress": progress,
+            "problem": it.problem or problem,
+            "links": links,
+        }
+    )
 
 
 def find_batch(*, session: Session, batch_id: str) -> BatchPublic | None:
@@ -341,15 +436,19 @@ def find_batch(*, session: Session, batch_id: str) -> BatchPublic | None:
     states = repo.batch_item_states(session=session, batch_ids=[batch_id])[batch_id]
     by_pos = {s.position: s for s in states}
     items = repo.batch_items(session=session, batch_id=batch_id)
-    rejected = [i.inspection_id for i in items
-                if i.inspection_id and by_pos[i.position].state == "rejected"]  # fmt: skip
-    problems = {k: v.problem for k, v in
-                repo.inspections_by_id(session=session, inspection_ids=rejected).items()}  # fmt: skip
+    rejected = [
+        i.inspection_id for i in items if i.inspection_id and by_pos[i.position].state == "rejected"
+    ]
+    problems = {
+        k: v.problem
+        for k, v in repo.inspections_by_id(session=session, inspection_ids=rejected).items()
+    }
     return BatchPublic(
         **_summary(row, states),
-        items=[_item(i, by_pos.get(i.position), problems.get(i.inspection_id or ""))
-               for i in items],
-    )  # fmt: skip
+        items=[
+            _item(i, by_pos.get(i.position), problems.get(i.inspection_id or "")) for i in items
+        ],
+    )
 
 
 def public_batches(*, session: Session, rows: Sequence[BatchRow]) -> list[BatchSummary]:

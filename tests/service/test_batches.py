@@ -413,3 +413,41 @@ def test_interrupted_acceptance_is_completed_by_the_retry(
     assert body["counts"]["by_state"]["completed"] == 3 and counts(svc)["inspections"] == 3
     assert len({it["inspection_id"] for it in body["items"]}) == 3
     assert json.loads(json.dumps(body))["n_items"] == 3
+
+
+def test_a_station_bound_key_cannot_send_rows_of_another_station(
+    classed: Classed, scans: dict[str, bytes]
+) -> None:
+    """As for one upload: rows naming another station are refused, each named, nothing kept;
+    rows without a station become the key's station."""
+    svc, rev = classed
+    made = svc.client.post("/v1/stations", json={"name": "QC-1"}, headers=svc.h("engineer"))
+    assert made.status_code == 201, made.text
+    key = svc.client.post(
+        "/v1/api-keys", json={"name": "bay", "role": "operator", "station": "QC-1"}, headers=svc.h()
+    )
+    assert key.status_code == 201, key.text
+    svc.keys["bay"] = key.json()["key"]
+    r = svc.client.post(
+        "/v1/batches",
+        files=[*parts(scans)[:3], ("manifest", ("m.csv", THREE.encode()))],
+        data={"class_revision": rev},
+        headers=svc.h("bay"),
+    )
+    assert r.status_code == 422 and r.json()["type"] == "urn:jawqc:problem:batch-manifest"
+    assert [(e["row"], e["field"]) for e in r.json()["errors"]] == [(3, "station")]
+    assert counts(svc)["batches"] == 0 and counts(svc)["inspections"] == 0
+    only_qc1 = "file,side,serial,station\na.ply,right,SN-1,QC-1\nc.ply,left,SN-1,\n"
+    files = [
+        ("scan", ("a.ply", scans["good-r"])),
+        ("scan", ("c.ply", scans["good-l"])),
+        ("manifest", ("m.csv", only_qc1.encode())),
+    ]
+    r = svc.client.post(
+        "/v1/batches", files=files, data={"class_revision": rev}, headers=svc.h("bay")
+    )
+    assert r.status_code == 202, r.text
+    body = wait(svc, r.headers["Location"])
+    for it in body["items"]:
+        insp = svc.client.get(it["links"]["inspection"], headers=svc.h()).json()
+        assert insp["station"] == "QC-1"
