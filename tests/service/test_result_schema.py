@@ -53,7 +53,8 @@ def _keys(model: type[BaseModel]) -> set[str]:
 
 
 def test_the_model_names_every_key_core_produces(stored: dict[str, Any]) -> None:
-    optional = {"disposition"} if stored["verdict"] != "fail" else set()
+    # ``scanner`` is added by the service when the upload names a registered station
+    optional = {"scanner"} | ({"disposition"} if stored["verdict"] != "fail" else set())
     assert set(stored) == _keys(InspectionResult) - optional
     if stored["verdict"] == "fail":
         assert set(stored["disposition"]) == _keys(DispositionResult)
