@@ -8,7 +8,10 @@ hands them to :func:`service.reports.spc_report.build_spc`. Rendering is the cal
 
 from __future__ import annotations
 
+import contextlib
 import datetime as dt
+import gc
+from collections.abc import Iterator
 from typing import Any
 
 from sqlalchemy.orm import Session
@@ -32,16 +35,40 @@ def _names(session: Session, design_id: str) -> dict[str, Any]:
             "part_name": None if part is None else part.name}  # fmt: skip
 
 
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """Pause the cyclic garbage collector while the rows are fetched and grouped.
+
+    100 000 rows are about a million new objects (no cycles among them); the collector's
+    passes over them took about 40 % of the time of an SPC request (measured on the bench_spc
+    database). Reference counting still frees everything; the collector runs again afterwards
+    (unless it was off before).
+    """
+    was = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if was:
+            gc.enable()
+
+
 def _report(
     session: Session, scope: dict[str, Any], rows: list[ToleranceClassRow], where: repo.SpcFilter
 ) -> SpcReport:
     revisions = [r.revision for r in rows]
-    values = repo.spc_values(session=session, revisions=revisions, where=where)
-    finished = repo.spc_inspections(session=session, revisions=revisions, where=where)
     filters = {"created_after": where.created_after, "created_before": where.created_before,
                "station": where.station, "lot": where.lot}  # fmt: skip
-    return build_spc(scope=scope, filters=filters, revisions=[_info(r) for r in rows],
-                     values=values, inspections=finished)  # fmt: skip
+    with _gc_paused():
+        values = repo.spc_values(session=session, revisions=revisions, where=where)
+        finished = repo.spc_inspections(session=session, revisions=revisions, where=where)
+        return build_spc(
+            scope=scope,
+            filters=filters,
+            revisions=[_info(r) for r in rows],
+            values=values,
+            inspections=finished,
+        )
 
 
 def class_spc(*, session: Session, revision: str, where: repo.SpcFilter) -> SpcReport:

@@ -4,7 +4,8 @@ Each function returns a ``Drawing`` of the given size in points. Values are draw
 order given (sample order, the SPC convention for individuals charts); long series are
 thinned for drawing only — each of at most ``max_points / 2`` buckets keeps its minimum and
 maximum, and every flagged point is kept — so a chart of 100 000 values stays a few hundred
-path segments and still shows every extreme.
+path segments and still shows every extreme; past :data:`DOT_LIMIT` drawn values the line has
+no dot per value (flagged points keep theirs).
 """
 
 from __future__ import annotations
@@ -18,8 +19,10 @@ from reportlab.lib import colors
 
 from service.reports.pdf_kit import clean
 
-__all__ = ["HLine", "Trace", "bar_chart", "line_chart", "thin"]
+__all__ = ["DOT_LIMIT", "PALETTE", "HLine", "Trace", "bar_chart", "line_chart", "thin"]
 
+#: series longer than this (after thinning) are drawn as a line without a dot per value
+DOT_LIMIT = 250
 PALETTE = [
     "#1f77b4",
     "#ff7f0e",
@@ -93,7 +96,7 @@ def line_chart(
     hlines: Sequence[HLine] = (),
     x_labels: Sequence[tuple[float, str]] = (),
     y_unit: str = "mm",
-    max_points: int = 1200,
+    max_points: int = 800,
 ) -> Drawing:
     """A chart of ``traces`` (lines with dots) and ``hlines`` (limits), titled, with y ticks."""
     d = Drawing(width, height)
@@ -185,15 +188,16 @@ def line_chart(
         col = colors.HexColor(tr.colour)
         if len(idx) > 1:
             d.add(PolyLine(pts, strokeColor=col, strokeWidth=0.6))
-        r = 0.9 if len(idx) > 300 else 1.3
-        for i in idx:
+        dots = len(idx) <= DOT_LIMIT  # a dot per value on short series, else the line only
+        red = colors.HexColor("#d62728")
+        for i in idx if dots else sorted(tr.flagged):
             bad = i in tr.flagged
             d.add(
                 Circle(
                     px(tr.x[i]),
                     py(tr.y[i]),
-                    r * (1.5 if bad else 1),
-                    fillColor=colors.HexColor("#d62728") if bad else col,
+                    1.3 * (1.5 if bad else 1),
+                    fillColor=red if bad else col,
                     strokeColor=None,
                 )
             )

@@ -23,7 +23,10 @@ import math
 from collections import Counter
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from operator import itemgetter
 from typing import Any
+
+import numpy as np
 
 from core.spc import (
     DEFAULT_RULES,
@@ -200,53 +203,57 @@ def build_spc(
     is the series' order).
     """
     recs = list(inspections)
-    when = {r[0]: r[1] for r in recs}
     rank = {r[0]: k for k, r in enumerate(recs)}
     order = {r.revision: i for i, r in enumerate(revisions)}
-    # one pass, appending to each series' columns (100 000 rows: a few tens of ms)
-    groups: dict[
-        tuple[str, str, str], tuple[str, str, list[Any], list[Any], list[Any], list[Any], list[str]]
-    ] = {}
-    for ident, rev, name, kind, feature, method, value, lower, upper, decision in values:
-        g = groups.get((rev, name, method))
-        if g is None:
-            g = groups[(rev, name, method)] = (kind, feature, [], [], [], [], [])
-        g[2].append(ident)
-        g[3].append(value)
-        g[4].append(lower)
-        g[5].append(upper)
-        g[6].append(decision)
+    rows = list(values)
     series: list[Series] = []
-    for (rev, name, method), g in sorted(groups.items(), key=lambda kv: order.get(kv[0][0], 0)):
-        kind, feature, ids, xs, los, his, decs = g
-        # (a value of an inspection the second query did not see is left out: no time)
-        keep = sorted(
-            (k for k, x in enumerate(xs) if x is not None and math.isfinite(x) and ids[k] in rank),
-            key=lambda k: rank[ids[k]],
-        )
-        vals = [float(xs[k]) for k in keep]
-        lower, upper = _mode(los), _mode(his)
-        attribute = kind in ATTRIBUTE_KINDS
-        stats = None if attribute else series_stats(vals, lower=lower, upper=upper, rules=rules)
-        decisions = dict.fromkeys(("conform", "nonconform", "inconclusive"), 0)
-        decisions.update(Counter(decs))
-        series.append(
-            Series(
-                revision=rev,
-                name=name,
-                kind=kind,
-                feature=feature,
-                method=method,
-                lower=lower,
-                upper=upper,
-                times=[when[ids[k]] for k in keep],
-                values=vals,
-                inspections=[ids[k] for k in keep],
-                n_missing=len(xs) - len(keep),
-                decisions=decisions,
-                stats=stats,
+    if rows:
+        # columns at C speed, then one integer code per series and numpy masks: 100 000 rows
+        # cost a few tens of ms, not a Python loop over every row
+        cols = [list(map(itemgetter(k), rows)) for k in range(10)]
+        ident, rev_c, name_c, kind_c, feat_c, meth_c, val_c, lo_c, hi_c, dec_c = cols
+        keys = list(zip(rev_c, name_c, meth_c, strict=True))
+        code_of = {k: c for c, k in enumerate(dict.fromkeys(keys))}
+        codes = np.array([code_of[k] for k in keys], dtype=np.int64)
+        x = np.array(val_c, dtype=np.float64)  # (None -> nan)
+        pos = np.array([rank.get(i, -1) for i in ident], dtype=np.int64)
+        ids = np.array(ident, dtype=object)
+        decs, los, his = (np.array(col, dtype=object) for col in (dec_c, lo_c, hi_c))
+        by_code = np.argsort(codes, kind="stable")
+        bounds = np.searchsorted(codes[by_code], np.arange(len(code_of) + 1))
+        for (rev, name, method), c in sorted(
+            code_of.items(), key=lambda kv: order.get(kv[0][0], 0)
+        ):
+            members = by_code[bounds[c] : bounds[c + 1]]
+            first = int(members[0])
+            # (a value of an inspection the second query did not see is left out: no time)
+            ok = members[np.isfinite(x[members]) & (pos[members] >= 0)]
+            ok = ok[np.argsort(pos[ok], kind="stable")]
+            vals = x[ok].tolist()
+            lower, upper = _mode(los[members].tolist()), _mode(his[members].tolist())
+            kind = str(kind_c[first])
+            stats = None
+            if kind not in ATTRIBUTE_KINDS:
+                stats = series_stats(vals, lower=lower, upper=upper, rules=rules)
+            decisions = dict.fromkeys(("conform", "nonconform", "inconclusive"), 0)
+            decisions.update(Counter(decs[members].tolist()))
+            series.append(
+                Series(
+                    revision=rev,
+                    name=name,
+                    kind=kind,
+                    feature=str(feat_c[first]),
+                    method=method,
+                    lower=lower,
+                    upper=upper,
+                    times=[recs[p][1] for p in pos[ok].tolist()],
+                    values=vals,
+                    inspections=ids[ok].tolist(),
+                    n_missing=len(members) - len(ok),
+                    decisions=decisions,
+                    stats=stats,
+                )
             )
-        )
     verdicts = [(r[5] if r[4] == "completed" else None) for r in recs]
     total = yield_rows(("all", v) for v in verdicts)
     notes = []

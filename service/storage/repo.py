@@ -1031,7 +1031,7 @@ def spc_inspections(
         )
         .order_by(InspectionRow.created_at, InspectionRow.id)
     )
-    return [tuple(r) for r in session.execute(stmt)]  # type: ignore[misc]
+    return [tuple(r) for r in session.connection().execute(stmt)]  # type: ignore[misc]
 
 
 def spc_values(
