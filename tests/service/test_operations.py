@@ -70,7 +70,10 @@ def test_metrics_count_requests_and_queue_depth(
 def test_operator_page_needs_no_key_and_asks_for_one(svc: Svc) -> None:
     r = svc.client.get("/")
     assert r.status_code == 200 and r.headers["content-type"].startswith("text/html")
-    assert 'id="apikey"' in r.text and "/v1/inspections" in r.text and "X-API-Key" in r.text
+    assert 'id="apikey"' in r.text and '<label for="apikey">' in r.text
+    # the page's modules are served without a key too, and they send the key as X-API-Key
+    js = svc.client.get("/web/api.js")
+    assert js.status_code == 200 and "X-API-Key" in js.text
 
 
 def test_readyz_reports_a_job_pool_that_does_not_run(svc: Svc) -> None:
