@@ -3985,6 +3985,13 @@ components:
             format: date-time
           - type: 'null'
           title: Accepted At
+        completed_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Completed At
+          description: When the last item finished (the batch.completed event's time)
         links:
           $ref: '#/components/schemas/BatchLinks'
         items:
@@ -4003,6 +4010,7 @@ components:
       - counts
       - created_at
       - accepted_at
+      - completed_at
       - links
       - items
       title: BatchPublic
@@ -4048,6 +4056,13 @@ components:
             format: date-time
           - type: 'null'
           title: Accepted At
+        completed_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Completed At
+          description: When the last item finished (the batch.completed event's time)
         links:
           $ref: '#/components/schemas/BatchLinks'
       type: object
@@ -4061,6 +4076,7 @@ components:
       - counts
       - created_at
       - accepted_at
+      - completed_at
       - links
       title: BatchSummary
     BatchesPublic:

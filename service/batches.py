@@ -37,6 +37,7 @@ from sqlalchemy.orm import Session
 
 from core.scan.formats import format_for_path
 from service import stations
+from service.batch_events import complete_if_done
 from service.batch_input import (
     ArchiveLimits,
     BatchInputError,
@@ -344,6 +345,7 @@ def _settle(
             )
     with rt.db.transaction() as s:
         repo.mark_batch_accepted(session=s, batch_id=batch_id)
+        complete_if_done(session=s, batch_id=batch_id)  # its items may all be final already
 
 
 # --- reads (the caller's session) -------------------------------------------------------------
@@ -394,6 +396,7 @@ def _summary(row: BatchRow, states: Sequence[repo.BatchItemState]) -> dict[str, 
         "counts": BatchCounts(by_state=by_state, by_verdict=by_verdict),
         "created_at": row.created_at,
         "accepted_at": row.accepted_at,
+        "completed_at": row.completed_at,
         "links": _links(row),
     }
 

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from functools import lru_cache
 from typing import TYPE_CHECKING, Any
 
+from service.batch_events import batch_item_finished
 from service.jobs.queue import Claim, finish_job, report_progress
 from service.metrics import Metrics
 from service.problems import problem_for_exception
@@ -243,6 +244,7 @@ def run_inspection(
             insp.completed_at = now
             insp.updated_at = now
             inspection_finished(session=s, inspection=insp)  # its webhook deliveries
+            batch_item_finished(session=s, inspection_id=inspection_id)  # batch.completed
             if result_doc is not None:  # the rows SPC reads, in the transaction of the result
                 repo.add_characteristics(
                     session=s, inspection_id=inspection_id, rows=characteristic_records(result_doc)

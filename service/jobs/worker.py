@@ -29,6 +29,7 @@ import threading
 from concurrent.futures import ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 
+from service.batch_events import batch_item_finished
 from service.jobs import queue
 from service.jobs.lifeline import die_with_parent
 from service.jobs.tasks import LeaseLost, Outcome, record, run_in_child, run_inspection
@@ -284,5 +285,6 @@ class WorkerPool:
                     insp.state, insp.problem = "rejected", err.to_dict(f"/v1/inspections/{insp.id}")
                     insp.completed_at = insp.updated_at = now
                     inspection_finished(session=s, inspection=insp)  # webhook deliveries
+                    batch_item_finished(session=s, inspection_id=insp.id)  # batch.completed
             if self.metrics is not None:
                 self.metrics.inspections.labels(verdict="rejected").inc()

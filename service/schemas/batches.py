@@ -69,6 +69,9 @@ class BatchSummary(BaseModel):
     counts: BatchCounts
     created_at: dt.datetime
     accepted_at: dt.datetime | None
+    completed_at: dt.datetime | None = Field(
+        description="When the last item finished (the batch.completed event's time)"
+    )
     links: BatchLinks
 
 

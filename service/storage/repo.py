@@ -50,6 +50,7 @@ __all__ = [
     "authenticate",
     "batch_item_states",
     "batch_items",
+    "batch_of_inspection",
     "characteristics_for",
     "claim_webhook_delivery",
     "class_revisions_of_design",
@@ -92,6 +93,7 @@ __all__ = [
     "list_stations",
     "list_webhook_deliveries",
     "list_webhooks",
+    "lock_batch",
     "mark_batch_accepted",
     "new_id",
     "record_webhook_attempt",
@@ -1140,3 +1142,17 @@ def station_of_key(*, session: Session, key_id: str) -> StationRow | None:
     if key is None or key.station_id is None:
         return None
     return session.get(StationRow, key.station_id)
+
+
+def lock_batch(*, session: Session, batch_id: str) -> BatchRow | None:
+    """The batch row, locked for this transaction (``FOR UPDATE`` on PostgreSQL; an SQLite
+    write transaction holds the database): whoever finishes a batch's last item serialises
+    on it."""
+    return session.scalar(select(BatchRow).where(BatchRow.id == batch_id).with_for_update())
+
+
+def batch_of_inspection(*, session: Session, inspection_id: str) -> str | None:
+    """The batch an inspection is an item of, or None."""
+    return session.scalar(
+        select(BatchItemRow.batch_id).where(BatchItemRow.inspection_id == inspection_id)
+    )

@@ -451,3 +451,40 @@ def test_a_station_bound_key_cannot_send_rows_of_another_station(
     for it in body["items"]:
         insp = svc.client.get(it["links"]["inspection"], headers=svc.h()).json()
         assert insp["station"] == "QC-1"
+
+
+def test_batch_completed_is_pushed_once_when_the_last_item_finishes(
+    settings_factory: Any, seed_tclass: ToleranceClass, scans: dict[str, bytes]
+) -> None:
+    """The MES subscribed to batch.completed gets one signed event with the counts and the
+    report links once every item is final (a refused item counts as final)."""
+    from service.batch_events import complete_if_done
+    from tests.service.test_webhooks import FAST, register
+    from tests.service.webhook_receiver import Receiver, verified
+
+    with Receiver() as receiver:
+        for svc in start(settings_factory(**FAST)):
+            rev = install_class(svc.runtime, seed_tclass)
+            hook = register(svc, receiver.url, events=["batch.completed"])
+            two = "file,side,serial\na.ply,right,SN-1\nd.ply,right,SN-3\n"
+            files = [
+                ("scan", ("a.ply", scans["good-r"])),
+                ("scan", ("d.ply", b"ply\n")),
+                ("manifest", ("m.csv", two.encode())),
+            ]
+            r = post(svc, rev, files)
+            assert r.status_code == 202, r.text
+            body = wait(svc, r.headers["Location"])
+            (req,) = receiver.wait_for(1)
+            event = verified(hook["secret"], req)
+            assert event["type"] == "batch.completed"
+            data = event["data"]
+            assert data["batch_id"] == body["id"] and data["n_items"] == 2
+            assert data["refused"] == 1 and sum(data["by_verdict"].values()) == 1
+            assert data["links"]["report_pdf"] == f"/v1/batches/{body['id']}/report.pdf"
+            got = svc.client.get(r.headers["Location"], headers=svc.h()).json()
+            assert got["completed_at"] is not None
+            with svc.runtime.db.transaction() as s:  # a second check enqueues nothing
+                assert complete_if_done(session=s, batch_id=body["id"]) is False
+            time.sleep(0.5)
+            assert len(receiver.requests) == 1
