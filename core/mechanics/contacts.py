@@ -489,8 +489,31 @@ def _identify(
         names = sorted(ends[groups[g][0]][0] for g in winners)
         reason = f"endpoints {', '.join(names)} of jaw {side} touch first within tau_id = {tol.tau_id:g} mm"
         return Identification(side, None, None, reason, gaps, f_star, ru)
-    name, point = ends[groups[winners.pop()][0]]
+    name, point = ends[_group_winner(groups[winners.pop()], gaps, k)]
     return Identification(side, point, name, None, gaps, f_star, ru)
+
+
+def _group_winner(
+    group: list[int], gaps: tuple[tuple[str, Vec2, float | None], ...], k: float
+) -> int:
+    """The endpoint of a touched group that is met first: the largest approach gap k g_w
+    (issue 10 item 1; k = +1 on jaw R, -1 on jaw L), the first member on an exact tie.
+
+    A group merges endpoints within tol_on_edge (§2.5, e.g. a2 = a3), so a tip moving toward A
+    along A's segment joins A's group once it is within tol_on_edge of it. The group's first
+    member was returned before, i.e. the moving tip when it precedes A: the tip then displaced A,
+    A was not excluded from the trajectory test against its own contact edge, and J(lambda)
+    collided 0.05 mm before lambda_max. A keeps the largest gap on its own segment: the part's
+    X_R (X_L) is concave (convex) in z and x is affine along the segment, so k g is concave
+    along it and, the first touch of J_max being at A (not on the segment's interior), it is
+    largest at A; the tip lies strictly inside, k g_tip < k g_A (docs/errata.md, issue 10).
+    """
+    best, best_g = group[0], -math.inf
+    for e in group:
+        g = gaps[e][2]
+        if g is not None and k * g > best_g:
+            best, best_g = e, k * g
+    return best
 
 
 @dataclass(frozen=True, slots=True, eq=False)

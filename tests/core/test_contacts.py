@@ -155,3 +155,47 @@ def test_resolve_contacts_equals_identify_contact_per_jaw(seed_doc: dict[str, An
                 b.runner_up,
             )
             assert [(n, g) for n, _, g in a.gaps] == [(n, g) for n, _, g in b.gaps]
+
+
+# --- issue 10 item 1: a moving tip within tol_on_edge of A never displaces A -----------------
+
+#: The seed with R2 shortened to its last 10 mm (issue 10 item 1): LENGTH(R2) binds with one
+#: tip (R2.p) moving toward A = R2.q.
+SHORT_R2 = [[14.503211, 90.462045], [5.905, 95.568]]
+
+
+def _short_r2(seed_doc: dict[str, Any]) -> Design:
+    doc = copy.deepcopy(seed_doc)
+    doc["jaws"]["right"]["segments"][1] = SHORT_R2
+    return parse_design(doc)
+
+
+def test_tip_within_tol_on_edge_of_a_does_not_displace_a(seed_doc: dict[str, Any]) -> None:
+    from core.mechanics.tolerance_class import jaw_at_lambda, tolerance_class
+
+    tc = tolerance_class(_short_r2(seed_doc))
+    assert tc.binding == "LENGTH(R2)"
+    a = tc.toppling_vertex
+    assert a is not None and math.hypot(a[0] - 5.905, a[1] - 95.568) < 1e-3
+    # 9.952 ... 9.996 collided before the fix: the tip R2.p (first member of A's group) was used
+    for lam in (9.951, 9.96, 9.97, 9.98, 9.99, 9.996, 9.9999):
+        d = jaw_at_lambda(tc, lam, declare_contacts=False)
+        idf = identify_contact(validate_design(d), "right")
+        assert idf.name == "R2.q", (lam, idf.name)
+        res = check_admissible(d)
+        assert res.admissible, (lam, res.failures)
+        used = res.contacts_used[0]
+        assert used is not None and math.hypot(*(used - a)) == 0.0
+
+
+def test_reference_identification_agrees_on_the_short_r2_design(seed_doc: dict[str, Any]) -> None:
+    from core.mechanics.tolerance_class import tolerance_class
+    from tests.reference import reference_check
+
+    design = _short_r2(seed_doc)
+    ref = reference_check(design, dtheta_deg=0.25, recheck_jmin=False)
+    fast = tolerance_class(design)
+    assert ref["admissible"] and fast.lambda_max is not None
+    # the reference grouped endpoints as the fast code did and found 9.950000 before the fix
+    assert ref["lambda"]["binding"] == "LENGTH(R2)"
+    assert abs(ref["lambda_max"] - fast.lambda_max) <= 2e-6

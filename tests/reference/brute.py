@@ -414,16 +414,32 @@ def _identify(inp: _In, J: Any, segs: list[_Seg], side: str, tol: Tolerances) ->
         out["reason"] = "jaw not met in [0, z_top]"
         return out
     ostar = min(c[0] for c in cands)
+    # every endpoint as a member of its group (the group of its first representative within
+    # tol_on_edge): a touch within tau_id of any member touches the group (issue 10 item 1)
+    members: list[list[np.ndarray]] = [[] for _ in groups]
+    for s in segs:
+        for e in (s.p, s.q):
+            g_i = next(
+                i for i, g in enumerate(groups) if float(np.hypot(*(g - e))) <= tol.tol_on_edge
+            )
+            members[g_i].append(e)
     touched: set[int] = set()
     bad: list[list[float]] = []
+    first: dict[int, tuple[float, np.ndarray]] = {}  # group -> its earliest touch (travel, point)
     for o, pt in cands:
         if o - ostar > tol.tau_id:
             continue
-        hit = [gi for gi, g in enumerate(groups) if float(np.hypot(*(g - pt))) <= tol.tau_id]
+        hit = [
+            gi
+            for gi, mem in enumerate(members)
+            if any(float(np.hypot(*(e - pt))) <= tol.tau_id for e in mem)
+        ]
         if not hit:
             bad.append(pt.tolist())
         else:
             touched.add(hit[0])
+            if hit[0] not in first or o < first[hit[0]][0]:
+                first[hit[0]] = (o, pt)
     if bad:
         out["reason"] = f"first touch not at an endpoint (at {bad[0]})"
         return out
@@ -431,7 +447,10 @@ def _identify(inp: _In, J: Any, segs: list[_Seg], side: str, tol: Tolerances) ->
         out["reason"] = "two endpoints tie within tau_id"
         return out
     gi = touched.pop()
-    w = groups[gi]
+    # the identified endpoint is the member the part actually meets first: the one nearest the
+    # group's earliest ray-cast touch (a moving tip within tol_on_edge of A never displaces A)
+    t_pt = first[gi][1]
+    w = min(members[gi], key=lambda e: float(np.hypot(*(e - t_pt))))
     others = [o for o, pt in cands if float(np.hypot(*(w - pt))) > tol.tau_id]
     out["point"] = w.tolist()
     out["lead_mm"] = float(min(others) - ostar) if others else None
