@@ -177,9 +177,17 @@ def make_class(
     from core.mechanics.design import parse_design
     from core.mechanics.tolerance_class import tolerance_class
 
-    return tolerance_class(
+    tc = tolerance_class(
         parse_design(doc), t_vertex=t_vertex, t_profile=t_profile, scanner_sigma=scanner_sigma
     )
+    if tc.self_check_ok is False:  # never store a class that promises more than it admits
+        raise ProblemError(
+            422,
+            "class-self-check",
+            "Tolerance class failed its self-check",
+            str(tc.self_check_reason),
+        )
+    return tc
 
 
 def save_class(

@@ -35,11 +35,13 @@ import json
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from enum import StrEnum
 from typing import Any
 
 import numpy as np
 
 from core.errors import ClassFileError, DesignError, GeometryError
+from core.mechanics._recheck import RecheckOutcome, recheck_class
 from core.mechanics.admissibility import AdmissibilityResult, check_admissible
 from core.mechanics.closure import FormClosureResult, form_closure
 from core.mechanics.design import Design, JawSpec, Plate, PlateSpec, design_to_dict, parse_design
@@ -51,6 +53,7 @@ from core.typed import Side, Vec2, readonly
 __all__ = [
     "CLASS_FORMAT",
     "LABEL_KEYS",
+    "BindingKind",
     "ClassSegment",
     "ToleranceClass",
     "canonical_json",
@@ -60,6 +63,27 @@ __all__ = [
 ]
 
 CLASS_FORMAT = "jawqc.tolerance-class/1"
+
+
+class BindingKind(StrEnum):
+    """What bounds lambda_max (MECHANICS.md §10 as amended by issue 10, docs/errata.md 10.2).
+
+    ``binding`` is ``"LENGTH(<segment>)"``, ``"FORM_CLOSURE"`` or ``"RECHECK"`` (the dense
+    re-check of the class's promise found a failing J(lambda) below min(lambda_FC, lambda_len)).
+    """
+
+    LENGTH = "LENGTH"
+    FORM_CLOSURE = "FORM_CLOSURE"
+    RECHECK = "RECHECK"
+
+    @classmethod
+    def of(cls, binding: str) -> BindingKind:
+        """The kind of a binding string (``"LENGTH(R1)"`` -> LENGTH); ValueError otherwise."""
+        if binding.startswith("LENGTH(") and binding.endswith(")") and len(binding) > 8:
+            return cls.LENGTH
+        return cls(binding)
+
+
 _ROLE_OF_SIDE = {"right": "toppling", "left": "pushing"}
 
 
@@ -307,6 +331,10 @@ class ToleranceClass:
         sha256 hex of the canonical JSON of the class content.
     part_name, design_name : str | None
         Labels for reports (``jawqc tolerance --part-name --design-name``); not hashed.
+    recheck : RecheckOutcome | None
+        The invariant re-check of this computation (``core.mechanics._recheck``); None for a
+        class read from a file (the file keeps ``j_min_check["recheck"]`` when it lowered
+        lambda_max). Not hashed.
     """
 
     design: Design
@@ -328,11 +356,50 @@ class ToleranceClass:
     revision: str = field(default="")
     part_name: str | None = None
     design_name: str | None = None
+    recheck: RecheckOutcome | None = None
 
     @property
     def admissible(self) -> bool:
         """J_max is admissible (the class is not empty)."""
         return bool(self.check.admissible)
+
+    @property
+    def binding_kind(self) -> BindingKind | None:
+        """``binding`` as a BindingKind (None for an empty class)."""
+        return None if self.binding is None else BindingKind.of(self.binding)
+
+    @property
+    def self_check_ok(self) -> bool | None:
+        """The §10 self-check (amended, issue 10 item 2): J_min is admissible with the class's
+        A, A' and the invariant re-check passed at lambda_max. None for an empty class."""
+        rc = self.j_min_check
+        if rc is None:
+            return None
+        ok = bool(rc.get("admissible")) and bool(rc.get("same_contacts"))
+        if self.recheck is not None:
+            return ok and self.recheck.ok
+        node = rc.get("recheck")
+        return ok and (node is None or bool(node.get("ok")))
+
+    @property
+    def self_check_reason(self) -> str | None:
+        """One line naming the failed self-check, None when it passed (or the class is empty)."""
+        if self.self_check_ok is not False:
+            return None
+        rc = self.j_min_check or {}
+        node = rc.get("recheck") or {}
+        if node and not node.get("ok"):
+            fail = node.get("first_failure") or {}
+            codes = ", ".join(fail.get("failures") or ["CONTACT_MISMATCH"])
+            return (
+                f"self-check failed: J(lambda) is still not admissible with the class's A, A' "
+                f"below lambda_max = {self.lambda_max} mm (first failure: {codes} at "
+                f"lambda = {fail.get('lambda')} mm)"
+            )
+        return (
+            f"self-check failed: J_min is not admissible with the class's A, A' (failures "
+            f"{rc.get('failures')}, same contacts {rc.get('same_contacts')})"
+        )
 
     def content(self) -> dict[str, Any]:
         """The class content (everything the revision hashes)."""
@@ -577,10 +644,19 @@ def tolerance_class(
     lambda_max = binding = diag = diag_binding = None
     j_min: Design | None = None
     j_min_check: dict[str, Any] | None = None
+    outcome: RecheckOutcome | None = None
     if check.admissible and bound is not None:
         lambda_max, binding = bound.value, bound.binding
         assert lambda_max is not None
-        j_min = _design_at(design, segments, plates, max(lambda_max - tol.tau_lambda, 0.0), None)
+        unchecked = lambda_max
+
+        def standalone(lam: float) -> Design:
+            return _design_at(design, segments, plates, lam, None)
+
+        outcome = recheck_class(standalone, segments, contacts, lambda_max, tol)  # type: ignore[arg-type]
+        if outcome.lowered:
+            lambda_max, binding = outcome.lambda_max, BindingKind.RECHECK.value
+        j_min = standalone(max(lambda_max - tol.tau_lambda, 0.0))
         rc = check_admissible(j_min, tol)
         used = tuple(rc.contacts_used)
         same = all(_same_point(u, c, tol.tol_on_edge) for u, c in zip(used, contacts, strict=True))
@@ -591,6 +667,8 @@ def tolerance_class(
             "toppling": None if used[0] is None else [float(x) for x in used[0]],
             "pushing": None if used[1] is None else [float(x) for x in used[1]],
         }
+        if outcome.lowered:  # only then: unaffected classes keep their content and revision
+            j_min_check["recheck"] = outcome.to_dict(unchecked)
     elif bound is not None:
         diag, diag_binding = bound.value, bound.binding
     out = ToleranceClass(
@@ -610,6 +688,7 @@ def tolerance_class(
         scanner_sigma=float(scanner_sigma),
         tau_lambda=float(tol.tau_lambda),
         check=check,
+        recheck=outcome,
     )
     return _with_revision(out)
 

@@ -3,7 +3,9 @@
 
 Problem (2) (MECHANICS.md §10): the tolerance class [J_min, J_max] of a design. Exit 0 on a
 completed computation (also when J_max is not admissible: lambda_max is then null), 2 with one
-line ``jawqc: error: ...`` on a malformed design or unreadable file, 1 on other failures.
+line ``jawqc: error: ...`` on a malformed design or unreadable file, 1 on other failures and
+when the class's self-check fails (J_min or a rechecked J(lambda) not admissible with the
+class's A, A', issue 10 item 2): the class is then printed but no class file is written.
 ``-o`` writes the class file atomically (temporary file in the same directory + rename).
 """
 
@@ -81,6 +83,9 @@ def run(args: argparse.Namespace) -> int:
         if name is not None and not name.strip():
             return cli_error(f"{flag} must not be empty")
     tclass = tclass.labelled(part_name=args.part_name, design_name=args.design_name)
+    if tclass.self_check_ok is False:  # the class would promise more than Problem (1) admits
+        sys.stdout.write(class_json(tclass) if args.format == "json" else class_text(tclass))
+        return cli_error(f"{tclass.self_check_reason}; no class file written", 1)
     if args.output:
         out = Path(args.output)
         if not out.parent.is_dir():

@@ -134,3 +134,28 @@ def test_part_and_design_names_go_into_the_class_file(
     assert a.part_name is None and a.revision == b.revision  # labels are not in the revision
     assert main(["tolerance", str(SEED), "--part-name", " "]) == 2
     assert "--part-name must not be empty" in capsys.readouterr().err
+
+
+def test_failed_self_check_exits_1_and_writes_no_class_file(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 10 item 2: the self-check is enforced. The item-1 defect is injected back (the
+    group's first member identifies the contact) and the re-check is given no refinement round,
+    so J(lambda) below lambda_max still fails: exit 1, one line, no class file."""
+    import core.mechanics._recheck as recheck_mod
+    import core.mechanics.contacts as contacts_mod
+
+    doc = json.loads(SEED.read_text())
+    doc["jaws"]["right"]["segments"][1] = [[14.503211, 90.462045], [5.905, 95.568]]
+    design = tmp_path / "short-r2.json"
+    design.write_text(json.dumps(doc))
+    out = tmp_path / "class.json"
+    assert main(["tolerance", str(design), "-o", str(out)]) == 0  # fixed code: passes
+    out.unlink()
+    monkeypatch.setattr(contacts_mod, "_group_winner", lambda group, gaps, k: group[0])
+    monkeypatch.setattr(recheck_mod, "_ROUNDS", 0)
+    capsys.readouterr()
+    assert main(["tolerance", str(design), "-o", str(out)]) == 1
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("jawqc: error: self-check failed")
+    assert not out.exists()
