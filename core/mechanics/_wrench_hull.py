@@ -16,8 +16,6 @@ import math
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import linprog
-from scipy.spatial import ConvexHull, QhullError
 
 from core.errors import GeometryError
 from core.tolerances import Tolerances
@@ -62,6 +60,8 @@ def lp_t_highs(m: Array) -> float:
     a_ub = np.hstack([-np.eye(k), np.ones((k, 1))])
     b_ub = np.zeros(k)
     bounds = [(0.0, None)] * (k + 1)  # t >= 0 (the reported value is max(t*, 0)), w >= t
+    from scipy.optimize import linprog  # imported where used: scipy.optimize costs ~1 s cold
+
     res = linprog(c, A_ub=a_ub, b_ub=b_ub, A_eq=a_eq, b_eq=b_eq, bounds=bounds, method="highs")
     if res.status == 2:  # infeasible: 0 is not in conv(columns)
         return 0.0
@@ -417,6 +417,8 @@ def closure_deep(terms: WrenchTerms, scale: float) -> tuple[float, float] | None
 
 def ferrari_canny_qhull(columns: Array, tol: Tolerances) -> float:
     """Reference Ferrari-Canny epsilon: Qhull facets, flat hulls in their affine span."""
+    from scipy.spatial import ConvexHull, QhullError  # imported where used (cold start)
+
     pts = np.asarray(columns, dtype=np.float64).T
     centre = pts.mean(axis=0)
     centred = pts - centre

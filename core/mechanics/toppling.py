@@ -33,7 +33,6 @@ from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.optimize import brentq
 
 from core.errors import GeometryError
 from core.mechanics._conditions import (
@@ -441,6 +440,8 @@ def _root(f: Any, a: float, b: float, xtol: float) -> float:
     A bracket without a sign change of g (the fail state flipped at a pole or at the strict/
     non-strict boundary g = 0 of a flat g) returns its midpoint: it is already below 8 xtol.
     """
+    from scipy.optimize import brentq  # imported where used: scipy.optimize costs ~1 s cold
+
     try:
         return float(brentq(f, a, b, xtol=xtol, rtol=4 * np.finfo(float).eps))
     except ValueError:

@@ -39,6 +39,7 @@ from typing import NamedTuple
 import numpy as np
 
 from core.errors import ScanFormatError, ScanValueError
+from core.scan._open3d import open3d_core
 from core.tolerances import Tolerances
 from core.typed import Array
 
@@ -210,7 +211,7 @@ def _shown(line: str, limit: int = 60) -> str:
 
 def _o3d_points(src: ScanSource, fmt: str) -> RawScan:
     """Points (and stored normals) by Open3D's point-cloud reader, the format given explicitly."""
-    import open3d as o3d
+    o3d = open3d_core()
 
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
         pc = o3d.io.read_point_cloud(
@@ -255,7 +256,7 @@ def _o3d_mesh(src: ScanSource, ext: str, tol: Tolerances) -> RawScan:
     The number of points is the surface area times ``tol.mesh_sample_density``, clipped to
     ``[tol.mesh_min_points, tol.mesh_max_points]``; the same file gives the same points.
     """
-    import open3d as o3d
+    o3d = open3d_core()
 
     with (
         _with_suffix(src.path, ext) as named,

@@ -2,9 +2,9 @@
 
 Only the *voxel* cloud is cleaned and gets normals: on 1 M points statistical outlier
 removal and normal estimation would cost seconds, and the full-density points enter only
-the band-limited least-squares refits of :mod:`core.scan.fitting`. Open3D is imported inside the
-functions. Its RANSAC is seeded (``o3d.utility.random.seed``) and only *finds* faces; the
-decision is a deterministic refit.
+the band-limited least-squares refits of :mod:`core.scan.fitting`. Open3D (its compiled core,
+:mod:`core.scan._open3d`) is loaded inside the functions. Its RANSAC is seeded
+(``o3d.utility.random.seed``) and only *finds* faces; the decision is a deterministic refit.
 """
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from core.errors import InsufficientPointsError
+from core.scan._open3d import open3d_core
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points3D
 
@@ -37,7 +38,7 @@ def voxel_cloud(points: Points3D, tol: Tolerances = DEFAULT_TOL) -> VoxelCloud:
     (``outlier_nb``, ``outlier_std``) and normals from neighbours within ``normal_radius``.
     Deterministic (no randomness).
     """
-    import open3d as o3d
+    o3d = open3d_core()
 
     pts = np.asarray(points, dtype=np.float64)
     step = max(1, int(np.ceil(len(pts) / tol.coarse_points)))
@@ -69,7 +70,7 @@ def ransac_plane(
     Returns (plane [a, b, c, d] with unit normal, inlier indices) or None when fewer than
     three points are given.
     """
-    import open3d as o3d
+    o3d = open3d_core()
 
     p = np.array(points, dtype=np.float64, order="C")
     if len(p) < 3:

@@ -32,6 +32,7 @@ from core.errors import (
     ScanUnitsError,
     ScanValueError,
 )
+from core.scan._open3d import open3d_core
 from core.scan._readers import (
     HEAD_BYTES,
     ScanCounter,
@@ -366,7 +367,7 @@ def write_scan(
 ) -> Path:
     """Write points in the point format the extension names (``ascii`` where the format has both
     encodings, :attr:`ScanFormat.writes`)."""
-    import open3d as o3d
+    o3d = open3d_core()
 
     p = Path(path)
     f = _format_of_name(p)
@@ -384,7 +385,7 @@ def write_scan(
 
 def write_mesh(vertices: Points3D, triangles: Any, path: str | Path) -> Path:
     """Write a triangle mesh in the mesh format the extension names (STL, OBJ or PLY)."""
-    import open3d as o3d
+    o3d = open3d_core()
 
     p = Path(path)
     m = o3d.geometry.TriangleMesh(
