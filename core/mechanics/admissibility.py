@@ -61,6 +61,7 @@ from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Side, Vec2
 
 __all__ = [
+    "STAGES",
     "AdmissibilityResult",
     "LengthResult",
     "check_admissible",
@@ -101,6 +102,7 @@ class AdmissibilityResult:
     eps_final: EpsFinalResult | None
     length: LengthResult | None
     notes: tuple[str, ...] = ()
+    evaluation_errors: tuple[dict[str, str], ...] = ()
 
     @property
     def plates(self) -> dict[Side, Plate | None]:
@@ -128,6 +130,8 @@ class AdmissibilityResult:
             "length": None if self.length is None else self.length.to_dict(),
             "notes": list(self.notes),
         }
+        if self.evaluation_errors:  # only then: the tree of a clean evaluation is unchanged
+            tree["evaluation_errors"] = [dict(e) for e in self.evaluation_errors]
         if self.contacts is not None:
             roles = self.contacts.roles
             for seg in tree["validation"]["segments"]:
@@ -236,20 +240,42 @@ def _length(vd: ValidatedDesign, cr: ContactResult) -> LengthResult:
     return LengthResult(ok, out)
 
 
+#: The stages of ``check_admissible`` guarded by issue 10 item 3 (an exception in any of them is
+#: the failure code EVAL_ERROR with the stage named in ``evaluation_errors``, never a pass).
+STAGES = (
+    "contacts",
+    "kinematics",
+    "toppling",
+    "pushing",
+    "initiation",
+    "trajectory",
+    "form_closure",
+    "length",
+)
+
+
 def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> AdmissibilityResult:
     """Problem (1) on a parsed design (MECHANICS.md §0-§11).
 
     Validation codes are results, not errors: a design that fails §1 comes back with
     ``admissible=False`` and its codes in ``failures`` (sorted).
 
+    Errors never become admissible (issue 10 item 3): an exception raised inside any stage after
+    validation (``STAGES``) makes the design not admissible with the code ``EVAL_ERROR``; the
+    stage, exception type and message are in ``evaluation_errors`` of the result and the tree.
+    Stages that need the failed one's output are not evaluated (None). One exception is kept as
+    before: a trajectory GeometryError/GEOSException on a design that already fails INPUT_PLATE
+    (modules crossing the plate front make invalid polygons) is a note.
+
     Raises
     ------
-    GeometryError
-        Only for geometry a sub-computation cannot handle after validation passed.
+    Exception
+        Only what ``validate_design`` raises (there is no tree without a validated design).
     """
     vd = validate_design(design, tol)
     codes = {i.code for i in vd.issues}
     notes: list[str] = []
+    errors: list[dict[str, str]] = []
 
     def done(**kw: Any) -> AdmissibilityResult:
         base: dict[str, Any] = {
@@ -272,12 +298,23 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
             contacts_used=used,
             validation=vd,
             notes=tuple(notes),
+            evaluation_errors=tuple(errors),
             **base,
         )
 
+    def failed(stage: str, exc: Exception) -> None:
+        errors.append(
+            {"stage": stage, "error": type(exc).__name__, "message": " ".join(str(exc).split())}
+        )
+        codes.add("EVAL_ERROR")
+
     if vd.stopped:
         return done()
-    cr = resolve_contacts(vd, tol)
+    try:
+        cr = resolve_contacts(vd, tol)
+    except Exception as exc:  # issue 10 item 3: any failure is a verdict, never a pass
+        failed("contacts", exc)
+        return done()
     codes |= {i.code for i in cr.issues}
     if cr.stopped:
         return done(contacts=cr)
@@ -285,63 +322,75 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
     assert geom is not None
     a, a2 = cr.used["right"], cr.used["left"]
     assert a is not None and a2 is not None
-    kin = contact_kinematics(geom, a, a2)
+    try:
+        kin = contact_kinematics(geom, a, a2)
+    except Exception as exc:
+        failed("kinematics", exc)
+        return done(contacts=cr)
     part = design.part
     inp = ToppleInputs(
         geom, float(a[1]), float(a2[1]), part.mu_gripper, part.mu_surface, part.vertex_clearance
     )
-    top = toppling_check(kin, inp, tol)
-    codes |= set(top.codes)
+    top: ToppleResult | None = None
+    try:
+        top = toppling_check(kin, inp, tol)
+    except Exception as exc:
+        failed("toppling", exc)
+    else:
+        codes |= set(top.codes)
     r0 = kin.regimes[0]
-    push = init = None
+    push: PushingResult | None = None
+    init: InitiationResult | None = None
     if r0.lost:
         notes.append("pushing and initiation not evaluated: no contact at theta = 0 (CONTACT_LOST)")
     else:
-        push = pushing_check(geom, r0.k, float(a2[1]), part.mu_gripper, part.mu_surface, tol)
-        init = initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1]))
-        codes |= set(push.codes)
-        if not init.ok:
-            codes.add("INIT_AMBIGUOUS")
+        try:
+            push = pushing_check(geom, r0.k, float(a2[1]), part.mu_gripper, part.mu_surface, tol)
+        except Exception as exc:
+            failed("pushing", exc)
+        else:
+            codes |= set(push.codes)
+        try:
+            init = initiation_check(geom, r0.i, r0.k, float(a[1]), float(a2[1]))
+        except Exception as exc:
+            failed("initiation", exc)
+        else:
+            if not init.ok:
+                codes.add("INIT_AMBIGUOUS")
     traj = None
     if any(r.lost for r in kin.regimes):
         notes.append("trajectory not evaluated: t_X(theta) is undefined where a contact is lost")
     else:
-        jaws = []
         try:
-            for side in SIDES:
-                plate = vd.plates[side]
-                assert plate is not None
-                jaws.append(
-                    JawMotion(
-                        side,
-                        cr.jaw_pieces.get(side)
-                        or build_jaw_pieces(_segment_arrays(vd, side), plate, side),
-                        kin.translation(side),
-                        [math.degrees(t) for t in kin.switch_angles_for(side)],
-                        [s.label for s in vd.segments[side]] + ["plate"],
-                    )
-                )
-            right, left = trajectory_clearances(geom.vertices, jaws, part.theta_f_deg, tol=tol)
+            traj = _trajectory(vd, cr, kin, tol)
         except (GeometryError, GEOSException) as e:
-            # only reachable with INPUT_PLATE (modules crossing the plate front make invalid
-            # polygons); the verdict is already negative
-            notes.append(f"trajectory not evaluated: {' '.join(str(e).split())}")
+            if "INPUT_PLATE" not in codes:
+                failed("trajectory", e)
+            else:  # modules crossing the plate front make invalid polygons; already negative
+                notes.append(f"trajectory not evaluated: {' '.join(str(e).split())}")
+        except Exception as exc:
+            failed("trajectory", exc)
         else:
-            traj = combine_trajectories(right, left)
             if not traj.ok:
                 codes.add("TRAJ_COLLISION")
+    fc: FormClosureResult | None = None
+    ef: EpsFinalResult | None = None
     try:
         fc, ef = _final(vd, tol)
-    except GeometryError as e:  # pragma: no cover - degenerate after validation
-        notes.append(f"form closure not evaluated: {e}")
-        fc = ef = None  # type: ignore[assignment]
+    except Exception as exc:
+        failed("form_closure", exc)
     if fc is not None and not fc.ok:
         codes.add("FORM_CLOSURE")
     if ef is not None and not ef.ok:
         codes.add("EPS_FINAL")
-    length = _length(vd, cr)
-    if not length.ok:
-        codes.add("LENGTH")
+    length: LengthResult | None = None
+    try:
+        length = _length(vd, cr)
+    except Exception as exc:
+        failed("length", exc)
+    else:
+        if not length.ok:
+            codes.add("LENGTH")
     return done(
         contacts=cr,
         kinematics=kin,
@@ -353,6 +402,29 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
         eps_final=ef,
         length=length,
     )
+
+
+def _trajectory(
+    vd: ValidatedDesign, cr: ContactResult, kin: ContactKinematics, tol: Tolerances
+) -> TrajectoryResult:
+    """§8 for both jaws (the trajectory stage of ``check_admissible``)."""
+    geom = vd.geometry
+    assert geom is not None
+    jaws = []
+    for side in SIDES:
+        plate = vd.plates[side]
+        assert plate is not None
+        jaws.append(
+            JawMotion(
+                side,
+                cr.jaw_pieces.get(side) or build_jaw_pieces(_segment_arrays(vd, side), plate, side),
+                kin.translation(side),
+                [math.degrees(t) for t in kin.switch_angles_for(side)],
+                [s.label for s in vd.segments[side]] + ["plate"],
+            )
+        )
+    right, left = trajectory_clearances(geom.vertices, jaws, vd.design.part.theta_f_deg, tol=tol)
+    return combine_trajectories(right, left)
 
 
 # --------------------------------------------------------------------------- picture data

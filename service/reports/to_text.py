@@ -47,6 +47,8 @@ HINTS: dict[str, str] = {
     "FORM_CLOSURE": "the final grasp is not in form closure: add or lengthen segments on more edges",
     "EPS_FINAL": "an endpoint is closer than vertex_clearance to the end of its edge: shorten the segment",
     "LENGTH": "a segment is shorter than min_contact_length: lengthen it",
+    "EVAL_ERROR": "a stage of the evaluation failed (see evaluation errors): the design is not "
+    "admissible until it evaluates; report it with the design file",
 }
 
 
@@ -68,6 +70,8 @@ def check_text(result: dict[str, Any]) -> str:
         out.append(f"  [{e['code']}] {e['message']}")
     if val.get("stopped"):
         out.append("  (evaluation stopped at validation, MECHANICS.md §1)")
+    for e in result.get("evaluation_errors") or []:
+        out.append(f"  [EVAL_ERROR] stage {e['stage']}: {e['error']}: {e['message']}")
     c = result.get("contacts")
     if c:
         for role in ("toppling", "pushing"):
