@@ -19,6 +19,7 @@ COMMANDS: dict[str, str] = {
     "serve": "run the HTTP service (embedded defaults: SQLite under ./var, in-process jobs)",
     "check": "Problem (1): is a jaw design admissible? (design JSON -> diagnostics)",
     "tolerance": "Problem (2): compute the tolerance class [J_min, J_max] of a design",
+    "design": "synthesize the maximal admissible jaw design J_max from a part (no jaws given)",
     "inspect": "judge a 3D scan of one machined jaw against a tolerance class (offline)",
     "sample": "write synthetic scans of a jaw design (any state, noise, pose, formats)",
     "batch": "inspect a directory or zip of scans with a manifest offline; write the batch report",
