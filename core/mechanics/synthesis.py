@@ -116,6 +116,7 @@ REQUIREMENTS: dict[str, str] = {
     "INPUT_CONTACT_AMBIGUOUS": "the first touch at theta = 0 is not a unique endpoint (§2.5)",
     "CONTACT_MISMATCH": "the jaw first touches the part elsewhere than the chosen vertex (§2.5)",
     "INPUT_PLATE": "a plate would reach the table (§1.6)",
+    "EVAL_ERROR": "a stage of the admissibility check could not be evaluated",
 }
 _PRIORITY = tuple(REQUIREMENTS)
 #: validation codes of the part alone (MECHANICS.md §1 steps 1-3b)
@@ -491,16 +492,20 @@ def _fail(ctx: _Ctx, requirement: str, reason: str, side: Side | None = None) ->
     return SynthesisFailure(requirement, reason, dict(ctx.codes), side)
 
 
+def _rank(code: str) -> int:
+    return _PRIORITY.index(code) if code in _PRIORITY else len(_PRIORITY)
+
+
 def _diagnose(ctx: _Ctx, pairs: int, budget_hit: bool) -> SynthesisFailure:
     common = ctx.common or set()
-    pick = [c for c in _PRIORITY if c in common]
+    pick = sorted(common, key=lambda c: (_rank(c), c))
     if pick:
         code = pick[0]
         reason = f"all {ctx.checks} candidate designs checked fail {code}"
         if len(pick) > 1:
             reason += f" (and {', '.join(pick[1:])})"
     else:
-        code = max(ctx.codes, key=lambda k: (ctx.codes[k], -_PRIORITY.index(k)))
+        code = max(ctx.codes, key=lambda k: (ctx.codes[k], -_rank(k)))
         reason = (
             f"no candidate design is admissible; {code} is the most frequent failure"
             f" ({ctx.codes[code]} of {ctx.checks})"
