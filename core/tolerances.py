@@ -69,7 +69,19 @@ class Tolerances:
     extent_percentile : %. Trim on each axis of the robust scan extent (§5.1).
     extent_ratio_lo, extent_ratio_hi : 1. Allowed ratio of the scan's robust bounding-box
         diagonal to the nominal jaw's; outside it, ×1000 / ×25.4 name metres / inches.
-    coarse_points : count. Voxel points the coarse stages keep at most (subsampled first).
+    coarse_points : count. Points the coarse stages keep at most before the voxel grid
+        (per-cell capped, ``core.scan.cloud.capped_sample``).
+    coarse_cell : mm. Cell edge of that capped sampling (issue 12: every face keeps its share).
+    scene_plane_distance : mm. Inlier distance of the RANSAC search for scene planes.
+    scene_plane_factor : 1. A plane whose inliers span more than this times the jaw's
+        extent is scene (table, vise face), not jaw, and is removed (``core.scan.scene``).
+    scene_max_planes : count. Planes tried by that search.
+    scene_cluster_eps : mm. DBSCAN neighbourhood of the connected components of the rest.
+    scene_cluster_min : count. DBSCAN core-point neighbours.
+    simulator_angle_deg : degrees. A removed plane parallel to a missing datum face within
+        this, and ``simulator_offset`` mm from it in the coarse pose, is that datum's
+        simulator (ISO 5459).
+    simulator_offset : mm. See ``simulator_angle_deg``.
     axis_candidates : count. Directions tried by the extrusion-axis search (§5.3).
     icp_points : count. Points of the 2D ICP of the coarse profile match (§5.3).
     icp_iterations : count. Iterations per ICP distance stage.
@@ -132,6 +144,14 @@ class Tolerances:
     extent_ratio_lo: float = 0.4
     extent_ratio_hi: float = 2.5
     coarse_points: int = 200_000
+    coarse_cell: float = 2.0
+    scene_plane_distance: float = 0.5
+    scene_plane_factor: float = 1.15
+    scene_max_planes: int = 6
+    scene_cluster_eps: float = 3.0
+    scene_cluster_min: int = 4
+    simulator_angle_deg: float = 3.0
+    simulator_offset: float = 2.0
     axis_candidates: int = 800
     icp_points: int = 1500
     icp_iterations: int = 8

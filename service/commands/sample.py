@@ -5,6 +5,12 @@ Examples::
     jawqc sample --side right --state good -o out/            # J(lambda_max / 2)
     jawqc sample --side left --lambda -0.3 --formats ply,stl -o out/
     jawqc sample --side right --offset R1=0.2 --tilt R2=0.1 --unseen front --support-plane -o out/
+    jawqc sample --side right --scene end --objects table,clamp --views front-left,front-right,back -o out/
+
+``--scene SETUP`` scans the jaw with the virtual structured-light scanner of
+:mod:`core.scan.scanner` (ray casting, projector occlusion, grazing dropout, mixed pixels,
+multi-view registration error) standing in SETUP among ``--objects``; the image width
+``--pixels`` sets the density instead of ``--points``.
 
 The jaw comes from a tolerance class (``--class``) or from a design (``--design``, default the
 seed), whose class is computed on the fly. Exit 0 on success, 2 with one line on bad input.
@@ -16,8 +22,13 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from service.commands._common import cli_error
+
+if TYPE_CHECKING:
+    from core.scan.synth import SynthJaw
+    from core.typed import Points3D
 
 __all__ = ["add_arguments", "run"]
 
@@ -79,6 +90,31 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default="ply",
         help=f"comma list of {','.join(SAMPLE_FORMATS)} (meshes are the noise-free solid)",
     )
+    from core.scan.scanner import OBJECTS, SETUPS, VIEWS
+
+    parser.add_argument(
+        "--scene",
+        choices=SETUPS,
+        default=None,
+        help="scan a scene with the virtual scanner: the jaw on its end face y = 0 (end), on "
+        "D2 (bottom), on D1 (back) or held free (free)",
+    )
+    parser.add_argument(
+        "--objects", default="table", help=f"with --scene: comma list of {','.join(OBJECTS)}"
+    )
+    parser.add_argument(
+        "--views",
+        default="",
+        help=f"with --scene: comma list of {','.join(VIEWS)} or AZ:EL (degrees, table frame); "
+        "default: front-left,front-right and back (front-left,front-right lying on D1)",
+    )
+    parser.add_argument("--pixels", type=int, default=480, help="with --scene: image width")
+    parser.add_argument(
+        "--registration-error",
+        type=float,
+        default=0.005,
+        help="with --scene: per-view merge error, mm (1 sigma)",
+    )
     parser.add_argument("--name", default=None, help="file stem (default <side>-<state>)")
     parser.add_argument("--seed", type=int, default=0, help="random seed")
     parser.add_argument("-o", "--output", default=".", help="output directory")
@@ -92,6 +128,38 @@ def _pairs(items: list[str], what: str) -> dict[str, float]:
         k, v = it.split("=", 1)
         out[k.strip()] = float(v)
     return out
+
+
+def _scene(args: argparse.Namespace, jaw: SynthJaw) -> tuple[Points3D, dict[str, Any]]:
+    """Scan ``jaw`` in the scene the arguments describe (core.scan.scanner)."""
+    import numpy as np
+
+    from core.scan.scanner import SceneOptions, scan_scene
+
+    if args.unseen or args.support_plane or args.outliers:
+        raise ValueError(
+            "--scene scans what the views see: drop --unseen, --support-plane, --outliers"
+        )
+    views: list[str | tuple[float, float]] = []
+    for v in (x.strip() for x in args.views.split(",") if x.strip()):
+        if ":" in v:
+            az, el = v.split(":", 1)
+            views.append((float(az), float(el)))
+        else:
+            views.append(v)
+    opt = SceneOptions(
+        setup=args.scene,
+        objects=tuple(o.strip() for o in args.objects.split(",") if o.strip()),
+        views=tuple(views),
+        pixels=args.pixels,
+        sigma=args.sigma,
+        registration_error=args.registration_error,
+        pose=not args.no_pose,
+    )
+    if args.pixels < 16:
+        raise ValueError(f"--pixels must be at least 16, got {args.pixels}")
+    sc = scan_scene(jaw, opt, rng=args.seed)
+    return np.array(sc.points), sc.truth
 
 
 def run(args: argparse.Namespace) -> int:
@@ -135,6 +203,16 @@ def run(args: argparse.Namespace) -> int:
             if f not in SAMPLE_FORMATS:
                 return cli_error(f"unknown format {f!r} (known: {', '.join(SAMPLE_FORMATS)})")
         jaw = synth_jaw(nom, lam, faces)
+        if args.scene is not None:
+            pts, truth = _scene(args, jaw)
+            truth["class_revision"] = tc.revision
+            name = args.name or f"{args.side}-{state}-{args.scene}"
+            paths = write_sample(jaw, pts, truth, args.output, name, formats)
+            sys.stdout.write(
+                json.dumps({"files": [str(p) for p in paths], "lambda": lam, "side": args.side})
+                + "\n"
+            )
+            return 0
         opt = SampleOptions(
             n_points=args.points,
             sigma=args.sigma,
