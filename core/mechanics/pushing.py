@@ -62,9 +62,9 @@ def pushing_check(
     x2 = geom.x2
     codes: set[str] = set()
     combos: list[dict[str, float]] = []
-    xs: list[float] = []
     half = math.atan(mu_g.hi)
-    for dphi, ms in itertools.product((-half, half), sorted({mu_s.lo, mu_s.hi})):
+    mus = sorted({mu_s.lo, mu_s.hi})
+    for dphi, ms in itertools.product((-half, half), mus):
         ph = phi_n + dphi
         den = math.cos(ph) + ms * math.sin(ph)
         n_val = math.cos(ph) / den if den != 0 else math.nan
@@ -74,16 +74,60 @@ def pushing_check(
         )
         if not den > 0:
             codes.add("PUSH_JAM")
-            continue
-        if not n_val > 0:
+        elif not n_val > 0:
             codes.add("PUSH_LIFT")
-            continue
-        xs.append(x_n)
-        if not (0.0 <= x_n <= x2):
-            codes.add("PUSH_TIP")
+    xs = _tip_extremes(phi_n - half, phi_n + half, mus, x_c, x_p, z_a2)
+    if any(not (0.0 <= x <= x2) for x in xs):
+        codes.add("PUSH_TIP")
     margin = min((min(x, x2 - x) for x in xs), default=-math.inf)
     rng = (min(xs), max(xs)) if xs else (math.nan, math.nan)
     return PushingResult(not codes, tuple(sorted(codes)), float(margin), rng, combos)
+
+
+def _tip_extremes(
+    c_lo: float, c_hi: float, mus: list[float], x_c: float, x_p: float, z: float
+) -> list[float]:
+    """x_N at the vertices of the feasible set of (phi, mu_s) (issue 10 item 4, errata 10.4).
+
+    The tip test 0 <= x_N <= x_2 (§7) applies where the push is an equilibrium: den > 0 and
+    N > 0, i.e. cos phi > 0 and 1 + mu_s tan phi > 0. With t = tan phi, x_N = x_c + mu z' +
+    mu t (x_c - X') is bilinear in (t, mu) and the feasible set is the box (cone x mu range)
+    cut by the hyperbola mu t = -1, so the extremes of x_N lie at its vertices: the feasible box
+    corners, the jam boundary at each mu end (phi = atan mu - pi/2, limit x_N = X' + mu z') and
+    where the jam boundary crosses a cone edge (mu = -1 / tan c, same limit), and the lift
+    boundary phi -> pi/2 (x_N unbounded unless mu (x_c - X') = 0). When every corner is an
+    equilibrium these are exactly the four corners of §7. Returns the values (mm, may be inf).
+    """
+    half_pi = math.pi / 2.0
+    # the cone (width < pi) meets at most one window cos phi > 0: shift it there
+    shift = 2.0 * math.pi * round(0.5 * (c_lo + c_hi) / (2.0 * math.pi))
+    c_lo, c_hi = c_lo - shift, c_hi - shift
+    lo_w, hi_w = max(c_lo, -half_pi), min(c_hi, half_pi)
+    if not lo_w <= hi_w:  # (a single direction when mu_g,max = 0)
+        return []
+    out: list[float] = []
+    for mu in mus:
+        if mu == 0.0:  # no table friction: x_N = x_c wherever cos phi > 0
+            out.append(x_c)
+            continue
+        jam = math.atan(mu) - half_pi  # den = 0 there
+        if jam >= hi_w:
+            continue
+        if jam >= lo_w:
+            out.append(x_p + mu * z)  # limit at the jam boundary
+        else:
+            out.append(x_c + mu * (z + (x_c - x_p) * math.tan(lo_w)))
+        if hi_w >= half_pi:  # the cone reaches the lift boundary N -> 0
+            k = mu * (x_c - x_p)
+            out.append(x_c + mu * z if k == 0 else math.copysign(math.inf, k))
+        else:
+            out.append(x_c + mu * (z + (x_c - x_p) * math.tan(hi_w)))
+    for c in (lo_w, hi_w):
+        if -half_pi < c < 0.0:
+            mu_c = -1.0 / math.tan(c)
+            if mus[0] < mu_c < mus[-1]:
+                out.append(x_p + mu_c * z)
+    return out
 
 
 @dataclass(frozen=True, slots=True)
