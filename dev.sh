@@ -73,6 +73,19 @@ setup() {
     fi
 }
 
+# The client generator of tests/service/test_generated_client.py lives in its own venv:
+# openapi-python-client needs httpx<0.29 while jawqc pins httpx 0.29.0 (constraints.txt).
+GEN_VENV=.venv-openapi-client
+GEN_REQ=tools/openapi-client-requirements.txt
+setup_client_generator() {
+    if [ ! -f "$GEN_VENV/.installed" ] || [ "$GEN_REQ" -nt "$GEN_VENV/.installed" ]; then
+        log "installing the OpenAPI client generator into $GEN_VENV"
+        [ -x "$GEN_VENV/bin/python" ] || "$(find_python)" -m venv "$GEN_VENV"
+        "$GEN_VENV/bin/python" -m pip install -q -r "$GEN_REQ"
+        touch "$GEN_VENV/.installed"
+    fi
+}
+
 cmd=${1:-}
 [ $# -gt 0 ] && shift
 case "$cmd" in
@@ -85,6 +98,9 @@ case "$cmd" in
         # the operator-page browser test drives Debian's Chromium (never a downloaded browser);
         # the report tests read PDF text with poppler's pdftotext
         apt_install chromium poppler-utils
+        setup_client_generator
+        # with the generator installed by this script, the generated-client test must run
+        export JAWQC_REQUIRE_CLIENT_GENERATOR=1
         "$VENV/bin/ruff" check core service tests benchmarks tools
         "$VENV/bin/ruff" format --check core service tests benchmarks tools
         "$VENV/bin/mypy" core

@@ -645,7 +645,14 @@ paths:
         '200':
           description: SVG picture
           content:
-            image/svg+xml: {}
+            image/svg+xml:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -697,7 +704,14 @@ paths:
         '200':
           description: SVG picture
           content:
-            image/svg+xml: {}
+            image/svg+xml:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -1329,7 +1343,14 @@ paths:
         '200':
           description: Overlay picture
           content:
-            image/svg+xml: {}
+            image/svg+xml:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -1388,7 +1409,14 @@ paths:
         '200':
           description: one-page A4 report with sign-off block (PDF)
           content:
-            application/pdf: {}
+            application/pdf:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -1447,7 +1475,9 @@ paths:
         '200':
           description: one row per characteristic (CSV, docs/formats.md)
           content:
-            text/csv: {}
+            text/csv:
+              schema:
+                type: string
         '401':
           description: Missing or unknown API key
           content:
@@ -1506,7 +1536,14 @@ paths:
         '200':
           description: QIF 3.0 Results document (ISO 23952), valid against the official schema
           content:
-            application/xml: {}
+            application/xml:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -1842,7 +1879,9 @@ paths:
         '200':
           description: one row per item (CSV, docs/formats.md)
           content:
-            text/csv: {}
+            text/csv:
+              schema:
+                type: string
         '401':
           description: Missing or unknown API key
           content:
@@ -1895,7 +1934,14 @@ paths:
         '200':
           description: summary with yield chart, failures with overlay thumbnails, one line per item (PDF)
           content:
-            application/pdf: {}
+            application/pdf:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -2260,7 +2306,9 @@ paths:
         '200':
           description: 'one row per series: n, mean, s, min, max, indices, limits (CSV)'
           content:
-            text/csv: {}
+            text/csv:
+              schema:
+                type: string
         '401':
           description: Missing or unknown API key
           content:
@@ -2364,7 +2412,9 @@ paths:
         '200':
           description: 'one row per series: n, mean, s, min, max, indices, limits (CSV)'
           content:
-            text/csv: {}
+            text/csv:
+              schema:
+                type: string
         '401':
           description: Missing or unknown API key
           content:
@@ -2468,7 +2518,14 @@ paths:
         '200':
           description: yields, capability table, run charts and I-MR charts (PDF)
           content:
-            application/pdf: {}
+            application/pdf:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:
@@ -2572,7 +2629,14 @@ paths:
         '200':
           description: yields, capability table, run charts and I-MR charts (PDF)
           content:
-            application/pdf: {}
+            application/pdf:
+              schema:
+                type: string
+                format: binary
+            application/octet-stream:
+              schema:
+                type: string
+                format: binary
         '401':
           description: Missing or unknown API key
           content:

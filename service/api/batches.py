@@ -15,13 +15,14 @@ import datetime as dt
 from collections.abc import Callable
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Header, Query, Response, status
+from fastapi import APIRouter, Header, Query, Request, Response, status
 from fastapi.responses import JSONResponse
 
 from core.scan.formats import format_names
 from service import batches
 from service.api.batch_upload import BatchUploadDep
 from service.api.common import OPERATOR, fetch_page, problems
+from service.api.downloads import download, download_content
 from service.batch_input import MANIFEST_COLUMNS
 from service.batch_report import batch_report
 from service.deps import CurrentKey, RuntimeDep, SessionDep
@@ -210,16 +211,16 @@ def get_batch(batch_id: str, session: SessionDep) -> BatchPublic:
     return batches.require_batch(session=session, batch_id=batch_id)
 
 
-def _endpoint(fmt: BatchReportFormat) -> Callable[[str, SessionDep], Response]:
-    def endpoint(batch_id: str, session: SessionDep) -> Response:
+def _endpoint(fmt: BatchReportFormat) -> Callable[[str, Request, SessionDep], Response]:
+    def endpoint(batch_id: str, request: Request, session: SessionDep) -> Response:
         report = batch_report(session=session, batch_id=batch_id, thumbnails=fmt.thumbnails)
         session.close()  # rendering is CPU work: no transaction stays open meanwhile
-        return Response(
+        name = f"batch-{batch_id[:8]}.{fmt.extension}"
+        return download(
+            request,
             fmt.render(report),
-            media_type=fmt.media_type,
-            headers={
-                "Content-Disposition": f'attachment; filename="batch-{batch_id[:8]}.{fmt.extension}"'
-            },
+            fmt.media_type,
+            {"Content-Disposition": f'attachment; filename="{name}"'},
         )
 
     endpoint.__name__ = f"get_batch_report_{fmt.name}"
@@ -237,6 +238,6 @@ for _fmt in BATCH_REPORT_FORMATS:
         dependencies=OPERATOR,
         responses={
             **problems(404),
-            200: {"content": {_fmt.media_type: {}}, "description": _fmt.description},
+            **download_content(_fmt.media_type, _fmt.description),
         },
     )

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Response, status
+from fastapi import APIRouter, Query, Request, Response, status
 
 from service import catalog
 from service.api.common import ENGINEER, OPERATOR, list_page, not_found, problems
+from service.api.downloads import download, download_content
 from service.deps import RuntimeDep, SessionDep
 from service.figures_adapter import class_figure_svg, toppling_graph_svg
 from service.schemas.classes import (
@@ -21,7 +22,7 @@ __all__ = ["router"]
 
 router = APIRouter(prefix="/tolerance-classes", tags=["tolerance-classes"])
 
-_SVG = {200: {"content": {"image/svg+xml": {}}, "description": "SVG picture"}}
+_SVG = download_content("image/svg+xml", "SVG picture")
 
 
 @router.post(
@@ -89,9 +90,9 @@ def get_tolerance_class(revision: str, session: SessionDep) -> ToleranceClassPub
     dependencies=OPERATOR,
     responses={**problems(404), **_SVG},
 )
-def get_toppling_graph(revision: str, session: SessionDep) -> Response:
+def get_toppling_graph(revision: str, request: Request, session: SessionDep) -> Response:
     """The toppling graph of J_max (MECHANICS.md; rendered by service.figures)."""
-    return _immutable_svg(toppling_graph_svg(revision, _class_doc(session, revision)))
+    return _immutable_svg(request, toppling_graph_svg(revision, _class_doc(session, revision)))
 
 
 @router.get(
@@ -100,18 +101,15 @@ def get_toppling_graph(revision: str, session: SessionDep) -> Response:
     dependencies=OPERATOR,
     responses={**problems(404), **_SVG},
 )
-def get_class_figure(revision: str, session: SessionDep) -> Response:
+def get_class_figure(revision: str, request: Request, session: SessionDep) -> Response:
     """J_max and J_min of the class with the part at final grasp."""
-    return _immutable_svg(class_figure_svg(revision, _class_doc(session, revision)))
+    return _immutable_svg(request, class_figure_svg(revision, _class_doc(session, revision)))
 
 
-def _immutable_svg(svg: bytes) -> Response:
+def _immutable_svg(request: Request, svg: bytes) -> Response:
     """An SVG answer cached for good: a class revision never changes."""
-    return Response(
-        svg,
-        media_type="image/svg+xml",
-        headers={"Cache-Control": "public, max-age=31536000, immutable"},
-    )
+    headers = {"Cache-Control": "public, max-age=31536000, immutable"}
+    return download(request, svg, "image/svg+xml", headers)
 
 
 def _class_doc(session: SessionDep, revision: str) -> dict[str, Any]:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import datetime as dt
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Header, Query, Response, status
+from fastapi import APIRouter, Header, Query, Request, Response, status
 from fastapi.responses import FileResponse, JSONResponse
 from pydantic import ValidationError
 
@@ -20,6 +20,7 @@ from core.scan.formats import SCAN_FORMATS as REGISTRY
 from core.scan.formats import format_for_path, format_names, raw_media_types
 from service import inspections
 from service.api.common import OPERATOR, fetch_page, not_found, problems
+from service.api.downloads import download, download_content
 from service.api.uploads import UploadDep
 from service.deps import BlobStoreDep, CurrentKey, RuntimeDep, SessionDep
 from service.figures_adapter import overlay_svg
@@ -307,14 +308,14 @@ def download_scan(inspection_id: str, session: SessionDep, blobs: BlobStoreDep) 
     dependencies=OPERATOR,
     responses={
         **problems(404, 409),
-        200: {"content": {"image/svg+xml": {}}, "description": "Overlay picture"},
+        **download_content("image/svg+xml", "Overlay picture"),
     },
 )
-def get_overlay(inspection_id: str, session: SessionDep) -> Response:
+def get_overlay(inspection_id: str, request: Request, session: SessionDep) -> Response:
     """The measured jaw profile over J_min/J_max with the verdict (409 until completed)."""
     data, result = inspections.overlay_inputs(session=session, inspection_id=inspection_id)
     session.close()  # drawing is CPU work: no transaction stays open meanwhile
-    return Response(overlay_svg(inspection_id, data, result), media_type="image/svg+xml")
+    return download(request, overlay_svg(inspection_id, data, result), "image/svg+xml")
 
 
 def _found(session: SessionDep, inspection_id: str) -> InspectionPublic:

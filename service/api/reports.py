@@ -11,9 +11,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from fastapi import APIRouter, Response
+from fastapi import APIRouter, Request, Response
 
 from service.api.common import OPERATOR, problems
+from service.api.downloads import download, download_content
 from service.deps import SessionDep
 from service.inspection_reports import report_context
 from service.reports.context import REPORT_FORMATS, ReportFormat
@@ -23,16 +24,17 @@ __all__ = ["router"]
 router = APIRouter(prefix="/inspections", tags=["inspections"])
 
 
-def _endpoint(fmt: ReportFormat) -> Callable[[str, SessionDep], Response]:
-    def endpoint(inspection_id: str, session: SessionDep) -> Response:
+def _endpoint(fmt: ReportFormat) -> Callable[[str, Request, SessionDep], Response]:
+    def endpoint(inspection_id: str, request: Request, session: SessionDep) -> Response:
         ctx = report_context(session=session, inspection_id=inspection_id)
         session.close()  # rendering is CPU work: no transaction stays open meanwhile
         body = fmt.render(ctx)
         name = f"{ctx.file_stem}.{fmt.extension}"
-        return Response(
+        return download(
+            request,
             body,
-            media_type=fmt.media_type,
-            headers={"Content-Disposition": f'attachment; filename="{name}"'},
+            fmt.media_type,
+            {"Content-Disposition": f'attachment; filename="{name}"'},
         )
 
     endpoint.__name__ = f"get_report_{fmt.name}"
@@ -52,6 +54,6 @@ for _fmt in REPORT_FORMATS:
         dependencies=OPERATOR,
         responses={
             **problems(404, 409),
-            200: {"content": {_fmt.media_type: {}}, "description": _fmt.description},
+            **download_content(_fmt.media_type, _fmt.description),
         },
     )

@@ -13,10 +13,11 @@ import datetime as dt
 from collections.abc import Callable
 from typing import Annotated, Any
 
-from fastapi import APIRouter, Query, Response
+from fastapi import APIRouter, Query, Request, Response
 
 from service import spc
 from service.api.common import OPERATOR, problems
+from service.api.downloads import download, download_content
 from service.deps import SessionDep
 from service.reports.spc_pdf import spc_pdf
 from service.reports.spc_report import SpcReport, spc_csv, spc_json
@@ -49,17 +50,18 @@ def _render(fmt: str, report: SpcReport, points: bool) -> bytes:
     return spc_pdf(report)
 
 
-def _answer(fmt: str, report: SpcReport, points: bool, stem: str) -> Response:
+def _answer(request: Request, fmt: str, report: SpcReport, points: bool, stem: str) -> Response:
     media, _ = _FORMATS[fmt]
     headers = (
         {} if fmt == "json" else {"Content-Disposition": f'attachment; filename="{stem}.{fmt}"'}
     )
-    return Response(_render(fmt, report, points), media_type=media, headers=headers)
+    return download(request, _render(fmt, report, points), media, headers)
 
 
 def _class_endpoint(fmt: str) -> Callable[..., Response]:
     def endpoint(
         revision: str,
+        request: Request,
         session: SessionDep,
         created_after: After = None,
         created_before: Before = None,
@@ -70,7 +72,7 @@ def _class_endpoint(fmt: str) -> Callable[..., Response]:
         where = SpcFilter(spc.utc(created_after), spc.utc(created_before), station, lot)
         report = spc.class_spc(session=session, revision=revision, where=where)
         session.close()
-        return _answer(fmt, report, points, f"spc-{revision[:12]}")
+        return _answer(request, fmt, report, points, f"spc-{revision[:12]}")
 
     endpoint.__name__ = f"get_class_spc_{fmt}"
     endpoint.__doc__ = f"SPC of one tolerance-class revision: {_FORMATS[fmt][1]}."
@@ -80,6 +82,7 @@ def _class_endpoint(fmt: str) -> Callable[..., Response]:
 def _design_endpoint(fmt: str) -> Callable[..., Response]:
     def endpoint(
         design_id: str,
+        request: Request,
         session: SessionDep,
         created_after: After = None,
         created_before: Before = None,
@@ -90,7 +93,7 @@ def _design_endpoint(fmt: str) -> Callable[..., Response]:
         where = SpcFilter(spc.utc(created_after), spc.utc(created_before), station, lot)
         report = spc.design_spc(session=session, design_id=design_id, where=where)
         session.close()
-        return _answer(fmt, report, points, f"spc-design-{design_id[:8]}")
+        return _answer(request, fmt, report, points, f"spc-design-{design_id[:8]}")
 
     endpoint.__name__ = f"get_design_spc_{fmt}"
     endpoint.__doc__ = (
@@ -103,7 +106,7 @@ def _design_endpoint(fmt: str) -> Callable[..., Response]:
 for _fmt, (_media, _what) in _FORMATS.items():
     _responses: dict[int | str, dict[str, Any]] = {
         **problems(404),
-        200: {"content": {_media: {}}, "description": _what},
+        **download_content(_media, _what),
     }
     router.add_api_route(
         f"/tolerance-classes/{{revision}}/spc.{_fmt}",

@@ -2,8 +2,8 @@
 
 ``openapi-python-client`` (pinned in tools/openapi-client-requirements.txt; its own virtual
 environment because it requires httpx<0.29) generates the client from the published contract.
-Generation must not warn about the request body of any /v1/inspections, /v1/batches,
-/v1/webhooks or /v1/stations operation; the MES flow then goes through the generated code only:
+Generation must not warn about any operation (no request body and no download response
+dropped: downloads are published as octet-stream too); the MES flow then goes through the generated code only:
 register a station, upload with an Idempotency-Key (multipart and raw body), poll the job,
 read the typed result, fetch the reports, register a webhook.
 """
@@ -11,6 +11,7 @@ read the typed result, fetch the reports, register a webhook.
 from __future__ import annotations
 
 import importlib
+import os
 import re
 import shutil
 import subprocess
@@ -27,12 +28,13 @@ from tests.service.conftest import Svc, install_class, start, synth_scan_bytes
 
 ROOT = Path(__file__).resolve().parents[2]
 GENERATOR = ROOT / ".venv-openapi-client" / "bin" / "openapi-python-client"
-CHECKED = re.compile(r"^WARNING parsing (\w+) (/v1/(inspections|batches|webhooks|stations)\S*)")
 
 
 def _generator() -> str:
     found = str(GENERATOR) if GENERATOR.exists() else shutil.which("openapi-python-client")
     if found is None:
+        if os.environ.get("JAWQC_REQUIRE_CLIENT_GENERATOR") == "1":
+            pytest.fail(f"./dev.sh test installs the client generator, but {GENERATOR} is missing")
         pytest.skip(
             "openapi-python-client is not installed (it needs httpx<0.29, jawqc pins 0.29.0): "
             "python3 -m venv .venv-openapi-client && .venv-openapi-client/bin/pip install -r "
@@ -66,17 +68,13 @@ def generated(tmp_path_factory: pytest.TempPathFactory) -> tuple[Any, str]:
             del sys.modules[name]
 
 
-def test_generation_does_not_warn_about_a_request_body(generated: tuple[Any, str]) -> None:
+def test_generation_does_not_warn_about_any_operation(generated: tuple[Any, str]) -> None:
+    """No request body is dropped, and no download's response either (all published as
+    octet-stream too), so every operation is generated whole."""
     _, output = generated
-    bad = []
-    for block in _warnings(output):
-        m = CHECKED.match(block)
-        if m is None:
-            continue
-        # only binary *responses* of GET downloads may be warned about (omitted responses)
-        if m.group(1) != "GET" or "request body" in block.lower():
-            bad.append(block)
+    bad = _warnings(output)
     assert not bad, "\n\n".join(bad)
+    assert "WARNING" not in output  # (its post-generation hooks may still note a missing ruff)
 
 
 def _mod(client: Any, path: str) -> Any:
@@ -173,10 +171,13 @@ def test_mes_flow_through_the_generated_client(
             client=mes, inspection_id=iid
         )
         assert csv.status_code == 200 and b"SN-77" in csv.content
+        assert isinstance(csv.parsed, str) and csv.parsed.startswith("inspection,")
         pdf = _mod(jc, "inspections.inspections_get_report_pdf").sync_detailed(
             client=mes, inspection_id=iid
         )
         assert pdf.status_code == 200 and pdf.content.startswith(b"%PDF")
+        # binary downloads are typed (published as octet-stream too): the client parses a File
+        assert pdf.parsed.payload.read().startswith(b"%PDF")
         qif = _mod(jc, "inspections.inspections_get_report_qif").sync_detailed(
             client=mes, inspection_id=iid
         )

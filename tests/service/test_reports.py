@@ -292,6 +292,33 @@ def test_report_routes_serve_the_three_formats(
     assert qif_schema.validate(etree.fromstring(qif.content)), qif_schema.error_log
 
 
+def test_a_download_is_the_same_bytes_as_octet_stream_when_only_that_is_accepted(
+    classed: tuple[Svc, str], seed_tclass: ToleranceClass, tmp_path: Path
+) -> None:
+    """Downloads are published as their own type and as octet-stream (generated clients):
+    a client accepting octet-stream alone gets the same bytes under that type; a browser's
+    Accept, a wildcard or the real type keep the real type."""
+    svc, rev = classed
+    body = _upload(svc, rev, synth_scan_bytes(seed_tclass, lam=5.0, tmp=tmp_path))
+    url = f"/v1/inspections/{body['id']}/report.pdf"
+    real = svc.client.get(url, headers=svc.h("operator"))
+    octet = svc.client.get(url, headers=svc.h("operator") | {"Accept": "application/octet-stream"})
+    assert octet.status_code == 200
+    assert octet.headers["content-type"] == "application/octet-stream"
+    assert octet.content == real.content and octet.content.startswith(b"%PDF")
+    assert octet.headers["content-disposition"] == real.headers["content-disposition"]
+    for accept in ("*/*", "application/pdf, application/octet-stream;q=0.5",
+                   "text/html,application/xhtml+xml,application/xml;q=0.9,*/*;q=0.8"):  # fmt: skip
+        r = svc.client.get(url, headers=svc.h("operator") | {"Accept": accept})
+        assert r.headers["content-type"] == "application/pdf", accept
+    svg = svc.client.get(
+        f"/v1/inspections/{body['id']}/overlay.svg",
+        headers=svc.h("operator") | {"Accept": "application/octet-stream"},
+    )
+    assert svg.headers["content-type"] == "application/octet-stream"
+    assert svg.content.lstrip().startswith(b"<")
+
+
 def test_report_routes_answer_404_and_409_as_problems(
     classed: tuple[Svc, str], seed_tclass: ToleranceClass, tmp_path: Path
 ) -> None:
