@@ -910,6 +910,7 @@ paths:
             - pts
             - stl
             - obj
+            - e57
             type: string
           - type: 'null'
           description: Scan format
@@ -1032,14 +1033,15 @@ paths:
         required: true
         description: 'The scan: a multipart form (file part `scan` plus metadata fields) or the raw file
           as the body with the metadata as query parameters. A raw body may be sent as `application/octet-stream`
-          or as any of `application/sla`, `application/x-pcd`, `application/x-ply`, `model/obj`, `model/stl`,
-          `text/plain` (`x-jawqc-raw-media-types`); the format then comes from `format`, the media type
-          or the file name.'
+          or as any of `application/sla`, `application/x-pcd`, `application/x-ply`, `model/e57`, `model/obj`,
+          `model/stl`, `text/plain` (`x-jawqc-raw-media-types`); the format then comes from `format`,
+          the media type or the file name.'
         x-jawqc-raw-media-types:
         - application/octet-stream
         - application/sla
         - application/x-pcd
         - application/x-ply
+        - model/e57
         - model/obj
         - model/stl
         - text/plain
@@ -1055,7 +1057,7 @@ paths:
                 scan:
                   type: string
                   format: binary
-                  description: scan file (ply, pcd, xyz, pts, stl, obj)
+                  description: scan file (ply, pcd, xyz, pts, stl, obj, e57)
                 class_revision:
                   type: string
                 side:
@@ -1080,6 +1082,7 @@ paths:
                   - pts
                   - stl
                   - obj
+                  - e57
           application/octet-stream:
             schema:
               type: string
@@ -1708,7 +1711,7 @@ paths:
                   items:
                     type: string
                     format: binary
-                  description: scan files (ply, pcd, xyz, pts, stl, obj)
+                  description: scan files (ply, pcd, xyz, pts, stl, obj, e57)
                 archive:
                   type: string
                   format: binary

@@ -9,7 +9,9 @@ import time). Trees given with ``--tree`` (e.g. a worktree of the commit before 
 measured in the same rounds, interleaved, so they see the same machine. The VM's CPU steal
 over the runs (``/proc/stat``, the ``st`` column of ``vmstat``) and the load average are
 reported beside the figures: on the shared 2 cores, wall times are upper bounds and the CPU
-time is the steadier figure.
+time is the steadier figure. Byte-code caching is on in the children (the agents' shells set
+``PYTHONDONTWRITEBYTECODE=1``, which makes every start compile jawqc's ~100 modules from source,
+~0.8 s of CPU that an installed service never pays); the warm-up run writes the caches.
 
     .venv/bin/python benchmarks/bench_cold_start.py [--tree BEFORE=/path] [--rounds 7] [--write]
 """
@@ -49,7 +51,8 @@ def _cpu_times() -> tuple[int, int]:
 
 def _run(tree: Path, argv: list[str], stderr: int | None = None) -> tuple[float, float, bytes]:
     """(wall s, CPU s of the child, its stderr) of ``python argv`` with ``tree`` first."""
-    env = {**os.environ, "PYTHONPATH": str(tree)}
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+    env["PYTHONPATH"] = str(tree)
     t0 = time.perf_counter()
     proc = subprocess.Popen(
         [sys.executable, *argv],
@@ -72,6 +75,13 @@ def _import_sum(tree: Path) -> float:
     _, _, err = _run(tree, ["-X", "importtime", *ARGS])
     own = re.findall(rb"import time:\s+(\d+) \|", err)
     return sum(int(x) for x in own) / 1e6
+
+
+def _points() -> str:
+    sys.path.insert(0, str(ROOT))
+    from core.scan.formats import count_points
+
+    return f"{count_points(ROOT / ARGS[3]):,}"
 
 
 def main() -> int:
@@ -107,8 +117,9 @@ def main() -> int:
     lines = [
         SECTION,
         "",
-        f"{utc_now()}, {host()}. `jawqc inspect samples/scans/seed-right-good.ply` (100k points, "
-        f"binary PLY; exit 0, verdict pass), each run a fresh interpreter, {a.rounds} rounds "
+        f"{utc_now()}, {host()}. `jawqc inspect samples/scans/seed-right-good.ply` ({_points()} "
+        f"points, binary PLY; exit 0, verdict pass), each run a fresh interpreter with byte-code "
+        f"caches written by a warm-up run, {a.rounds} rounds "
         "with the trees interleaved. CPU = user + system time of the child (wait4). Load "
         f"average {load0[0]:.1f} before and {load1[0]:.1f} after; CPU steal over the runs "
         f"{steal:.0f} % (/proc/stat, vmstat's st). Wall times on the shared 2 cores are upper "

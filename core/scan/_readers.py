@@ -85,12 +85,15 @@ class ScanSource:
     name : the name used in error messages (the file's name).
     head : the first :data:`HEAD_BYTES` bytes (all of a smaller file), never empty.
     size : the file's size in bytes.
+    scan_index : which scan of a multi-scan file (E57) to read, 0-based; None: all of them,
+        merged in the file's frame. A single-scan format accepts only None or 0.
     """
 
     path: Path
     name: str
     head: bytes
     size: int
+    scan_index: int | None = None
 
     def read_all(self) -> bytes:
         """The whole file (for formats whose checks count lines or records in the body)."""

@@ -32,6 +32,7 @@ from core.errors import (
     ScanUnitsError,
     ScanValueError,
 )
+from core.scan._e57 import count_e57, read_e57, write_e57
 from core.scan._open3d import open3d_core
 from core.scan._readers import (
     HEAD_BYTES,
@@ -70,6 +71,7 @@ __all__ = [
     "read_scan",
     "scan_format",
     "scan_from_points",
+    "write_e57",
     "write_mesh",
     "write_scan",
 ]
@@ -145,6 +147,12 @@ SCAN_FORMATS: tuple[ScanFormat, ...] = (
         name="obj", extensions=(".obj",), media_types=("model/obj",), content="mesh",
         multi_scan=False, description="Wavefront OBJ mesh (sampled to points)",
         reader=read_obj, counter=count_obj, writes=("mesh",),
+    ),
+    ScanFormat(
+        name="e57", extensions=(".e57",), media_types=("model/e57",), content="points",
+        multi_scan=True,
+        description="ASTM E57 (metres; several scans merged with their poses, or one by index)",
+        reader=read_e57, counter=count_e57, writes=("binary",),
     ),
 )  # fmt: skip
 
@@ -267,7 +275,7 @@ def _format_of_name(path: Path) -> ScanFormat:
     return f
 
 
-def _open(path: Path, name: str) -> ScanSource:
+def _open(path: Path, name: str, entry: ScanFormat, scan_index: int | None) -> ScanSource:
     try:
         with open(path, "rb") as fh:
             size = os.fstat(fh.fileno()).st_size
@@ -276,14 +284,24 @@ def _open(path: Path, name: str) -> ScanSource:
         raise ScanFormatError(f"{name}: cannot read the file ({exc.strerror or exc})") from None
     if not head:
         raise ScanFormatError(f"{name}: the file is empty")
-    return ScanSource(path=path, name=name, head=head, size=size)
+    if scan_index is not None:
+        if scan_index < 0:
+            raise ScanFormatError(f"{name}: scan index {scan_index} is negative (0 is the first)")
+        if not entry.multi_scan:
+            if scan_index != 0:
+                raise ScanFormatError(
+                    f"{name}: scan index {scan_index} does not exist: a {entry.name} file holds "
+                    "one scan (index 0)"
+                )
+            scan_index = None
+    return ScanSource(path=path, name=name, head=head, size=size, scan_index=scan_index)
 
 
-def count_points(path: str | Path, fmt: str | None = None) -> int:
+def count_points(path: str | Path, fmt: str | None = None, *, scan_index: int | None = None) -> int:
     """The number of points a scan file holds (a mesh: its vertices), without reading them.
 
     From the header where the format has a count (PLY, PCD, binary STL, PTS with its count
-    line), else from one streaming pass over the file (XYZ, ASCII STL, OBJ): memory does not
+    line, E57: the selected scans' records), else from one streaming pass over the file (XYZ, ASCII STL, OBJ): memory does not
     grow with the file. The header is checked as :func:`read_scan` checks it; the points are
     not, so a file that counts may still fail to read.
 
@@ -294,10 +312,16 @@ def count_points(path: str | Path, fmt: str | None = None) -> int:
     """
     p = Path(path)
     entry = scan_format(fmt) if fmt is not None else _format_of_name(p)
-    return entry.counter(_open(p, p.name))
+    return entry.counter(_open(p, p.name, entry, scan_index))
 
 
-def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAULT_TOL) -> ScanCloud:
+def read_scan(
+    path: str | Path,
+    fmt: str | None = None,
+    tol: Tolerances = DEFAULT_TOL,
+    *,
+    scan_index: int | None = None,
+) -> ScanCloud:
     """Read a scan file into a validated :class:`ScanCloud` (DESIGN.md §5 step 1).
 
     Parameters
@@ -305,6 +329,8 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
     path : the file, under any name when ``fmt`` is given.
     fmt : a registered format name (:func:`format_names`); None: the extension names it.
     tol : ``min_scan_points``, ``mesh_sample_density``, ``mesh_min_points``, ``mesh_max_points``.
+    scan_index : one scan of a multi-scan file (E57), 0-based, in the file's common frame;
+        None (default): every scan, merged with its pose. Single-scan formats take 0 or None.
 
     Raises
     ------
@@ -313,7 +339,7 @@ def read_scan(path: str | Path, fmt: str | None = None, tol: Tolerances = DEFAUL
     p = Path(path)
     name = p.name
     entry = scan_format(fmt) if fmt is not None else _format_of_name(p)
-    raw = entry.reader(_open(p, name), tol)
+    raw = entry.reader(_open(p, name, entry, scan_index), tol)
     pts = raw.points
     if len(pts) == 0:
         raise ScanFormatError(f"{name}: no points could be read (unreadable, truncated or empty)")
@@ -336,7 +362,8 @@ def check_scan_extent(
     Raises
     ------
     ScanUnitsError
-        The ratio fits after scaling by 1000 (metres) or 25.4 (inches).
+        The ratio fits after scaling by 1000 (metres) or 25.4 (inches), or by 1/1000
+        (micrometres, or an E57 file written in millimetres and read as metres).
     ScanExtentError
         It fits in no unit.
     """
@@ -356,6 +383,11 @@ def check_scan_extent(
                 f"the scan is {diag:.4g} units across but the jaw is {nominal_extent:.1f} mm: "
                 f"it looks like {unit}; convert it to millimetres (x{factor:g})"
             )
+    if lo_r <= ratio / 1000.0 <= hi_r:
+        raise ScanUnitsError(
+            f"the scan is {diag:.4g} mm across, 1000 times the jaw's {nominal_extent:.1f} mm: "
+            "micrometres, or millimetres written where metres belong (an E57 file is in metres)"
+        )
     raise ScanExtentError(
         f"the scan is {diag:.4g} mm across but the nominal jaw is {nominal_extent:.1f} mm "
         f"(allowed ratio {lo_r:g}-{hi_r:g}): this cannot be a scan of this jaw"
@@ -366,13 +398,16 @@ def write_scan(
     points: Points3D, path: str | Path, *, normals: Points3D | None = None, ascii: bool = False
 ) -> Path:
     """Write points in the point format the extension names (``ascii`` where the format has both
-    encodings, :attr:`ScanFormat.writes`)."""
+    encodings, :attr:`ScanFormat.writes`). E57: one scan with the identity pose, in metres
+    (:func:`write_e57` writes several scans with their poses)."""
     o3d = open3d_core()
 
     p = Path(path)
     f = _format_of_name(p)
     if not {"binary", "ascii"} & set(f.writes):
         raise ScanFormatError(f"{p.name}: use write_mesh for {f.name} files")
+    if f.name == "e57":  # one scan, identity pose (write_e57 writes several with poses)
+        return write_e57(p, [(np.asarray(points, dtype=np.float64), (1, 0, 0, 0), (0, 0, 0))])
     pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.asarray(points, dtype=np.float64)))
     if normals is not None:  # stored where the format has them (PLY, PCD), else ignored
         pc.normals = o3d.utility.Vector3dVector(np.asarray(normals, dtype=np.float64))

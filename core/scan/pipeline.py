@@ -76,12 +76,14 @@ class InspectOptions:
     the class-invariant faces, reported); fmt: scan format override; check_side: compare
     the match with the other jaw's nominal and reject a scan of the other side;
     scanner_sigma: mm (1 sigma), replaces the class's scanner sigma when given (a station's
-    scanner, issue 12)."""
+    scanner, issue 12); scan_index: one scan of a multi-scan file (E57, 0-based), None: all
+    scans merged with their poses (``core.scan.formats.read_scan``)."""
 
     alignment: AlignmentMode = "datum"
     fmt: str | None = None
     check_side: bool = True
     scanner_sigma: float | None = None
+    scan_index: int | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -471,7 +473,11 @@ def inspect_scan(
         raise ValueError(f"side must be 'right' or 'left', got {side!r}")
     seed = int(np.random.default_rng(0 if rng is None else rng).integers(0, 2**31 - 1))
     t0 = time.perf_counter()
-    cloud = scan if isinstance(scan, ScanCloud) else read_scan(scan, opt.fmt, tol)
+    cloud = (
+        scan
+        if isinstance(scan, ScanCloud)
+        else read_scan(scan, opt.fmt, tol, scan_index=opt.scan_index)
+    )
     t_read = time.perf_counter() - t0
     nominal = nominal_from_class(tclass, side, tol)
     other = nominal_from_class(tclass, _side_of(side), tol)

@@ -59,6 +59,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="read the file as this format whatever its name (default: the extension's)",
     )
     parser.add_argument(
+        "--scan-index",
+        type=int,
+        default=None,
+        metavar="N",
+        help="E57 with several scans: inspect only scan N (0-based, in the file's frame); "
+        "default: every scan merged with its stored pose",
+    )
+    parser.add_argument(
         "--seed", type=int, default=None, help="RANSAC seed (default fixed: reproducible)"
     )
 
@@ -77,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
         tclass = ToleranceClass.from_dict(raw)
     except DesignError as exc:
         return cli_error(f"{args.tclass}: {exc}", 2)
-    opt = InspectOptions(alignment=args.alignment, fmt=args.scan_format)
+    opt = InspectOptions(alignment=args.alignment, fmt=args.scan_format, scan_index=args.scan_index)
     try:
         result = inspect_scan(args.scan, tclass, args.side, options=opt, rng=args.seed)
     except ScanError as exc:

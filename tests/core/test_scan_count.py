@@ -17,7 +17,9 @@ from core.tolerances import DEFAULT_TOL
 FEW = dataclasses.replace(DEFAULT_TOL, min_scan_points=3)
 
 SAMPLES = Path(__file__).resolve().parents[2] / "samples" / "scans"
-POINT_SAMPLES = sorted(p for p in SAMPLES.iterdir() if p.suffix in (".ply", ".pcd", ".xyz", ".pts"))
+POINT_SAMPLES = sorted(
+    p for p in SAMPLES.iterdir() if p.suffix in (".ply", ".pcd", ".xyz", ".pts", ".e57")
+)
 
 
 def test_every_format_has_a_counter() -> None:

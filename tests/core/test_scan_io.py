@@ -164,7 +164,7 @@ def test_scan_from_points_checks_shape() -> None:
 
 
 def test_registry_lookups() -> None:
-    assert format_names() == ("ply", "pcd", "xyz", "pts", "stl", "obj")
+    assert format_names() == ("ply", "pcd", "xyz", "pts", "stl", "obj", "e57")
     assert scan_format("STL").name == scan_format(".stl").name == "stl"
     with pytest.raises(ScanFormatError, match=r"unknown scan format 'las' \(known: ply, pcd"):
         scan_format("las")
@@ -180,9 +180,10 @@ def test_registry_lookups() -> None:
         media
     )
     assert {format_for_media_type(m).name for m in media[len(GENERIC_MEDIA_TYPES) :]} == {  # type: ignore[union-attr]
-        "ply", "pcd", "stl", "obj"
+        "ply", "pcd", "stl", "obj", "e57"
     }  # fmt: skip
-    assert file_extensions() == (".ply", ".pcd", ".xyz", ".pts", ".stl", ".obj")
+    assert format_for_media_type("model/e57").name == "e57"  # type: ignore[union-attr]
+    assert file_extensions() == (".ply", ".pcd", ".xyz", ".pts", ".stl", ".obj", ".e57")
 
 
 def test_every_entry_reads_and_writes_and_names_its_sample_variants() -> None:
@@ -192,7 +193,7 @@ def test_every_entry_reads_and_writes_and_names_its_sample_variants() -> None:
         assert callable(f.reader) and f.writes and f.extensions[0].startswith(".")
         assert (f.content == "mesh") == (f.writes == ("mesh",))
     assert list(SAMPLE_FORMATS) == [
-        "ply", "ply-ascii", "ply-mesh", "pcd", "pcd-ascii", "xyz", "pts", "stl", "obj"
+        "ply", "ply-ascii", "ply-mesh", "pcd", "pcd-ascii", "xyz", "pts", "stl", "obj", "e57"
     ]  # fmt: skip
     assert SAMPLE_FORMATS["ply-ascii"] == (".ascii.ply", "ascii")
     assert SAMPLE_FORMATS["ply-mesh"] == (".mesh.ply", "mesh")
