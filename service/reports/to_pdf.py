@@ -33,6 +33,7 @@ from reportlab.lib import colors
 from reportlab.lib.pagesizes import A4
 from reportlab.lib.styles import ParagraphStyle
 from reportlab.lib.units import mm
+from reportlab.pdfbase.pdfmetrics import stringWidth
 from reportlab.platypus import (
     Flowable,
     KeepTogether,
@@ -95,6 +96,25 @@ class OverlayFigure(Flowable):
         renderPDF.draw(self.front, self.canv, 0, 0)
 
 
+_LEGEND_PT = 5.0
+
+
+def _wrapped(lines: Sequence[str], width: float) -> list[str]:
+    """The legend lines (cleaned for the PDF fonts) broken at spaces to fit ``width`` pt."""
+    out: list[str] = []
+    for text in lines:
+        cur = ""
+        for word in _clean(text).split(" "):
+            trial = f"{cur} {word}".strip()
+            if cur and stringWidth(trial, "Helvetica", _LEGEND_PT) > width:
+                out.append(cur)
+                cur = word
+            else:
+                cur = trial
+        out.append(cur)
+    return out
+
+
 def overlay_figure(data: Mapping[str, Any], width: float, height: float) -> OverlayFigure:
     """The overlay (``InspectionResult.overlay_data()``) as a vector figure of ``width`` x
     ``height`` points (W frame: x right, z up)."""
@@ -107,7 +127,16 @@ def overlay_figure(data: Mapping[str, Any], width: float, height: float) -> Over
     allp = np.vstack([jmax, pts]) if len(pts) else jmax
     lo, hi = np.percentile(allp, [0.5, 99.5], axis=0)
     lo, hi = lo - 4.0, hi + 4.0
-    top, bottom = 12.0, 22.0  # room for the title and the legend, pt
+    half = float(data.get("t_profile", 0.1)) / 2
+    legend = _wrapped(
+        (
+            f"blue: J_max, dashed: J_min, bands: profile zones +/-{half:.3g} mm (widened)",
+            f"dots: residual from the nominal face, -{2 * half:.2g} (blue) .. +{2 * half:.2g} mm "
+            "(red), grey off the faces",
+        ),
+        width - 8,
+    )
+    top, bottom = 12.0, 12.0 + 6.0 * len(legend)  # room for the title, scale bar and legend, pt
     s = min(width / (hi[0] - lo[0]), (height - top - bottom) / (hi[1] - lo[1]))
     ox = (width - s * (hi[0] - lo[0])) / 2 - s * lo[0]
     oz = bottom + (height - top - bottom - s * (hi[1] - lo[1])) / 2 - s * lo[1]
@@ -119,7 +148,6 @@ def overlay_figure(data: Mapping[str, Any], width: float, height: float) -> Over
         return [c for p in poly for c in xy(p)]
 
     failing, unsure = set(data.get("failing") or []), set(data.get("inconclusive") or [])
-    half = float(data.get("t_profile", 0.1)) / 2
     for z in data.get("zones") or []:  # zones t_profile wide: drawn as a wide pale band
         poly = np.asarray(z["polygon"], dtype=float)
         a, b = xy(0.5 * (poly[0] + poly[3])), xy(0.5 * (poly[1] + poly[2]))
@@ -178,15 +206,12 @@ def overlay_figure(data: Mapping[str, Any], width: float, height: float) -> Over
                 )
             )
     # scale bar (10 mm) and legend
-    front.add(Line(4, 16, 4 + 10 * s, 16, strokeColor=colors.black, strokeWidth=0.8))
-    front.add(String(4, 18, "10 mm", fontName="Helvetica", fontSize=5.5))
-    legend = (
-        f"blue: J_max, dashed: J_min, bands: profile zones +/-{half:.3g} mm (widened)",
-        f"dots: residual from the nominal face, -{2 * half:.2g} (blue) .. +{2 * half:.2g} mm "
-        "(red), grey off the faces",
-    )
-    for i, line in enumerate(legend):
-        front.add(String(4, 7 - 6 * i, _clean(line), fontName="Helvetica", fontSize=5))
+    bar = 4.0 + 6.0 * len(legend)
+    front.add(Line(4, bar, 4 + 10 * s, bar, strokeColor=colors.black, strokeWidth=0.8))
+    front.add(String(4, bar + 2, "10 mm", fontName="Helvetica", fontSize=5.5))
+    for i, line in enumerate(legend):  # wrapped to the figure's width, top line first
+        y = 2.0 + 6.0 * (len(legend) - 1 - i)
+        front.add(String(4, y, line, fontName="Helvetica", fontSize=_LEGEND_PT))
     verdict = str(data.get("verdict", ""))
     front.add(
         String(

@@ -121,6 +121,29 @@ def test_pdf_continues_on_more_pages_when_needed(failing: ReportContext, tmp_pat
     assert "note 39" in text and "Sign-off" in text
 
 
+@pytest.mark.parametrize("size_mm", [(40, 34), (90, 74)])  # batch thumbnail, report figure
+def test_overlay_text_stays_inside_the_figure(failing: ReportContext, size_mm: Any) -> None:
+    """No label or legend line of the overlay runs past the figure's edge (it was clipped in
+    the batch report's 40 mm thumbnails)."""
+    from reportlab.graphics.shapes import String
+    from reportlab.lib.units import mm
+    from reportlab.pdfbase.pdfmetrics import stringWidth
+
+    from service.reports.to_pdf import overlay_figure
+
+    assert failing.overlay is not None
+    w, h = size_mm[0] * mm, size_mm[1] * mm
+    fig = overlay_figure(failing.overlay, w, h)
+    texts = [e for e in fig.front.contents if isinstance(e, String)]
+    assert any("J_max" in t.text for t in texts)
+    for t in texts:
+        width = stringWidth(t.text, t.fontName, t.fontSize)
+        left = t.x - (width / 2 if t.textAnchor == "middle" else 0)
+        inside = left >= 0 and left + width <= w + 0.01
+        assert t.text.startswith(("R", "L")) or inside, t.text
+        assert 0 <= t.y <= h, t.text
+
+
 def test_pdf_is_reproducible(passing: ReportContext) -> None:
     assert inspection_pdf(passing) == inspection_pdf(passing)
 
