@@ -427,6 +427,156 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/design-syntheses:
+    post:
+      tags:
+      - designs
+      summary: Create Synthesis
+      description: 'Synthesize the maximal admissible jaw design J_max of a part (core.mechanics.synthesis):
+
+        every returned design is admissible with its contacts identified, and comes with its
+
+        tolerance class summary. Parts above `JAWQC_SYNTHESIS_SYNC_MAX_VERTICES` vertices run as a
+
+        job. 422 `design-invalid` names the malformed field of the part document; 422
+
+        `no-admissible-jaw` names the requirement no candidate design meets.'
+      operationId: designs-create_synthesis
+      requestBody:
+        content:
+          application/json:
+            schema:
+              $ref: '#/components/schemas/DesignSynthesisCreate'
+        required: true
+      responses:
+        '201':
+          description: Synthesized in the request
+          headers:
+            Location:
+              description: /v1/design-syntheses/{id}
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignSynthesisPublic'
+        '400':
+          description: Malformed body (JSON or multipart)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '415':
+          description: Unsupported media type (JSON operations take application/json)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '202':
+          description: Accepted as a job; `Location` is the job status resource
+          headers:
+            Location:
+              description: /v1/jobs/{id}
+              schema:
+                type: string
+            Content-Location:
+              description: /v1/design-syntheses/{id}
+              schema:
+                type: string
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignSynthesisPublic'
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+  /v1/design-syntheses/{synthesis_id}:
+    get:
+      tags:
+      - designs
+      summary: Get Synthesis
+      description: 'A synthesis: its state (queued, running, completed, failed), the design when found,
+        or
+
+        the problem (e.g. `no-admissible-jaw`).'
+      operationId: designs-get_synthesis
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: synthesis_id
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Synthesis Id
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/DesignSynthesisPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes:
     post:
       tags:
@@ -4368,6 +4518,128 @@ components:
       - created_at
       - links
       title: DesignPublic
+    DesignSynthesisCreate:
+      properties:
+        part_id:
+          type: string
+          title: Part Id
+          description: The catalogue part the design is for (404 when unknown).
+        part:
+          additionalProperties: true
+          type: object
+          title: Part
+          description: 'Part document: a design document without `jaws` (docs/formats.md).'
+        store:
+          type: boolean
+          title: Store
+          description: Save the synthesized design as a design of the part.
+          default: false
+        name:
+          anyOf:
+          - type: string
+            maxLength: 200
+            minLength: 1
+          - type: 'null'
+          title: Name
+          description: Name of the stored design.
+      additionalProperties: false
+      type: object
+      required:
+      - part_id
+      - part
+      title: DesignSynthesisCreate
+    DesignSynthesisPublic:
+      properties:
+        id:
+          type: string
+          title: Id
+        part_id:
+          type: string
+          title: Part Id
+        name:
+          type: string
+          title: Name
+        state:
+          type: string
+          enum:
+          - queued
+          - running
+          - completed
+          - failed
+          title: State
+        store:
+          type: boolean
+          title: Store
+        found:
+          anyOf:
+          - type: boolean
+          - type: 'null'
+          title: Found
+          description: An admissible design was found (once run).
+        design:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Design
+          description: The synthesized J_max document.
+        contact_length_mm:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Contact Length Mm
+        tolerance_class:
+          anyOf:
+          - $ref: '#/components/schemas/SynthesisClassSummary'
+          - type: 'null'
+          description: Summary of the design's tolerance class (Problem (2)).
+        result:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Result
+          description: The synthesis document (format jawqc.design-synthesis/1).
+        problem:
+          anyOf:
+          - additionalProperties: true
+            type: object
+          - type: 'null'
+          title: Problem
+          description: Why it failed (e.g. no-admissible-jaw naming the requirement).
+        design_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Design Id
+        job_id:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Job Id
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+        completed_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Completed At
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - id
+      - part_id
+      - name
+      - state
+      - store
+      - created_at
+      - completed_at
+      - links
+      title: DesignSynthesisPublic
     DesignsPublic:
       properties:
         data:
@@ -5204,6 +5476,27 @@ components:
       - data
       - count
       title: StationsPublic
+    SynthesisClassSummary:
+      properties:
+        revision:
+          type: string
+          title: Revision
+        lambda_max:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lambda Max
+        binding:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Binding
+      type: object
+      required:
+      - revision
+      - lambda_max
+      - binding
+      title: SynthesisClassSummary
     ToleranceClassCreate:
       properties:
         design_id:

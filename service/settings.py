@@ -64,6 +64,12 @@ class Settings(BaseSettings):
         ge=0,
         description="Scans with at most this many points are inspected synchronously.",
     )
+    synthesis_sync_max_vertices: int = Field(
+        6,
+        ge=0,
+        description="Parts with at most this many vertices are synthesized (J_max, issue 15) in"
+        " the request (201); larger ones become jobs (202).",
+    )
     max_upload_bytes: int = Field(512 * _MiB, ge=1, description="Upload size cap (413 above).")
     max_points: int = Field(
         25_000_000,

@@ -8,6 +8,7 @@ from service.api import (
     admissibility,
     batches,
     classes,
+    design_syntheses,
     designs,
     health,
     inspections,
@@ -31,6 +32,7 @@ api_router = APIRouter()
 for _r in (
     parts.router,
     designs.router,
+    design_syntheses.router,
     classes.router,
     admissibility.router,
     inspections.router,

@@ -72,6 +72,7 @@ class Outcome:
     verdict: str | None
     problem: dict[str, Any] | None
     fit_seconds: float
+    kind: str = "inspection"
 
 
 def jsonable(x: Any, ndigits: int | None = None) -> Any:
@@ -118,6 +119,8 @@ def load_class(row: ToleranceClassRow) -> ToleranceClass:
 
 def record(metrics: Metrics, outcome: Outcome) -> None:
     """Count a finished inspection in the metrics of the process that serves /metrics."""
+    if outcome.kind != "inspection":  # e.g. a design synthesis (service.design_syntheses)
+        return
     metrics.fit_seconds.observe(outcome.fit_seconds)
     metrics.inspections.labels(verdict=outcome.verdict or "rejected").inc()
 
@@ -150,6 +153,13 @@ def run_inspection(
     """Run the inspection of a claimed job to its final state (see module docstring)."""
     from core.scan.pipeline import InspectOptions, inspect_scan
 
+    with db.session() as s:
+        job = s.get(JobRow, claim.job_id)
+        kind = None if job is None else job.kind
+    if kind == "design-synthesis":  # the other job kind: service.design_syntheses runs it
+        from service.design_syntheses import run_synthesis_job
+
+        return run_synthesis_job(db=db, claim=claim)
     with db.session() as s:
         job = s.get(JobRow, claim.job_id)
         if job is None or job.inspection_id is None:

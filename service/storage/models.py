@@ -1,7 +1,8 @@
 """ORM rows (SQLAlchemy 2 ``Mapped``). Kept apart from the pydantic schemas in service/schemas.
 
 Tables: api_keys, parts, designs, tolerance_classes, scans, inspections, jobs,
-rate_limit_buckets, webhooks, webhook_deliveries, webhook_attempts, stations.
+rate_limit_buckets, webhooks, webhook_deliveries, webhook_attempts, stations,
+design_syntheses.
 Tolerance classes and scans are immutable; an inspection changes state only
 together with its job row, in one transaction (service/jobs/queue.py).
 """
@@ -36,6 +37,7 @@ __all__ = [
     "BatchRow",
     "CharacteristicRow",
     "DesignRow",
+    "DesignSynthesisRow",
     "InspectionRow",
     "JobRow",
     "PartRow",
@@ -365,3 +367,23 @@ class WebhookAttemptRow(Base):
     status_code: Mapped[int | None] = mapped_column(Integer, nullable=True)
     error: Mapped[str | None] = mapped_column(Text, nullable=True)
     response_excerpt: Mapped[str | None] = mapped_column(Text, nullable=True)
+
+
+class DesignSynthesisRow(Base):
+    """A J_max synthesis request (issue 15): the part document, and, once it ran, the synthesis
+    document (``SynthesisResult.to_dict()``) or the problem. Large parts run as a job
+    (``job_id``, kind ``design-synthesis``); ``design_id`` is the stored design when ``store``."""
+
+    __tablename__ = "design_syntheses"
+    id: Mapped[str] = mapped_column(String(36), primary_key=True)
+    part_id: Mapped[str] = mapped_column(ForeignKey("parts.id"), index=True)
+    name: Mapped[str] = mapped_column(String(200))
+    part_document: Mapped[dict[str, Any]] = mapped_column(JSON)
+    store: Mapped[bool] = mapped_column(Boolean)
+    state: Mapped[str] = mapped_column(String(16))
+    job_id: Mapped[str | None] = mapped_column(ForeignKey("jobs.id"), nullable=True, unique=True)
+    result: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    problem: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)
+    design_id: Mapped[str | None] = mapped_column(ForeignKey("designs.id"), nullable=True)
+    created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+    completed_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)

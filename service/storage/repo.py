@@ -25,6 +25,7 @@ from service.storage.models import (
     BatchRow,
     CharacteristicRow,
     DesignRow,
+    DesignSynthesisRow,
     InspectionRow,
     JobRow,
     PartRow,
@@ -106,6 +107,7 @@ __all__ = [
     "spc_values",
     "station_of_key",
     "store_class",
+    "synthesis_for_job",
     "update_station",
     "webhook_attempts",
     "webhooks_for_event",
@@ -1156,3 +1158,8 @@ def batch_of_inspection(*, session: Session, inspection_id: str) -> str | None:
     return session.scalar(
         select(BatchItemRow.batch_id).where(BatchItemRow.inspection_id == inspection_id)
     )
+
+
+def synthesis_for_job(*, session: Session, job_id: str) -> DesignSynthesisRow | None:
+    """The design synthesis a ``design-synthesis`` job runs (issue 15), or None."""
+    return session.scalar(select(DesignSynthesisRow).where(DesignSynthesisRow.job_id == job_id))

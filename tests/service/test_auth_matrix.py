@@ -26,6 +26,8 @@ POLICY: dict[tuple[str, str], str | None] = {
     ("GET", "/v1/designs"): "operator",
     ("POST", "/v1/designs"): "engineer",
     ("GET", "/v1/designs/{design_id}"): "operator",
+    ("POST", "/v1/design-syntheses"): "engineer",
+    ("GET", "/v1/design-syntheses/{synthesis_id}"): "engineer",
     ("GET", "/v1/tolerance-classes"): "operator",
     ("POST", "/v1/tolerance-classes"): "engineer",
     ("GET", "/v1/tolerance-classes/{revision}"): "operator",
@@ -117,6 +119,7 @@ def test_auth_matrix(svc: Svc) -> None:
                 delivery_id=X,
                 batch_id=X,
                 station_id=X,
+                synthesis_id=X,
             )
             r = svc.client.request(
                 method, url, headers=headers, json={} if method == "POST" else None
