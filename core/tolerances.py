@@ -17,6 +17,7 @@ True
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,6 +48,14 @@ class Tolerances:
     grid_per_regime : count. Fixed sample grid per regime before Brent (§5.6).
     root_xtol_deg : degrees. Brent bracketing resolution for theta roots (§5.6).
     strict : bool. Run expensive self-checks (the test suite turns it on).
+    relative_lengths : bool. The mechanics lengths above are given for a part of size
+        ``reference_length`` and scale with the part (issue 10 item 5, docs/errata.md 10.5):
+        ``for_part(rho)`` multiplies tol_on_edge, tau_id, tol_pen, tau_lambda,
+        min_segment_length and origin_tol by s = rho / reference_length and convex_tol by s^2
+        (the dimensionless fields and the angles are unchanged) and returns a copy with
+        ``relative_lengths = False`` (so applying it twice is a no-op). False: absolute mm.
+    reference_length : mm. rho = max_j |v_j| of the seed part (v4 = (37.5, 96.2)), for which
+        the mechanics lengths are stated (MECHANICS.md defaults).
 
     Scan pipeline (DESIGN.md §5)
     ----------------------------
@@ -124,6 +133,8 @@ class Tolerances:
     grid_per_regime: int = 64
     root_xtol_deg: float = 1e-7
     strict: bool = False
+    relative_lengths: bool = True
+    reference_length: float = 103.25061743156793  # math.hypot(37.5, 96.2)
     # --- scan pipeline ---
     scanner_sigma: float = 0.02
     voxel_size: float = 1.0
@@ -170,6 +181,40 @@ class Tolerances:
     def replace(self, **changes: Any) -> Tolerances:
         """Return a copy with ``changes`` applied (the object itself is frozen)."""
         return dataclasses.replace(self, **changes)
+
+    def for_part(self, rho: float) -> Tolerances:
+        """The mechanics lengths for a part with rho = max_j |v_j| (mm), issue 10 item 5.
+
+        A copy with the length fields scaled by s = rho / reference_length (convex_tol by s^2)
+        and ``relative_lengths = False``; ``self`` if already absolute. A rho that is not a
+        positive finite number (a part validation rejects) leaves the values as they are.
+        """
+        if not self.relative_lengths:
+            return self
+        if not (math.isfinite(rho) and rho > 0.0):
+            return dataclasses.replace(self, relative_lengths=False)
+        k = rho / self.reference_length
+        return dataclasses.replace(
+            self,
+            tol_on_edge=self.tol_on_edge * k,
+            tau_id=self.tau_id * k,
+            tol_pen=self.tol_pen * k,
+            tau_lambda=self.tau_lambda * k,
+            min_segment_length=self.min_segment_length * k,
+            origin_tol=self.origin_tol * k,
+            convex_tol=self.convex_tol * k * k,
+            relative_lengths=False,
+        )
+
+    def for_vertices(self, vertices: Any) -> Tolerances:
+        """``for_part`` with rho = max |v_j| of ``vertices`` ((n, 2) mm, P at the origin)."""
+        if not self.relative_lengths:
+            return self
+        try:
+            rho = max(math.hypot(float(x), float(z)) for x, z in vertices)
+        except (TypeError, ValueError):
+            rho = math.nan
+        return self.for_part(rho)
 
 
 DEFAULT_TOL = Tolerances()

@@ -272,6 +272,7 @@ def check_admissible(design: Design, tol: Tolerances = DEFAULT_TOL) -> Admissibi
     Exception
         Only what ``validate_design`` raises (there is no tree without a validated design).
     """
+    tol = tol.for_vertices(design.part.vertices)  # lengths relative to the part (issue 10)
     vd = validate_design(design, tol)
     codes = {i.code for i in vd.issues}
     notes: list[str] = []
@@ -433,6 +434,7 @@ def _trajectory(
 def _prepared(
     design: Design, tol: Tolerances
 ) -> tuple[ValidatedDesign, ContactResult, ContactKinematics]:
+    tol = tol.for_vertices(design.part.vertices)
     vd = validate_design(design, tol)
     if vd.stopped or vd.geometry is None:
         raise GeometryError(f"design is not valid: {', '.join(vd.codes)}")
@@ -463,6 +465,7 @@ def toppling_graph_data(
     GeometryError
         The design fails validation or its contacts are undefined.
     """
+    tol = tol.for_vertices(design.part.vertices)
     vd, cr, kin = _prepared(design, tol)
     geom = vd.geometry
     assert geom is not None

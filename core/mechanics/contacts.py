@@ -343,6 +343,7 @@ def identify_contact(
 
     O(m) gaps per jaw plus the uniqueness check at O(n + m) candidate heights.
     """
+    tol = tol.for_vertices(vd.design.part.vertices)  # lengths relative to the part (issue 10)
     geom = vd.geometry
     plate = vd.plates.get(side)
     assert geom is not None and plate is not None
@@ -575,6 +576,7 @@ def resolve_contacts(vd: ValidatedDesign, tol: Tolerances = DEFAULT_TOL) -> Cont
     d = vd.design
     geom = vd.geometry
     assert geom is not None
+    tol = tol.for_vertices(d.part.vertices)  # lengths relative to the part (issue 10)
     body = _Body(geom.vertices.tolist())
     issues: list[ValidationIssue] = []
     stop = False

@@ -621,6 +621,7 @@ def tolerance_class(
     ):
         if not (math.isfinite(val) and val >= 0.0):
             raise DesignError(f"{name} must be a finite length >= 0, got {val!r}")
+    tol = tol.for_vertices(design.part.vertices)  # lengths relative to the part (issue 10)
     check = check_admissible(design, tol)
     vd = check.validation
     contacts: tuple[Vec2 | None, Vec2 | None] = tuple(check.contacts_used)  # type: ignore[assignment]
@@ -726,6 +727,12 @@ def jaw_at_lambda(
     """
     if not (math.isfinite(lam) and lam >= 0.0):
         raise GeometryError(f"lambda must be finite and >= 0, got {lam!r}")
+    base_design = (
+        tclass_or_design.design
+        if isinstance(tclass_or_design, ToleranceClass)
+        else tclass_or_design
+    )
+    tol = tol.for_vertices(base_design.part.vertices)  # lengths relative to the part (issue 10)
     if isinstance(tclass_or_design, ToleranceClass):
         tc = tclass_or_design
         contacts = (tc.toppling_vertex, tc.pushing_vertex)

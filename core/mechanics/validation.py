@@ -614,6 +614,7 @@ def validate_design(design: Design, tol: Tolerances = DEFAULT_TOL) -> ValidatedD
     # steps 1-3 on Python floats (n ~ 10: per-vertex scalar work is cheaper than numpy calls)
     v = design.part.vertices
     xs, zs = v[:, 0].tolist(), v[:, 1].tolist()
+    tol = tol.for_vertices(zip(xs, zs, strict=True))  # lengths relative to the part (issue 10)
     cx, cz = design.part.com.tolist()
     part_ok, edges = _check_part(xs, zs, tol, issues)
     _check_com(xs, zs, (cx, cz), edges if part_ok else None, issues)

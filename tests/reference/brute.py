@@ -30,6 +30,7 @@ core.mechanics.admissibility or core.mechanics.tolerance_class.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import json
 import math
@@ -1085,6 +1086,22 @@ def _lambda_search(
     }
 
 
+def _relative_tol(tol: Tolerances, V: np.ndarray) -> Tolerances:
+    """The mechanics lengths for this part (issue 10 item 5, docs/errata.md 10.5): lengths x s,
+    the area convex_tol x s^2, s = max_j |v_j| / reference_length (written out here, not
+    ``Tolerances.for_part``); absolute tolerances (relative_lengths False) are kept."""
+    if not tol.relative_lengths:
+        return tol
+    rho = float(np.max(np.linalg.norm(np.asarray(V, dtype=float), axis=1))) if len(V) else 0.0
+    if not (math.isfinite(rho) and rho > 0):
+        return dataclasses.replace(tol, relative_lengths=False)
+    s = rho / tol.reference_length
+    lengths = ("tol_on_edge", "tau_id", "tol_pen", "tau_lambda", "min_segment_length", "origin_tol")
+    changes: dict[str, Any] = {k: getattr(tol, k) * s for k in lengths}
+    changes["convex_tol"] = tol.convex_tol * s**2
+    return dataclasses.replace(tol, relative_lengths=False, **changes)
+
+
 def reference_check(
     design: Design | Mapping[str, Any] | str | bytes,
     *,
@@ -1122,6 +1139,7 @@ def reference_check(
     lambda_max, lambda, fail_theta_deg.
     """
     inp = _load(design)
+    tol = _relative_tol(tol, inp.V)
     out: dict[str, Any] = {
         "vertex_clearance": inp.eps,
         "admissible": False,
