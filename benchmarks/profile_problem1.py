@@ -38,9 +38,11 @@ STAGE_LABELS = {
 STAGES = tuple(STAGE_LABELS)
 
 
-def breakdown(design: Any, repeat: int) -> tuple[dict[str, list[float]], list[float]]:
+def breakdown(
+    design: Any, repeat: int, warmup: int = 20
+) -> tuple[dict[str, list[float]], list[float]]:
     """Per-check seconds of every stage in ``STAGES`` and of the whole check, ``repeat`` runs
-    after 20 warm-up runs. The stage functions of ``core.mechanics.admissibility`` are wrapped with a timer
+    after ``warmup`` warm-up runs. The stage functions of ``core.mechanics.admissibility`` are wrapped with a timer
     for the duration of the call and restored afterwards."""
     import core.mechanics.admissibility as adm
 
@@ -62,12 +64,12 @@ def breakdown(design: Any, repeat: int) -> tuple[dict[str, list[float]], list[fl
     try:
         for name, fn in saved.items():
             setattr(adm, name, timed(name, fn))
-        for k in range(repeat + 20):
+        for k in range(repeat + warmup):
             spent.clear()
             t0 = time.perf_counter()
             adm.check_admissible(design)
             dt = time.perf_counter() - t0
-            if k >= 20:
+            if k >= warmup:
                 total.append(dt)
                 for name in saved:
                     per_check[name].append(spent.get(name, 0.0))

@@ -23,6 +23,7 @@ from core.errors import GeometryError
 from core.typed import Array, Points2D
 
 __all__ = [
+    "Scene",
     "candidate_pairs",
     "check_polygon",
     "erode_convex",
@@ -35,6 +36,7 @@ __all__ = [
     "pair_coefficients",
     "pair_inflation",
     "part_pose",
+    "piece_overlap",
     "pieces_overlap",
     "translation_regimes",
 ]
@@ -157,6 +159,8 @@ class Scene:
     e_jaw: NDArray[np.intp]  # (E,) jaw index of each edge
     w_jaw: NDArray[np.intp]  # (W,) jaw index of each vertex
     piece_jaw: NDArray[np.intp]  # (P,) jaw index of each piece
+    e_piece: NDArray[np.intp]  # (E,) piece index of each edge
+    w_piece: NDArray[np.intp]  # (W,) piece index of each vertex
     body_u: Array  # (n, 2) unit edge directions of the eroded part, body frame
     body_len: Array  # (n,) eroded edge lengths
     body_lo: Array  # (n,) n_i . v_i (support value of edge i along its inward normal)
@@ -212,12 +216,13 @@ def make_scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: 
         ja, jd, jl = st.reshape(-1, 2), pd_all.reshape(-1, 2), ln.reshape(-1)
         jw = ja
         e_jaw = w_jaw = np.repeat(piece_jaw, m)
+        e_piece = w_piece = np.repeat(np.arange(len(flat), dtype=np.intp), m)
         pieces: tuple[Array, ...] = tuple(st)
         axes: tuple[Array, ...] = tuple(stack_axes)
     else:
         piece_list: list[Array] = []
         axis_list: list[Array] = []
-        starts, dirs, lens, ej, wj = [], [], [], [], []
+        starts, dirs, lens, ej, wj, ep, wp = [], [], [], [], [], [], []
         for k, piece in enumerate(flat):
             pc = check_polygon(piece, f"jaw piece {k}")
             if _signed_area2(pc) < 0.0:
@@ -233,9 +238,12 @@ def make_scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: 
             lens.append(ln[keep])
             ej.append(np.full(int(keep.sum()), piece_jaw[k], dtype=np.intp))
             wj.append(np.full(len(pc), piece_jaw[k], dtype=np.intp))
+            ep.append(np.full(int(keep.sum()), k, dtype=np.intp))
+            wp.append(np.full(len(pc), k, dtype=np.intp))
         jw = np.concatenate(piece_list)  # shared corners repeat: duplicate events merge later
         ja, jd, jl = np.concatenate(starts), np.concatenate(dirs), np.concatenate(lens)
         e_jaw, w_jaw = np.concatenate(ej), np.concatenate(wj)
+        e_piece, w_piece = np.concatenate(ep), np.concatenate(wp)
         pieces, axes = tuple(piece_list), tuple(axis_list)
     je_end = ja + jd * jl[:, None]
     return Scene(
@@ -250,6 +258,8 @@ def make_scene(part_vertices: Array, jaws: Sequence[Sequence[Points2D]], delta: 
         e_jaw=e_jaw,
         w_jaw=w_jaw,
         piece_jaw=piece_jaw,
+        e_piece=e_piece,
+        w_piece=w_piece,
         body_u=u,
         body_len=body_len,
         body_lo=body_lo,
@@ -289,6 +299,12 @@ def _stacked_pieces(jaw_pieces: Sequence[Points2D]) -> tuple[Array, Array, Array
 
 _PROBE_CHUNK = 256
 _PRUNE_MIN = 0  # vertex/edge pairs at or below which every pair is evaluated (no pruning)
+#: regime x vertex x (edge + vertex) count up to which ``candidate_pairs`` tests every box pair
+#: densely; above it the sorted joins of ``_sorted_join`` (same pairs, less memory and time)
+_DENSE_MAX = 200_000
+#: jaw edges taller than this share of the jaws' z span (plate faces) are tested against every
+#: vertex box in the join (a split for speed only: the pairs do not depend on it)
+_TALL_SHARE = 0.05
 
 
 def pieces_overlap(sc: Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
@@ -344,6 +360,83 @@ def pieces_overlap(sc: Scene, theta: Array, t: Array) -> NDArray[np.bool_]:
             sep2p = np.any((part_hi <= pjp.min(axis=2)) | (pjp.max(axis=2) <= part_lo), axis=1)
             hit[sl, p_idx] = ~(sep1p | sep2p)
     return hit
+
+
+#: elements of one (probes, n, m) temporary of ``piece_overlap`` (~8 MB of float64)
+_PIECE_PROBE_ELEMS = 1 << 20
+
+
+def piece_overlap(sc: Scene, theta: Array, t: Array, piece: NDArray[np.intp]) -> NDArray[np.bool_]:
+    """(k,) True where the eroded part at (theta[k], t[k]) meets the one jaw piece ``piece[k]`` (SAT).
+
+    The per-probe form of :func:`pieces_overlap`: every probe tests one piece only, so a sweep
+    probes each piece at the cells of its own events (the overlap of the part with a piece only
+    changes where a vertex/edge pair of that piece has an event, §8.2) instead of every piece at
+    every cell of the whole jaw. ``t`` is the translation in the frame of that piece's jaw.
+    Temporaries are (chunk, n, m) with chunk * n * m <= ``_PIECE_PROBE_ELEMS``.
+    """
+    out = np.zeros(len(theta), dtype=bool)
+    if not len(theta):
+        return out
+    n = len(sc.body)
+    if sc.stack is not None and sc.stack_axes is not None:
+        assert sc.stack_lo is not None and sc.stack_hi is not None
+        chunk = max(1, _PIECE_PROBE_ELEMS // (n * sc.stack.shape[1]))
+        for lo_i in range(0, len(theta), chunk):
+            sl = slice(lo_i, lo_i + chunk)
+            pc = piece[sl]
+            out[sl] = _sat_one(
+                sc,
+                theta[sl],
+                t[sl],
+                sc.stack[pc],
+                sc.stack_axes[pc],
+                sc.stack_lo[pc],
+                sc.stack_hi[pc],
+            )
+        return out
+    order = np.argsort(piece, kind="stable")
+    for idx in np.split(order, np.flatnonzero(np.diff(piece[order])) + 1):
+        p_one = int(piece[idx[0]])
+        verts, axes = sc.pieces[p_one], sc.piece_axes[p_one]
+        pp = verts @ axes.T  # (m, A)
+        chunk = max(1, _PIECE_PROBE_ELEMS // (n * len(verts)))
+        for lo_i in range(0, len(idx), chunk):
+            sel = idx[lo_i : lo_i + chunk]
+            k = len(sel)
+            out[sel] = _sat_one(
+                sc,
+                theta[sel],
+                t[sel],
+                np.broadcast_to(verts, (k, *verts.shape)),
+                np.broadcast_to(axes, (k, *axes.shape)),
+                np.broadcast_to(pp.min(axis=0), (k, len(axes))),
+                np.broadcast_to(pp.max(axis=0), (k, len(axes))),
+            )
+    return out
+
+
+def _sat_one(
+    sc: Scene, th: Array, tt: Array, verts: Array, axes: Array, a_lo: Array, a_hi: Array
+) -> NDArray[np.bool_]:
+    """SAT of the eroded part at (th, tt) (k,) against one convex piece per probe: its vertices
+    (k, m, 2), unit edge normals (k, A, 2) and their extents on those normals (k, A)."""
+    n = len(sc.body)
+    bn = np.concatenate([sc.body, sc.body_n])  # (2n, 2): vertices, then normals
+    c, s = np.cos(th)[:, None], np.sin(th)[:, None]
+    rq = np.empty((len(th), 2 * n, 2))
+    rq[..., 0] = c * bn[None, :, 0] - s * bn[None, :, 1]
+    rq[..., 1] = s * bn[None, :, 0] + c * bn[None, :, 1]
+    rq[:, :n, 0] += tt[:, None]
+    q, nrm = rq[:, :n], rq[:, n:]  # (k, n, 2) part vertices, rotated normals
+    part_lo = sc.body_lo[None, :] + tt[:, None] * nrm[..., 0]  # (k, n)
+    part_hi = part_lo + sc.body_width[None, :]
+    qp = np.matmul(q, axes.transpose(0, 2, 1))  # (k, n, A): part vertices on the piece's axes
+    pj = np.matmul(nrm, verts.transpose(0, 2, 1))  # (k, n, m): the piece on the part's axes
+    sep1 = ((qp.max(axis=1) <= a_lo) | (a_hi <= qp.min(axis=1))).any(axis=1)
+    sep2 = ((part_hi <= pj.min(axis=2)) | (pj.max(axis=2) <= part_lo)).any(axis=1)
+    out: NDArray[np.bool_] = ~(sep1 | sep2)
+    return out
 
 
 def foot_inside(cf: Array, c: Array, s: Array, t: Array, slack: float) -> NDArray[np.bool_]:
@@ -443,7 +536,7 @@ def candidate_pairs(
     if n * (n_e + n_w) <= _PRUNE_MIN:  # every pair (a switch kept for the equivalence test)
         c1 = np.broadcast_to(same_e[:, None, :], (n_r, n, n_e))
         c2 = np.broadcast_to(same_w[:, :, None], (n_r, n_w, n))
-    else:
+    elif n_r * n * (n_e + n_w) <= _DENSE_MAX:  # small scenes: one dense box test
         infl = (2.0 * step + slack)[..., None]
         pmin, pmax = q.min(axis=1) - infl, q.max(axis=1) + infl  # (R, n, 2)
         jmin, jmax = sc.je_min, sc.je_max
@@ -465,6 +558,8 @@ def candidate_pairs(
             & (jw[None, :, None, 1] <= emax[:, None, :, 1])
             & same_w[:, :, None]
         )  # (R, W, n)
+    else:  # large scenes: the same box test on the pairs whose z ranges overlap (sorted joins)
+        return (*_sorted_join(sc, q, step, rjaw, slack), step)
     r1, k1, e1 = np.nonzero(c1)
     r2, w2, j2 = np.nonzero(c2)
     kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
@@ -474,6 +569,96 @@ def candidate_pairs(
         np.concatenate([k1, w2]).astype(np.intp, copy=False),
         np.concatenate([e1, j2]).astype(np.intp, copy=False),
         step,
+    )
+
+
+def _ranges(
+    lo: NDArray[np.intp], hi: NDArray[np.intp]
+) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
+    """(owner, index) of every index in the half-open ranges [lo[k], hi[k]) (ragged expansion)."""
+    cnt = np.maximum(hi - lo, 0)
+    total = int(cnt.sum())
+    owner = np.repeat(np.arange(len(lo), dtype=np.intp), cnt)
+    if not total:
+        return owner, owner
+    start = np.cumsum(cnt) - cnt  # position of each range's first element
+    idx = np.arange(total, dtype=np.intp) - np.repeat(start - lo, cnt)
+    return owner, idx
+
+
+def _sorted_join(
+    sc: Scene, q: Array, step: Array, rjaw: NDArray[np.intp], slack: float
+) -> tuple[NDArray[np.intp], NDArray[np.intp], NDArray[np.intp], NDArray[np.intp]]:
+    """``candidate_pairs`` (kind, r, i, j) without the dense (R, n, E) and (R, W, n) arrays.
+
+    Jaw edges are sorted by the lower end of their z range: the edges a vertex box can meet
+    have that end in [box z_lo - (largest z extent of an edge), box z_hi], a contiguous run
+    found by ``searchsorted``; edges taller than ``_TALL_SHARE`` of the jaws' height (plate
+    faces) are tested against every box. Jaw vertices sorted by z: those inside a part edge's box form a run. The runs
+    are then filtered by the full box test, so the pairs are exactly those of the dense test,
+    in the same order.
+    """
+    n_r, _, n = q.shape[:3]
+    infl = (2.0 * step + slack)[..., None]
+    pmin, pmax = q.min(axis=1) - infl, q.max(axis=1) + infl  # (R, n, 2) vertex boxes
+    nxt_min = np.concatenate([pmin[:, 1:], pmin[:, :1]], axis=1)
+    nxt_max = np.concatenate([pmax[:, 1:], pmax[:, :1]], axis=1)
+    emin, emax = np.minimum(pmin, nxt_min), np.maximum(pmax, nxt_max)  # part edge boxes
+    jmin, jmax = sc.je_min, sc.je_max
+    # kind 1: vertex boxes (r, k) against jaw edges of the regime's jaw
+    box_r = np.repeat(np.arange(n_r, dtype=np.intp), n)
+    box_k = np.tile(np.arange(n, dtype=np.intp), n_r)
+    bmin, bmax = pmin.reshape(-1, 2), pmax.reshape(-1, 2)
+    ext = jmax[:, 1] - jmin[:, 1]
+    tall = ext > _TALL_SHARE * float(jmax[:, 1].max() - jmin[:, 1].min())
+    r1_l, k1_l, e1_l = [], [], []
+    short = np.flatnonzero(~tall)
+    if len(short):
+        order = short[np.argsort(jmin[short, 1], kind="stable")]
+        zlo = jmin[order, 1]
+        lmax = float(ext[short].max())
+        lo = np.searchsorted(zlo, bmin[:, 1] - lmax, side="left")
+        hi = np.searchsorted(zlo, bmax[:, 1], side="right")
+        b, pos = _ranges(lo.astype(np.intp), hi.astype(np.intp))
+        r1_l.append(box_r[b])
+        k1_l.append(box_k[b])
+        e1_l.append(order[pos])
+    tall_e = np.flatnonzero(tall)
+    if len(tall_e):
+        r1_l.append(np.repeat(box_r, len(tall_e)))
+        k1_l.append(np.repeat(box_k, len(tall_e)))
+        e1_l.append(np.tile(tall_e, len(box_r)))
+    r1, k1, e1 = np.concatenate(r1_l), np.concatenate(k1_l), np.concatenate(e1_l)
+    lo_b, hi_b = pmin[r1, k1], pmax[r1, k1]
+    ok = (
+        (lo_b[:, 0] <= jmax[e1, 0])
+        & (lo_b[:, 1] <= jmax[e1, 1])
+        & (jmin[e1, 0] <= hi_b[:, 0])
+        & (jmin[e1, 1] <= hi_b[:, 1])
+        & (sc.e_jaw[e1] == rjaw[r1])
+    )
+    r1, k1, e1 = r1[ok], k1[ok], e1[ok]
+    o1 = np.lexsort((e1, k1, r1))
+    r1, k1, e1 = r1[o1], k1[o1], e1[o1]
+    # kind 2: jaw vertices inside part edge boxes (r, j)
+    jw = sc.jw
+    order_w = np.argsort(jw[:, 1], kind="stable")
+    wz = jw[order_w, 1]
+    fmin, fmax = emin.reshape(-1, 2), emax.reshape(-1, 2)
+    lo = np.searchsorted(wz, fmin[:, 1], side="left")
+    hi = np.searchsorted(wz, fmax[:, 1], side="right")
+    b, pos = _ranges(lo.astype(np.intp), hi.astype(np.intp))
+    r2, j2, w2 = box_r[b], box_k[b], order_w[pos]
+    ok2 = (jw[w2, 0] >= fmin[b, 0]) & (jw[w2, 0] <= fmax[b, 0]) & (sc.w_jaw[w2] == rjaw[r2])
+    r2, j2, w2 = r2[ok2], j2[ok2], w2[ok2]
+    o2 = np.lexsort((j2, w2, r2))
+    r2, j2, w2 = r2[o2], j2[o2], w2[o2]
+    kind = np.concatenate([np.ones(len(k1), dtype=np.intp), np.full(len(w2), 2, dtype=np.intp)])
+    return (
+        kind,
+        np.concatenate([r1, r2]).astype(np.intp, copy=False),
+        np.concatenate([k1, w2]).astype(np.intp, copy=False),
+        np.concatenate([e1, j2]).astype(np.intp, copy=False),
     )
 
 

@@ -102,11 +102,8 @@ def quasi_vertex_jaw(
         u = e / np.linalg.norm(e)
         xs = sorted(float((p - vf[edge]) @ u) for p in pts)
         per_edge.setdefault(int(edge), []).append((xs[0], xs[1]))
-    return tuple(
-        quasi_vertex_test(
-            v, theta_f_deg, edge, mods, translation, breakpoints_deg=breakpoints_deg, tol=tol
-        )
-        for edge, mods in sorted(per_edge.items())
+    return _quasi_vertex_edges(
+        v, theta_f_deg, sorted(per_edge.items()), translation, breakpoints_deg, tol
     )
 
 
@@ -147,56 +144,121 @@ def quasi_vertex_test(
     n = len(v)
     if not 0 <= edge < n:
         raise GeometryError(f"edge index {edge} outside 0..{n - 1}")
+    return _quasi_vertex_edges(
+        v, theta_f_deg, [(edge, list(modules))], translation, breakpoints_deg, tol
+    )[0]
+
+
+def _quasi_vertex_edges(
+    v: Array,
+    theta_f_deg: float,
+    edges: Sequence[tuple[int, Sequence[tuple[float, float]]]],
+    translation: Translation,
+    breakpoints_deg: Sequence[float],
+    tol: Tolerances,
+) -> tuple[QuasiVertexResult, ...]:
+    """:func:`quasi_vertex_test` for several edges of one jaw at once: the part's motion in the
+    jaw frame is sampled once per regime and projected on every edge's final frame, (G, n, E)."""
+    n = len(v)
     theta_f = math.radians(theta_f_deg)
     c, s = math.cos(theta_f), math.sin(theta_f)
     vf = v @ np.array([[c, s], [-s, c]])
-    e = vf[(edge + 1) % n] - vf[edge]
-    u = e / np.linalg.norm(e)
-    nn = np.array([-u[1], u[0]])
+    idx = np.array([e for e, _ in edges], dtype=np.intp)
+    o = vf[idx]  # (E, 2) final v_i
+    d = vf[(idx + 1) % n] - o
+    u = d / np.hypot(d[:, 0], d[:, 1])[:, None]  # (E, 2) u_i(theta_f)
+    nn = np.column_stack([-u[:, 1], u[:, 0]])  # (E, 2) n_i(theta_f)
     g = max(int(tol.grid_per_regime), 2)
     xtol = math.radians(tol.root_xtol_deg)
+    margin = 1e-9 * (1.0 + float(np.abs(v).max()))
 
-    def q_of(theta: Array, k: NDArray[np.intp]) -> tuple[Array, Array]:
+    def q_of(theta: Array, k: NDArray[np.intp], e: NDArray[np.intp]) -> tuple[Array, Array]:
+        """(Q_x, Q_z) of vertex k[j] on edge e[j] (positions in ``edges``) at theta[j]."""
         tt = np.asarray(translation(theta), dtype=np.float64)
         ct, st = np.cos(theta), np.sin(theta)
-        qx = ct * v[k, 0] - st * v[k, 1] + tt - vf[edge, 0]
-        qz = st * v[k, 0] + ct * v[k, 1] - vf[edge, 1]
-        return qx * u[0] + qz * u[1], qx * nn[0] + qz * nn[1]
+        qx = ct * v[k, 0] - st * v[k, 1] + tt - o[e, 0]
+        qz = st * v[k, 0] + ct * v[k, 1] - o[e, 1]
+        return qx * u[e, 0] + qz * u[e, 1], qx * nn[e, 0] + qz * nn[e, 1]
 
-    roots: list[tuple[int, float]] = []
+    k_l: list[NDArray[np.intp]] = []
+    e_l: list[NDArray[np.intp]] = []
+    t_l: list[Array] = []
     for a, b in translation_regimes(theta_f, breakpoints_deg):
         grid = np.linspace(a, b, g + 1)
-        th = np.repeat(grid, n)
-        kk = np.tile(np.arange(n), len(grid))
-        _, qz = q_of(th, kk)
-        qz = qz.reshape(len(grid), n)
-        cell, k_idx = np.nonzero(np.sign(qz[:-1]) != np.sign(qz[1:]))
+        tt = np.asarray(translation(grid), dtype=np.float64)[:, None]  # (G, 1), t per theta
+        ct, st = np.cos(grid)[:, None], np.sin(grid)[:, None]
+        qx = ct * v[None, :, 0] - st * v[None, :, 1] + tt  # (G, n) part in the jaw frame
+        qz = st * v[None, :, 0] + ct * v[None, :, 1]
+        # vertex/edge pairs whose sampled Q_z can change sign: the box of a vertex's samples
+        # straddles the edge's final line (Q_z is linear in the position; small margin for
+        # rounding), then Q_z of those pairs on the grid, (G, C), as q_of evaluates it
+        xlo, xhi, zlo, zhi = qx.min(axis=0), qx.max(axis=0), qz.min(axis=0), qz.max(axis=0)
+        ax, az = (
+            (xlo[:, None] - o[None, :, 0]) * nn[None, :, 0],
+            (xhi[:, None] - o[None, :, 0]) * nn[None, :, 0],
+        )
+        bz, cz = (
+            (zlo[:, None] - o[None, :, 1]) * nn[None, :, 1],
+            (zhi[:, None] - o[None, :, 1]) * nn[None, :, 1],
+        )
+        lo_ke = np.minimum(ax, az) + np.minimum(bz, cz)  # (n, E)
+        hi_ke = np.maximum(ax, az) + np.maximum(bz, cz)
+        k_c, e_c = np.nonzero((lo_ke <= margin) & (hi_ke >= -margin))
+        fz = (qx[:, k_c] - o[e_c, 0]) * nn[e_c, 0] + (qz[:, k_c] - o[e_c, 1]) * nn[e_c, 1]
+        sg = np.sign(fz)
+        cell, c_idx = np.nonzero(sg[:-1] != sg[1:])
+        k_idx, e_idx = k_c[c_idx], e_c[c_idx]
         if len(cell):
 
-            def fz(x: Array, k_idx: Any = k_idx) -> Array:
-                return q_of(x, k_idx)[1]
+            def fzx(x: Array, k_idx: Any = k_idx, e_idx: Any = e_idx) -> Array:
+                return q_of(x, k_idx, e_idx)[1]
 
-            r = illinois(fz, grid[cell], grid[cell + 1], qz[cell, k_idx], qz[cell + 1, k_idx], xtol)
-            roots.extend(zip(k_idx.tolist(), r.tolist(), strict=True))
-    for th0 in (0.0, theta_f):
-        _, qz0 = q_of(np.full(n, th0), np.arange(n))
-        for k0 in np.nonzero(np.abs(qz0) <= tol.tol_pen)[0].tolist():
-            if not any(kk == k0 and abs(tr - th0) <= 10 * xtol for kk, tr in roots):
-                roots.append((int(k0), th0))
-    # by theta; crossings within 10 xtol of each other (e.g. both ends of e_i reaching its final
-    # line at theta_f) are one instant, listed by vertex so rounding never reorders them
-    ordered: list[tuple[int, float]] = []
-    for root in sorted(roots, key=lambda r: r[1]):
-        group_start = len(ordered)
-        while group_start > 0 and root[1] - ordered[group_start - 1][1] <= 10 * xtol:
-            group_start -= 1
-        ordered.insert(
-            group_start + sum(1 for kk, _ in ordered[group_start:] if kk < root[0]), root
+            r = illinois(
+                fzx,
+                grid[cell],
+                grid[cell + 1],
+                fz[cell, c_idx],
+                fz[cell + 1, c_idx],
+                xtol,
+            )
+            k_l.append(k_idx)
+            e_l.append(e_idx)
+            t_l.append(r)
+    k_r = np.concatenate(k_l).astype(np.intp) if k_l else np.empty(0, dtype=np.intp)
+    e_r = np.concatenate(e_l).astype(np.intp) if e_l else np.empty(0, dtype=np.intp)
+    t_r = np.concatenate(t_l) if t_l else np.empty(0)
+    ar_k = np.repeat(np.arange(n, dtype=np.intp), len(edges))
+    ar_e = np.tile(np.arange(len(edges), dtype=np.intp), n)
+    for th0 in (0.0, theta_f):  # a vertex on the final line at an end of the motion
+        _, qz0 = q_of(np.full(len(ar_k), th0), ar_k, ar_e)
+        at = np.abs(qz0) <= tol.tol_pen
+        if at.any():
+            near = np.abs(t_r - th0) <= 10 * xtol
+            seen = set(zip(k_r[near].tolist(), e_r[near].tolist(), strict=True))
+            new = [
+                j for j in np.flatnonzero(at).tolist() if (int(ar_k[j]), int(ar_e[j])) not in seen
+            ]
+            k_r = np.concatenate([k_r, ar_k[new]])
+            e_r = np.concatenate([e_r, ar_e[new]])
+            t_r = np.concatenate([t_r, np.full(len(new), th0)])
+    xs, _ = q_of(t_r, k_r, e_r)
+    # per edge by theta; crossings chained within 10 xtol of each other (e.g. both ends of e_i
+    # reaching its final line at theta_f) are one instant, listed by vertex so rounding never
+    # reorders them
+    by = np.lexsort((t_r, e_r))
+    k_r, e_r, t_r, xs = k_r[by], e_r[by], t_r[by], xs[by]
+    gap = np.ones(len(t_r), dtype=bool)
+    gap[1:] = (np.diff(t_r) > 10 * xtol) | (e_r[1:] != e_r[:-1])
+    instant = np.cumsum(gap)
+    order = np.lexsort((k_r, instant))
+    k_r, e_r, t_r, xs = k_r[order], e_r[order], t_r[order], xs[order]
+    crossings: list[list[QuasiVertexCrossing]] = [[] for _ in edges]
+    for k, e, th0, xv in zip(k_r.tolist(), e_r.tolist(), t_r.tolist(), xs.tolist(), strict=True):
+        inside = any(lo + tol.tol_pen < xv < hi - tol.tol_pen for lo, hi in edges[e][1])
+        crossings[e].append(QuasiVertexCrossing(int(idx[e]), k, math.degrees(th0), xv, inside))
+    return tuple(
+        QuasiVertexResult(
+            edge=int(idx[e]), ok=not any(cr.inside for cr in out), crossings=tuple(out)
         )
-    out: list[QuasiVertexCrossing] = []
-    for k, th0 in ordered:
-        x, _ = q_of(np.array([th0]), np.array([k], dtype=np.intp))
-        xv = float(x[0])
-        inside = any(lo + tol.tol_pen < xv < hi - tol.tol_pen for lo, hi in modules)
-        out.append(QuasiVertexCrossing(edge, k, math.degrees(th0), xv, inside))
-    return QuasiVertexResult(edge=edge, ok=not any(cr.inside for cr in out), crossings=tuple(out))
+        for e, out in enumerate(crossings)
+    )

@@ -20,9 +20,13 @@ bracketed on a fixed grid of ``tol.grid_per_regime`` intervals per regime (regim
 [0, theta_f] split at ``breakpoints_deg``, where dt/dtheta jumps) and refined by a
 vectorised modified regula falsi (Anderson-Björck, ``core.mechanics._roots``) to ``tol.root_xtol_deg``.
 Several jaws (both, for a check) go through one sweep (``trajectory_clearances``); every
-vertex/edge pair belongs to one jaw and one of its regimes. The overlap is tested (separating-axis test of
-the convex eroded part against each convex jaw piece) at theta = 0, at theta_f and
-at the midpoint of every inter-event interval. With the erosion the contact pair
+vertex/edge pair belongs to one jaw and one of its regimes. The overlap with a piece only
+changes at events of that piece's own pairs, so each piece is tested (separating-axis test of
+the convex eroded part against the convex piece) at theta = 0, at theta_f and at the midpoint
+of each interval between its own events; the jaw's status on each interval between all its
+events is read from its pieces' intervals. The verdict needs only the first collision: the
+intervals are probed in theta order and the probing stops where the first collision interval
+ends (``stop_at_first``); the §8.1 depth proxy is evaluated on that interval only. With the erosion the contact pair
 (A against its own contact edge) is a constant tol_pen, never a root; for
 tol_pen = 0 functions that vanish on a whole regime (|f| <= tol.min_segment_length
 on its grid) are dropped, which is the §8.2 exclusion.
@@ -59,6 +63,7 @@ from core.mechanics._roots import (
     sign_brackets,
 )
 from core.mechanics._sweep import (
+    Scene,
     candidate_pairs,
     check_polygon,
     erode_convex,
@@ -69,7 +74,7 @@ from core.mechanics._sweep import (
     pair_coefficients,
     pair_inflation,
     part_pose,
-    pieces_overlap,
+    piece_overlap,
     translation_regimes,
 )
 from core.mechanics.geometry import fast_linspace, sorted_unique
@@ -104,16 +109,19 @@ class JawTrajectory:
     fail_theta_deg : float | None
         Smallest theta (degrees) of a collision, None when clear.
     intervals_deg : tuple of (from, to) degrees
-        Maximal collision intervals.
+        Maximal collision intervals: the first only when the sweep stops at the first
+        collision (``stop_at_first``, the default), else all of them.
     max_depth_mm : float
-        Depth proxy (§8.1): max over sampled theta and over vertices of
+        Depth proxy (§8.1) of the first collision interval: max over sampled theta in it
+        (``depth_samples`` per inter-event cell, at most 48 poses) and over vertices of
         part ∩ jaw of the larger distance to the two boundaries; 0 when clear.
     events : int
         Number of events found (diagnostic of the §8.2 method).
     blocking : tuple of str
         Jaw pieces the part meets at the first collision (the feature that blocks).
     features : tuple of str
-        Every jaw piece the part meets somewhere on [0, theta_f].
+        Every jaw piece the part meets on the cells probed: up to the end of the first
+        collision interval (``stop_at_first``), else anywhere on [0, theta_f].
     """
 
     side: Side
@@ -172,6 +180,14 @@ def combine_trajectories(right: JawTrajectory, left: JawTrajectory) -> Trajector
     return TrajectoryResult(right=right, left=left)
 
 
+#: cells of the first chunk probed by ``_Probes.first_interval`` (doubled per chunk)
+_FIRST_CHUNK = 32
+
+#: at most this many poses of the first collision interval for the depth proxy (uniform over the
+#: interval when its cells would need more)
+_DEPTH_MAX_POSES = 48
+
+
 def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> float:
     """Depth proxy of §8.1 at one pose (un-eroded part)."""
     q = part_pose(part_vertices, np.array([theta]), np.array([t]))[0]
@@ -228,6 +244,7 @@ def trajectory_clearance(
     breakpoints_deg: Sequence[float] = (),
     depth_samples: int = 3,
     piece_labels: Sequence[str] | None = None,
+    stop_at_first: bool = True,
     tol: Tolerances = DEFAULT_TOL,
 ) -> JawTrajectory:
     """Trajectory clearance of one jaw (MECHANICS.md §8.1 by the §8.2 event method).
@@ -242,6 +259,8 @@ def trajectory_clearance(
         Final orientation.
     depth_samples : int
         Poses per colliding inter-event interval at which the depth proxy is evaluated.
+    stop_at_first : bool
+        As in :func:`trajectory_clearances`.
     tol : Tolerances
         ``tol_pen`` (erosion), ``grid_per_regime``, ``root_xtol_deg``,
         ``min_segment_length`` (identically-zero event functions).
@@ -252,7 +271,12 @@ def trajectory_clearance(
     """
     jaw = JawMotion(side, jaw_pieces, translation, breakpoints_deg, piece_labels)
     return trajectory_clearances(
-        part_vertices, [jaw], theta_f_deg, depth_samples=depth_samples, tol=tol
+        part_vertices,
+        [jaw],
+        theta_f_deg,
+        depth_samples=depth_samples,
+        stop_at_first=stop_at_first,
+        tol=tol,
     )[0]
 
 
@@ -335,6 +359,7 @@ def trajectory_clearances(
     theta_f_deg: float,
     *,
     depth_samples: int = 3,
+    stop_at_first: bool = True,
     tol: Tolerances = DEFAULT_TOL,
 ) -> tuple[JawTrajectory, ...]:
     """Trajectory clearance of several jaws at once (MECHANICS.md §8.1 by the §8.2 event method).
@@ -353,6 +378,12 @@ def trajectory_clearances(
         Final orientation.
     depth_samples : int
         Poses per colliding inter-event interval at which the depth proxy is evaluated.
+    stop_at_first : bool
+        The verdict needs only the first collision: by default each jaw's cells are probed in
+        theta order and the probing stops where the first collision interval ends, so
+        ``intervals_deg`` holds that interval only and ``features`` the pieces met up to its
+        end (docs/mechanics.md, "Trajectory: first collision only"). ``False`` probes every
+        cell and reports every maximal collision interval (tests, diagnostics).
     tol : Tolerances
         ``tol_pen``, ``grid_per_regime``, ``root_xtol_deg``, ``min_segment_length``.
 
@@ -411,6 +442,7 @@ def trajectory_clearances(
     t = motion.grid(theta, cos_g, sin_g)
     slack = max(tol.tol_pen, tol.min_segment_length)
     ev_theta, ev_jaw = np.empty(0), np.empty(0, dtype=np.intp)
+    ev_piece = np.empty(0, dtype=np.intp)
     kind_p, r_p, i_p, j_p, step = candidate_pairs(sc, theta, t, rjaw, slack, cos_g, sin_g)
     if len(kind_p):
         cf = pair_coefficients(sc, kind_p, i_p, j_p)
@@ -467,40 +499,182 @@ def trajectory_clearances(
             c_r, s_r = np.cos(roots), np.sin(roots)
             inside = foot_inside(cf_s, c_r, s_r, t_s(roots, c_r, s_r), slack)
             ev_theta, ev_jaw = roots[inside], jaw_s[inside]
-    # per jaw: cells between events, probed at theta = 0, the midpoints and theta_f
-    bounds_l, probes_l, n_ev = [], [], []
-    for s in range(n_jaws):
+            # the piece of each event: of the jaw edge (kind 1) or of the jaw vertex (kind 2)
+            k_in = sel[inside]
+            one = kind_p[k_in] == 1
+            ev_piece = np.empty(len(k_in), dtype=np.intp)
+            ev_piece[one] = sc.e_piece[j_p[k_in[one]]]
+            ev_piece[~one] = sc.w_piece[i_p[k_in[~one]]]
+    # per piece: cells between that piece's events, probed at theta = 0, their midpoints and
+    # theta_f (the overlap with a piece only changes at events of its own pairs, §8.2); probes
+    # are evaluated on demand (``_Probes``)
+    pr = _Probes(sc, _piece_bounds(ev_theta, ev_piece, len(sc.pieces), theta_f, xtol), t_of)
+    out = []
+    for s, jaw in enumerate(jaws):
+        # per jaw: cells between all its events; the rows (theta = 0, each cell's midpoint,
+        # theta_f) read every piece's status from its own cells
         ev = sorted_unique(ev_theta[ev_jaw == s])
         ev = ev[(ev > 0.0) & (ev < theta_f)]
-        n_ev.append(len(ev))
         bounds = np.concatenate([[0.0], ev, [theta_f]])
         if len(bounds) > 2:  # merge events closer than the root tolerance
             keep = np.concatenate([[True], np.diff(bounds) > xtol])
             keep[-1] = True
             bounds = bounds[keep]
-        bounds_l.append(bounds)
-        probes_l.append(np.concatenate([[0.0], 0.5 * (bounds[:-1] + bounds[1:]), [theta_f]]))
-    probe_jaw = np.repeat(np.arange(n_jaws, dtype=np.intp), [len(p) for p in probes_l])
-    probe = np.concatenate(probes_l)
-    hit_all = pieces_overlap(sc, probe, t_of(probe, probe_jaw))
-    out = []
-    for s, jaw in enumerate(jaws):
-        hit_pieces = hit_all[probe_jaw == s][:, sc.piece_jaw == s]
+        mine = np.flatnonzero(sc.piece_jaw == s)
+        mids = 0.5 * (bounds[:-1] + bounds[1:])
+        if stop_at_first:
+            hit_pieces, n_cells = pr.first_interval(mine, mids)
+        else:
+            hit_pieces, n_cells = pr.rows(mine, mids), len(mids)
         out.append(
             _classify(
                 part,
                 sc.pieces,
                 sc.piece_jaw == s,
                 jaw.side,
-                bounds_l[s],
+                bounds[: n_cells + 1],
                 hit_pieces,
                 labels_all[s],
                 trs[s],
-                n_ev[s],
+                len(ev),
                 depth_samples,
+                theta_f,
+                stop_at_first,
             )
         )
     return tuple(out)
+
+
+@dataclass(frozen=True, slots=True)
+class _PieceBounds:
+    """Each piece's own cells (bounds ``th`` grouped by piece, theta ascending) and their probes:
+    theta = 0 for every piece, the midpoint of every cell, theta_f for every piece, in that
+    order (``probe``, ``probe_piece``)."""
+
+    th: Array  # (B,) kept bounds, grouped by piece (0 first, theta_f last in each group)
+    pk: NDArray[np.intp]  # (B,) piece of each bound
+    cell_probe: NDArray[np.intp]  # (B,) probe index of the cell starting at bound k (-1: last)
+    probe: Array  # (K,) probe angles, rad
+    probe_piece: NDArray[np.intp]  # (K,)
+    n_pieces: int
+    span: float  # group stride of the search key (> theta_f)
+
+    def probe_ids(self, pieces: NDArray[np.intp], mids: Array) -> NDArray[np.intp]:
+        """(len(mids), len(pieces)) index of the probe giving each piece's status at each of
+        ``mids`` (angles strictly inside (0, theta_f))."""
+        key = self.pk * self.span + self.th
+        q = (pieces[None, :] * self.span + mids[:, None]).reshape(-1)
+        pos = np.searchsorted(key, q, side="right") - 1
+        out: NDArray[np.intp] = self.cell_probe[pos].reshape(len(mids), len(pieces))
+        return out
+
+
+class _Probes:
+    """Overlap of the part with each piece at the probes of :class:`_PieceBounds`, evaluated on
+    demand (once each); theta = 0 and theta_f of every piece up front."""
+
+    def __init__(
+        self, sc: Scene, pb: _PieceBounds, t_of: Callable[[Array, NDArray[np.intp]], Array]
+    ) -> None:
+        self.sc, self.pb, self.t_of = sc, pb, t_of
+        k, p = len(pb.probe), pb.n_pieces
+        self.hit = np.zeros(k, dtype=bool)
+        self.known = np.zeros(k, dtype=bool)
+        self.f0 = np.concatenate([np.arange(p), np.arange(k - p, k)]).astype(np.intp)
+        self._eval(self.f0)
+
+    def _eval(self, ids: NDArray[np.intp]) -> None:
+        ids = ids[~self.known[ids]]
+        if len(ids) > 1:
+            ids = sorted_unique(ids.astype(np.float64)).astype(np.intp)
+        if not len(ids):
+            return
+        th, pc = self.pb.probe[ids], self.pb.probe_piece[ids]
+        self.hit[ids] = piece_overlap(self.sc, th, self.t_of(th, self.sc.piece_jaw[pc]), pc)
+        self.known[ids] = True
+
+    def _ends(self, pieces: NDArray[np.intp]) -> tuple[NDArray[np.bool_], NDArray[np.bool_]]:
+        p = self.pb.n_pieces
+        return self.hit[pieces], self.hit[len(self.pb.probe) - p + pieces]
+
+    def rows(self, pieces: NDArray[np.intp], mids: Array) -> NDArray[np.bool_]:
+        """(2 + len(mids), len(pieces)) status rows: theta = 0, each of ``mids``, theta_f."""
+        out = np.empty((len(mids) + 2, len(pieces)), dtype=bool)
+        out[0], out[-1] = self._ends(pieces)
+        if len(mids):
+            ids = self.pb.probe_ids(pieces, mids)
+            self._eval(ids.reshape(-1))
+            out[1:-1] = self.hit[ids]
+        return out
+
+    def first_interval(
+        self, pieces: NDArray[np.intp], mids: Array
+    ) -> tuple[NDArray[np.bool_], int]:
+        """Rows as :meth:`rows` for the cells up to the end of the first collision interval
+        (the first cell clear again after a hit), evaluated in chunks of cells in theta order
+        and stopped there; and the number of cells covered (all when no collision ends).
+
+        The last row is the theta_f row, meaningful only when every cell is covered."""
+        h0, hf = self._ends(pieces)
+        started = bool(h0.any())
+        done = 0
+        chunk = _FIRST_CHUNK
+        parts = []
+        while done < len(mids):
+            sl = slice(done, min(done + chunk, len(mids)))
+            ids = self.pb.probe_ids(pieces, mids[sl])
+            self._eval(ids.reshape(-1))
+            rows = self.hit[ids]
+            parts.append(rows)
+            any_hit: NDArray[np.bool_] = np.asarray(rows.any(axis=1), dtype=bool)
+            done = sl.stop
+            clear: NDArray[np.intp] = np.empty(0, dtype=np.intp)
+            if started:
+                clear = np.flatnonzero(~any_hit)
+            else:
+                first = np.flatnonzero(any_hit)
+                if len(first):
+                    started = True
+                    f0 = int(first[0])
+                    clear = f0 + np.flatnonzero(~any_hit[f0:])
+            if len(clear):  # the first interval ends at this cell: stop
+                done = sl.start + int(clear[0]) + 1
+                parts[-1] = rows[: int(clear[0]) + 1]
+                break
+            chunk *= 2
+        cells = np.concatenate(parts) if parts else np.empty((0, len(pieces)), dtype=bool)
+        out = np.empty((len(cells) + 2, len(pieces)), dtype=bool)
+        out[0], out[1:-1], out[-1] = h0, cells, hf
+        return out, done
+
+
+def _piece_bounds(
+    ev_theta: Array, ev_piece: NDArray[np.intp], n_pieces: int, theta_f: float, xtol: float
+) -> _PieceBounds:
+    """Cells of every piece between its own events in (0, theta_f), events closer than xtol
+    merged as for the jaw (the first of a run is kept), and their probes."""
+    inside = (ev_theta > 0.0) & (ev_theta < theta_f)
+    ar = np.arange(n_pieces, dtype=np.intp)
+    th = np.concatenate([np.zeros(n_pieces), ev_theta[inside], np.full(n_pieces, theta_f)])
+    pk = np.concatenate([ar, ev_piece[inside], ar])
+    order = np.lexsort((th, pk))
+    th, pk = th[order], pk[order]
+    new = np.empty(len(th), dtype=bool)
+    new[0] = True
+    np.not_equal(pk[1:], pk[:-1], out=new[1:])
+    last = np.empty(len(th), dtype=bool)
+    last[-1] = True
+    last[:-1] = new[1:]
+    keep = new | last
+    keep[1:] |= np.diff(th) > xtol
+    th, pk, last = th[keep], pk[keep], last[keep]
+    cells = np.flatnonzero(~last)
+    mids = 0.5 * (th[cells] + th[cells + 1])
+    cell_probe = np.full(len(th), -1, dtype=np.intp)
+    cell_probe[cells] = n_pieces + np.arange(len(cells), dtype=np.intp)
+    probe = np.concatenate([np.zeros(n_pieces), mids, np.full(n_pieces, theta_f)])
+    probe_piece = np.concatenate([ar, pk[cells], ar])
+    return _PieceBounds(th, pk, cell_probe, probe, probe_piece, n_pieces, 2.0 * theta_f + 1.0)
 
 
 def _classify(
@@ -514,12 +688,23 @@ def _classify(
     tr: Translation,
     n_events: int,
     depth_samples: int,
+    theta_f: float,
+    first_only: bool,
 ) -> JawTrajectory:
     """One jaw's result from its cells (``bounds``) and the probe overlaps (rows: theta = 0,
-    each cell's midpoint, theta_f; columns: this jaw's pieces)."""
-    theta_f = float(bounds[-1])
+    each cell's midpoint, theta_f; columns: this jaw's pieces).
+
+    With ``first_only`` the cells may stop at the end of the first collision interval
+    (``bounds[-1] < theta_f``; the theta_f row is then not used) and only that interval is
+    reported."""
+    complete = bool(bounds[-1] == theta_f)
     hit: NDArray[np.bool_] = np.asarray(hit_pieces.any(axis=1), dtype=bool)
-    hit_mid = hit[1:-1]
+    if not complete:
+        hit_pieces = hit_pieces[:-1]
+        hit = hit[:-1]
+        hit_mid = hit[1:]
+    else:
+        hit_mid = hit[1:-1]
     rows = np.nonzero(hit)[0]
     first = [labels[k] for k in np.nonzero(hit_pieces[rows[0]])[0]] if len(rows) else []
     every = [labels[k] for k in np.nonzero(hit_pieces.any(axis=0))[0]]
@@ -535,16 +720,24 @@ def _classify(
             intervals.append((a, b))
     if hit[0] and not (intervals and intervals[0][0] == 0.0):
         intervals.insert(0, (0.0, 0.0))
-    if hit[-1] and not (intervals and intervals[-1][1] == theta_f):
+    if complete and hit[-1] and not (intervals and intervals[-1][1] == theta_f):
         intervals.append((theta_f, theta_f))
+    if first_only:
+        intervals = intervals[:1]
     depth = 0.0
-    if intervals:
+    if intervals:  # the depth proxy of the first collision interval only (a diagnostic)
+        a0, b0 = intervals[0]
+        first_cells = [(a, b) for a, b in cells_hit if a0 <= a and b <= b0]
+        samples: list[float] = [0.0] if hit[0] and a0 == 0.0 else []
+        per_cell = max(depth_samples, 1)
+        if len(first_cells) * per_cell <= _DEPTH_MAX_POSES:
+            for a, b in first_cells:
+                samples.extend(np.linspace(a, b, per_cell + 2)[1:-1].tolist())
+        else:  # every interior point of the interval lies in one of its colliding cells
+            samples.extend(np.linspace(a0, b0, _DEPTH_MAX_POSES + 2)[1:-1].tolist())
         union = shapely.union_all(
             [shapely.Polygon(p) for p, m in zip(pieces, mine, strict=True) if m]
         )
-        samples: list[float] = [0.0] if hit[0] else []
-        for a, b in cells_hit:
-            samples.extend(np.linspace(a, b, max(depth_samples, 1) + 2)[1:-1].tolist())
         ths = np.asarray(samples, dtype=np.float64)
         ts = tr(ths)
         depth = max(

@@ -192,7 +192,9 @@ def test_event_method_equals_dense_sweep_on_random_obstacles() -> None:
         w, h = rng.uniform(0.5, 6.0), rng.uniform(0.5, 6.0)
         box = np.array([[x0, z0], [x0 + w, z0], [x0 + w, z0 + h], [x0, z0 + h]])
         pieces = [*base, box]
-        res = trajectory_clearance(d.part.vertices, pieces, t, 25.0, side="right")
+        res = trajectory_clearance(
+            d.part.vertices, pieces, t, 25.0, side="right", stop_at_first=False
+        )
         thetas, hits = dense_collisions(d.part.vertices, pieces, t, 25.0, 0.05)
         seen[res.ok] += 1
         if not hits.any():
@@ -620,3 +622,96 @@ def test_erosion_that_collapses_the_part_is_an_error() -> None:
     assert shapely.Polygon(erode_convex(tri, 0.4)).area > 0.0
     with pytest.raises(GeometryError, match="collapses"):
         erode_convex(tri, 0.5)
+
+
+def test_stopping_at_the_first_collision_keeps_the_verdict_onset_and_blocking_piece(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """The default sweep stops where the first collision interval ends (issue 10 item 6): on
+    the colliding 300-vertex dome part of the issue (60 modules per jaw, ~6,000 events on jaw
+    R) it gives the verdict, onset, blocking piece and first interval of the complete sweep,
+    which reports every interval (two here)."""
+    import core.mechanics.admissibility as adm
+    from core.mechanics.trajectory import trajectory_clearances
+    from tests.support.generators import build_jaws_for_part, random_convex_part
+
+    d = parse_design(build_jaws_for_part(random_convex_part(6, n=300, shape="dome"), 6, modules=60))
+    calls: list[tuple[tuple[object, ...], dict[str, object]]] = []
+    real = adm.trajectory_clearances
+
+    def spy(*a: object, **k: object) -> object:
+        calls.append((a, k))
+        return real(*a, **k)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(adm, "trajectory_clearances", spy)
+    res = adm.check_admissible(d)
+    assert "TRAJ_COLLISION" in res.failures and res.trajectory is not None
+    ((a, k),) = calls
+    full = trajectory_clearances(*a, **{**k, "stop_at_first": False})  # type: ignore[arg-type]
+    for first, whole in zip((res.trajectory.right, res.trajectory.left), full, strict=True):
+        assert first.ok == whole.ok and first.fail_theta_deg == whole.fail_theta_deg
+        assert first.blocking == whole.blocking and first.events == whole.events
+        assert first.intervals_deg == whole.intervals_deg[:1]
+        assert set(first.features) <= set(whole.features)
+    assert len(full[0].intervals_deg) >= 2 and full[0].events > 1000
+
+
+def test_per_piece_probe_equals_the_all_pieces_overlap_test() -> None:
+    """``piece_overlap`` (one piece per probe) gives the SAT result of ``pieces_overlap`` (every
+    piece at every probe) at random poses, stacked quadrilaterals and ragged pieces alike."""
+    from core.mechanics._sweep import make_scene, piece_overlap, pieces_overlap
+
+    seed = _design("design.json")
+    part = np.asarray(seed.part.vertices, dtype=np.float64)
+    quads = module_polygons(seed.right.segments, resolve_plate(seed, "right"), "right")
+    tri = np.array([[30.0, 20.0], [45.0, 25.0], [35.0, 40.0]])
+    rng = np.random.default_rng(3)
+    for pieces in (quads, [*quads, tri]):
+        sc = make_scene(part, [pieces], 1e-3)
+        k = 400
+        theta = rng.uniform(0.0, 0.45, k)
+        t = rng.uniform(-5.0, 60.0, k)
+        every = pieces_overlap(sc, theta, t)
+        which = rng.integers(0, len(pieces), k)
+        one = piece_overlap(sc, theta, t, which)
+        np.testing.assert_array_equal(one, every[np.arange(k), which])
+        assert one.any() and not one.all()
+
+
+def test_sorted_join_gives_the_dense_candidate_pairs(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The sorted z joins (used above ``_DENSE_MAX``, forced here) select exactly the pairs of
+    the dense box test, in the same order, so the clearance is the same: seed and paper-label
+    jaws plus random tall and short obstacles."""
+    import core.mechanics._sweep as sweep
+
+    seen: list[tuple[np.ndarray, ...]] = []
+    real = sweep.candidate_pairs
+
+    def spy(*a: object, **k: object) -> tuple[np.ndarray, ...]:
+        out = real(*a, **k)  # type: ignore[arg-type]
+        seen.append(out)
+        return out
+
+    monkeypatch.setattr("core.mechanics.trajectory.candidate_pairs", spy)
+    rng = np.random.default_rng(8)
+    cases = []
+    for name, contact in (("design-paper-labels.json", A_PAPER), ("design.json", A_ID)):
+        d = _design(name)
+        base = module_polygons(d.right.segments, resolve_plate(d, "right"), "right")
+        for _ in range(3):
+            x0, z0 = rng.uniform(20.0, 60.0), rng.uniform(0.5, 100.0)
+            w, h = rng.uniform(0.5, 3.0), rng.uniform(0.5, 40.0)
+            box = np.array([[x0, z0], [x0 + w, z0], [x0 + w, z0 + h], [x0, z0 + h]])
+            cases.append((d, contact, [*base, box]))
+    pairs_total = 0
+    for d, contact, pieces in cases:
+        out = []
+        for dense_max in (0, 10**12):
+            monkeypatch.setattr(sweep, "_DENSE_MAX", dense_max)
+            out.append(_run(d, "right", contact, pieces=pieces)[0])
+        joined, dense = seen[-2:]
+        for a, b in zip(joined, dense, strict=True):
+            np.testing.assert_array_equal(a, b)
+        pairs_total += len(joined[0])
+        assert out[0] == out[1]
+    assert pairs_total > 50
