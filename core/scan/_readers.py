@@ -8,9 +8,11 @@ names without an extension.
 
 Who parses what:
 
-* binary vertex-only PLY: numpy, the vertex block read at the offset the validated header gives
-  (docs/decisions.md "PLY reading" has the measurement against ``plyfile``);
-* ASCII PLY, PCD, XYZ, PTS: Open3D's point-cloud reader, told the format explicitly;
+* point-cloud PLY, binary or ASCII, with any extra vertex properties: block by block into one
+  array (:mod:`core.scan._chunked`; docs/decisions.md "PLY reading" has the measurement against
+  ``plyfile``);
+* E57: libE57Format through ``pye57`` (:mod:`core.scan._e57`);
+* PCD, XYZ, PTS: Open3D's point-cloud reader, told the format explicitly;
 * meshes (STL, OBJ, PLY with faces): Open3D's mesh reader, then seeded uniform sampling.
 
 Open3D is lenient with broken files, so the header checks here are what turns a truncated or
@@ -39,6 +41,7 @@ from typing import NamedTuple
 import numpy as np
 
 from core.errors import ScanFormatError, ScanValueError
+from core.scan._chunked import ascii_xyz, binary_xyz
 from core.scan._open3d import open3d_core
 from core.tolerances import Tolerances
 from core.typed import Array
@@ -94,15 +97,6 @@ class ScanSource:
     head: bytes
     size: int
     scan_index: int | None = None
-
-    def read_all(self) -> bytes:
-        """The whole file (for formats whose checks count lines or records in the body)."""
-        try:
-            return self.path.read_bytes()
-        except OSError as exc:
-            raise ScanFormatError(
-                f"{self.name}: cannot read the file ({exc.strerror or exc})"
-            ) from None
 
 
 class RawScan(NamedTuple):
@@ -328,30 +322,15 @@ def _ply_header(head: bytes, name: str) -> _PlyHeader:
     return _PlyHeader(fmt, m.end(), elements, names)
 
 
-def _check_ascii_ply(data: bytes, hdr: _PlyHeader, name: str) -> None:
-    """Enough data lines for every element, and a complete last vertex line (no faces)."""
-    n_body = len(data) - hdr.length
-    # newline positions in the body, in one numpy pass (no list of a million lines)
-    nl = (
-        np.flatnonzero(np.frombuffer(data, dtype=np.uint8, offset=hdr.length) == 0x0A)
-        if n_body
-        else np.zeros(0, np.intp)
-    )
-    lines = len(nl) + (0 if n_body == 0 or data.endswith(b"\n") else 1)
+def _check_ascii_ply_lines(src: ScanSource, hdr: _PlyHeader) -> None:
+    """Enough non-blank data lines for every element (one streaming pass; a mesh, whose
+    vertices Open3D parses)."""
+    lines = _text_stats(src, hdr.length).lines
     need = sum(e[1] for e in hdr.elements)
     if lines < need:
-        raise ScanFormatError(f"{name}: truncated PLY: {lines} data lines, header declares {need}")
-    counts = {e[0]: e[1] for e in hdr.elements}
-    if counts.get("face", 0) == 0:
-        k = counts["vertex"] - 1  # the last vertex line (the vertex element comes first)
-        start = hdr.length + (int(nl[k - 1]) + 1 if k > 0 else 0)
-        end = hdr.length + (int(nl[k]) if k < len(nl) else n_body)
-        last = data[start:end].split()
-        nprops = len(hdr.elements[[e[0] for e in hdr.elements].index("vertex")][2])
-        if len(last) < nprops:
-            raise ScanFormatError(
-                f"{name}: truncated PLY: last vertex line has {len(last)} of {nprops} values"
-            )
+        raise ScanFormatError(
+            f"{src.name}: truncated PLY: {lines} data lines, header declares {need}"
+        )
 
 
 def _check_binary_ply(size: int, hdr: _PlyHeader, name: str) -> None:
@@ -373,52 +352,63 @@ def _check_binary_ply(size: int, hdr: _PlyHeader, name: str) -> None:
         )
 
 
-def _binary_vertices(src: ScanSource, hdr: _PlyHeader) -> Array | None:
-    """(n, 3) x, y, z of a vertex-only binary PLY read straight into numpy, else None.
-
-    The header was validated (sizes included), so the vertex block is read as one structured
-    array at its offset and gathered into float64 once. (A memory map is as fast, measured in
-    benchmarks/bench_ply.py, but a file truncated while mapped would end the process with
-    SIGBUS; a short read here is a reasoned error.)
-    """
-    if len(hdr.elements) != 1 or hdr.elements[0][0] != "vertex":
+def _vertex_layout(hdr: _PlyHeader) -> tuple[list[str], list[str]] | None:
+    """(property names, types) of a point-cloud PLY's vertex element when the block readers
+    can take it (the first element, scalar properties only, x, y and z among them), else None."""
+    if not hdr.elements or hdr.elements[0][0] != "vertex":
         return None
     props, types = hdr.names.get("vertex", []), hdr.elements[0][2]
     if any(t not in _NP_TYPES for t in types) or not {"x", "y", "z"} <= set(props):
         return None
+    return props, types
+
+
+def _binary_vertices(src: ScanSource, hdr: _PlyHeader) -> Array | None:
+    """(n, 3) x, y, z of a binary point-cloud PLY, read block by block into one array (any
+    extra vertex properties - normals, colour, intensity - are skipped), else None."""
+    layout = _vertex_layout(hdr)
+    if layout is None:
+        return None
     end = "<" if hdr.fmt == "binary_little_endian" else ">"
-    dt = np.dtype([(nm, end + _NP_TYPES[t]) for nm, t in zip(props, types, strict=True)])
-    n = hdr.elements[0][1]
-    try:
-        rec = np.fromfile(src.path, dtype=dt, count=n, offset=hdr.length)
-    except OSError as exc:
-        raise ScanFormatError(f"{src.name}: cannot read the file ({exc.strerror or exc})") from None
-    if len(rec) < n:
-        raise ScanFormatError(f"{src.name}: truncated PLY: {len(rec)} of {n} vertices")
-    out = np.empty((n, 3), dtype=np.float64)
-    for j, axis in enumerate("xyz"):
-        out[:, j] = rec[axis]
-    return out
+    dt = np.dtype([(nm, end + _NP_TYPES[t]) for nm, t in zip(*layout, strict=True)])
+    return binary_xyz(src.path, src.name, hdr.length, dt, hdr.elements[0][1], "PLY")
+
+
+def _ascii_vertices(src: ScanSource, hdr: _PlyHeader) -> Array | None:
+    """(n, 3) x, y, z of an ASCII point-cloud PLY, parsed block by block (records of as many
+    numbers as the vertex element has properties), else None."""
+    layout = _vertex_layout(hdr)
+    if layout is None:
+        return None
+    props = layout[0]
+    cols = (props.index("x"), props.index("y"), props.index("z"))
+    return ascii_xyz(src.path, src.name, hdr.length, hdr.elements[0][1], len(props), cols, "PLY")
 
 
 def read_ply(src: ScanSource, tol: Tolerances) -> RawScan:
     """PLY, ASCII or binary; with a ``face`` element a mesh (sampled), else a point cloud.
 
-    Binary vertex-only files keep no normals (they are not read: unused by the pipeline, and
-    they would double the memory of a large scan); the others keep Open3D's.
+    Point clouds (binary or ASCII) are read block by block into one (n, 3) array
+    (:mod:`core.scan._chunked`: peak memory the points plus a constant); their extra vertex
+    properties (normals, colour, intensity, ...) are skipped, unused by the pipeline. A vertex
+    element the block readers cannot take (list properties, not the first element) goes to
+    Open3D's reader, which keeps the normals.
     """
     hdr = _ply_header(src.head, src.name)
     counts = {e[0]: e[1] for e in hdr.elements}
     if counts.get("vertex", 0) == 0:
         raise ScanFormatError(f"{src.name}: the PLY header declares no vertices")
-    if hdr.fmt == "ascii":
-        _check_ascii_ply(src.read_all(), hdr, src.name)
-    else:
+    if hdr.fmt != "ascii":
         _check_binary_ply(src.size, hdr, src.name)
     if counts.get("face", 0) > 0:
+        if hdr.fmt == "ascii":
+            _check_ascii_ply_lines(src, hdr)
         return _o3d_mesh(src, ".ply", tol)
-    if hdr.fmt != "ascii" and (pts := _binary_vertices(src, hdr)) is not None:
+    reader = _ascii_vertices if hdr.fmt == "ascii" else _binary_vertices
+    if (pts := reader(src, hdr)) is not None:
         return RawScan(pts, None, False)
+    if hdr.fmt == "ascii":
+        _check_ascii_ply_lines(src, hdr)
     return _o3d_points(src, "ply")
 
 
