@@ -4316,12 +4316,165 @@ components:
       - data
       - count
       title: BatchesPublic
+    BudgetComponent:
+      properties:
+        component:
+          type: string
+          title: Component
+          description: '`fit`, `alignment`, `registration`, `sampling`, ...'
+        u:
+          type: number
+          title: U
+          description: 'standard uncertainty, mm (for `type` bias: the bias)'
+        type:
+          type: string
+          enum:
+          - standard
+          - bias
+          title: Type
+          description: '`standard`: combined in quadrature, times k; `bias`: an uncorrected systematic
+            effect added to U linearly'
+        note:
+          type: string
+          title: Note
+          description: what it is and where its number comes from
+      type: object
+      required:
+      - component
+      - u
+      - type
+      - note
+      title: BudgetComponent
+      description: One component of a characteristic's uncertainty budget (docs/inspection.md §5).
+    CharacteristicDetails:
+      properties:
+        point:
+          items:
+            type: number
+          type: array
+          maxItems: 2
+          minItems: 2
+          title: Point
+          description: 'lambda/vertex/defect: the measured point [x, z], W mm'
+        vertex_method:
+          type: string
+          title: Vertex Method
+          description: 'lambda/vertex: `horizontal` (contact line ∩ horizontal), `corner` (two contact
+            lines), `neighbours` (a contact face too short to fit: its neighbouring faces place the tip)'
+        filter:
+          type: string
+          title: Filter
+          description: 'profile: the filter and its cut-offs, in words'
+        cutoff_mm:
+          type: number
+          title: Cutoff Mm
+          description: 'profile: Gaussian filter cut-off along the profile, mm'
+        section_cutoff_mm:
+          type: number
+          title: Section Cutoff Mm
+          description: 'profile: the filter''s cut-off across sections, mm'
+        end_trim_mm:
+          type: number
+          title: End Trim Mm
+          description: 'profile: cut from both ends of the face, mm'
+        evaluated_from:
+          type: number
+          title: Evaluated From
+          description: 'profile: start of the evaluated length from p, mm'
+        evaluated_to:
+          type: number
+          title: Evaluated To
+          description: 'profile: end of the evaluated length from p, mm'
+        evaluated_length:
+          type: number
+          title: Evaluated Length
+          description: 'profile: the evaluated length, mm'
+        at:
+          items:
+            type: number
+          type: array
+          maxItems: 2
+          minItems: 2
+          title: At
+          description: 'profile: where the largest distance is, [x, z] W mm'
+        at_y:
+          type: number
+          title: At Y
+          description: 'profile: y of that point, mm'
+        fit_offset:
+          type: number
+          title: Fit Offset
+          description: 'profile: the fitted line''s offset from the nominal at mid-length, mm (+ outward)'
+        fit_tilt_deg:
+          type: number
+          title: Fit Tilt Deg
+          description: 'profile: the fitted line''s tilt against the nominal, °'
+        fit_tilt_mm:
+          type: number
+          title: Fit Tilt Mm
+          description: 'profile: its offset change over the evaluated length, mm'
+        form:
+          type: number
+          title: Form
+          description: 'profile: largest filtered distance from the fitted line, mm'
+        n_points:
+          type: integer
+          title: N Points
+          description: 'profile/defect: points evaluated / in the defect'
+        outliers_dropped:
+          type: integer
+          title: Outliers Dropped
+          description: 'profile: isolated off-surface points left out'
+        n_defects:
+          type: integer
+          title: N Defects
+          description: 'profile: local defects found on the face'
+        kind:
+          type: string
+          title: Kind
+          description: 'defect: `burr` or `dent or chip`'
+        min_defect_mm:
+          type: number
+          title: Min Defect Mm
+          description: 'defect: the class''s minimum defect size, mm'
+        y:
+          type: number
+          title: Y
+          description: 'defect: y of its peak, mm'
+        t:
+          type: number
+          title: T
+          description: 'defect: distance of its peak from the face''s p end, mm'
+        height:
+          type: number
+          title: Height
+          description: 'defect: filtered height above (+) / below (-) the face, mm'
+        deviation:
+          type: number
+          title: Deviation
+          description: 'defect: its peak distance from the nominal line, mm'
+        length:
+          type: number
+          title: Length
+          description: 'defect: extent along the profile, mm'
+        width:
+          type: number
+          title: Width
+          description: 'defect: extent across the profile (along y), mm'
+        area:
+          type: number
+          title: Area
+          description: 'defect: area, mm²'
+      type: object
+      title: CharacteristicDetails
+      description: What a characteristic's value was measured from (keys by kind; docs/formats.md).
     CharacteristicKind:
       type: string
       enum:
       - lambda
       - vertex_position
       - profile
+      - defect
       - admissibility
       title: CharacteristicKind
       description: 'What a characteristic measures: lambda_i of a tip, the position of A / A'', the line
@@ -4367,6 +4520,24 @@ components:
           type: string
           title: Reason
           description: why the value is missing or judged inconclusive/nonconform
+        method:
+          type: string
+          title: Method
+          description: the versioned definition the value was measured by (`profile/filtered-1`, `lambda/fit-1`,
+            `lambda/tip-1`, ...; docs/formats.md); absent in results stored before methods were named,
+            which were measured by `<kind>/fit-1`
+        details:
+          $ref: '#/components/schemas/CharacteristicDetails'
+          description: 'what the value was measured from: for `profile` the filter and its cut-offs, the
+            end trim, the evaluated length, the fitted line''s offset and tilt; for `defect` its position
+            and size (docs/formats.md)'
+        budget:
+          items:
+            $ref: '#/components/schemas/BudgetComponent'
+          type: array
+          title: Budget
+          description: 'the uncertainty budget: one entry per component (`component`, standard `u` mm,
+            `note`), combined into U (docs/inspection.md §5)'
       type: object
       required:
       - name

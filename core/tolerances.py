@@ -21,7 +21,7 @@ import math
 from dataclasses import dataclass
 from typing import Any
 
-__all__ = ["DEFAULT_TOL", "Tolerances"]
+__all__ = ["DEFAULT_MEASURAND", "DEFAULT_TOL", "MeasurandParams", "Tolerances"]
 
 
 @dataclass(frozen=True, slots=True)
@@ -218,3 +218,68 @@ class Tolerances:
 
 
 DEFAULT_TOL = Tolerances()
+
+
+# --- measurand parameters of a tolerance class (issue 12; docs/inspection.md §6) -----------
+
+
+@dataclass(frozen=True, slots=True)
+class MeasurandParams:
+    """How the contact-face profile and its local defects are measured (DESIGN.md §4).
+
+    They are limits of the tolerance class: a class that states them hashes them into its
+    revision (``limits.measurand`` of the class file); a class stored without them is judged
+    with these defaults, which are frozen for the method ``profile/filtered-1`` (changing a
+    default means a new method name, so SPC never mixes the two).
+
+    profile_filter : "gaussian". Gaussian profile filter (ISO 16610-21 weighting function,
+        zero-order regression at the ends) along the profile.
+    cutoff_mm : mm. Its cut-off wavelength lambda_c along the profile (50 % transmission).
+    section_cutoff_mm : mm. Cut-off of the same Gaussian across the profile sections (along
+        the extrusion): neighbouring sections are combined over this length, so scanner noise
+        averages out while a defect wider than it keeps its height.
+    end_trim_mm : mm. Cut from both ends of a contact face before its profile is evaluated
+        (corners, edge rounding); the evaluated length is the face less twice this.
+    min_defect_mm : mm. A region of the filtered face outside the profile zone is a local
+        defect (``defect:<face>``) when its extent along or across the profile is at least this.
+    """
+
+    profile_filter: str = "gaussian"
+    cutoff_mm: float = 8.0
+    section_cutoff_mm: float = 8.0
+    end_trim_mm: float = 1.0
+    min_defect_mm: float = 1.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """The class file's ``limits.measurand`` object."""
+        return {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+
+    @classmethod
+    def from_dict(cls, doc: Any) -> MeasurandParams:
+        """Read ``limits.measurand``: every key, the values checked (ValueError says which)."""
+        if not isinstance(doc, dict):
+            raise ValueError("measurand must be an object")
+        names = [f.name for f in dataclasses.fields(cls)]
+        extra, missing = sorted(set(doc) - set(names)), sorted(set(names) - set(doc))
+        if extra or missing:
+            raise ValueError(f"measurand: unknown keys {extra}, missing keys {missing}")
+        out = cls(**{k: doc[k] for k in names})
+        out.check()
+        return out
+
+    def check(self) -> None:
+        """ValueError naming the first parameter out of range."""
+        if self.profile_filter != "gaussian":
+            raise ValueError(f"profile_filter must be 'gaussian', got {self.profile_filter!r}")
+        for name, lo, hi in (
+            ("cutoff_mm", 0.08, 25.0),
+            ("section_cutoff_mm", 0.08, 100.0),
+            ("end_trim_mm", 0.0, 10.0),
+            ("min_defect_mm", 0.05, 50.0),
+        ):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not isinstance(v, int | float) or not lo <= float(v) <= hi:
+                raise ValueError(f"{name} must be a number of mm in [{lo}, {hi}], got {v!r}")
+
+
+DEFAULT_MEASURAND = MeasurandParams()

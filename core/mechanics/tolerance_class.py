@@ -47,7 +47,7 @@ from core.mechanics.closure import FormClosureResult, form_closure
 from core.mechanics.design import Design, JawSpec, Plate, PlateSpec, design_to_dict, parse_design
 from core.mechanics.geometry import PartGeometry
 from core.mechanics.validation import SIDES, ValidatedDesign, validate_design
-from core.tolerances import DEFAULT_TOL, Tolerances
+from core.tolerances import DEFAULT_MEASURAND, DEFAULT_TOL, MeasurandParams, Tolerances
 from core.typed import Side, Vec2, readonly
 
 __all__ = [
@@ -335,6 +335,10 @@ class ToleranceClass:
         The invariant re-check of this computation (``core.mechanics._recheck``); None for a
         class read from a file (the file keeps ``j_min_check["recheck"]`` when it lowered
         lambda_max). Not hashed.
+    measurand : MeasurandParams | None
+        The measurand parameters (profile filter and cut-offs, end trim, minimum defect size)
+        when the class states them (``limits.measurand``, hashed); None = a class without
+        them, judged with ``core.tolerances.DEFAULT_MEASURAND`` (:attr:`measurand_params`).
     """
 
     design: Design
@@ -357,6 +361,12 @@ class ToleranceClass:
     part_name: str | None = None
     design_name: str | None = None
     recheck: RecheckOutcome | None = None
+    measurand: MeasurandParams | None = None
+
+    @property
+    def measurand_params(self) -> MeasurandParams:
+        """The measurand parameters the class is judged with (stated, else the defaults)."""
+        return DEFAULT_MEASURAND if self.measurand is None else self.measurand
 
     @property
     def admissible(self) -> bool:
@@ -407,6 +417,9 @@ class ToleranceClass:
         def pt(v: Vec2 | None) -> list[float] | None:
             return None if v is None else [float(v[0]), float(v[1])]
 
+        limits: dict[str, Any] = {"t_vertex": self.t_vertex, "t_profile": self.t_profile}
+        if self.measurand is not None:  # absent in classes that do not state them
+            limits["measurand"] = self.measurand.to_dict()
         return {
             "format": CLASS_FORMAT,
             "design": design_to_dict(self.design),
@@ -422,7 +435,7 @@ class ToleranceClass:
             "segments": [s.to_dict() for s in self.segments],
             "j_min": None if self.j_min is None else design_to_dict(self.j_min),
             "j_min_check": self.j_min_check,
-            "limits": {"t_vertex": self.t_vertex, "t_profile": self.t_profile},
+            "limits": limits,
             "scanner_sigma": self.scanner_sigma,
             "tau_lambda": self.tau_lambda,
         }
@@ -498,6 +511,14 @@ class ToleranceClass:
             contacts = (_opt_pt(doc["toppling_vertex"]), _opt_pt(doc["pushing_vertex"]))
             segments = _segments_from_doc(doc["segments"], vd.geometry)
             limits = doc["limits"]
+            if set(limits) - {"t_vertex", "t_profile", "measurand"}:
+                raise ClassFileError(f"unknown limits {sorted(set(limits))}", "/limits")
+            measurand = None
+            if "measurand" in limits:
+                try:
+                    measurand = MeasurandParams.from_dict(limits["measurand"])
+                except ValueError as exc:
+                    raise ClassFileError(str(exc), "/limits/measurand") from None
             out = cls(
                 design=j_max,
                 toppling_vertex=contacts[0],
@@ -518,7 +539,10 @@ class ToleranceClass:
                 revision=str(doc["revision"]),
                 part_name=doc.get("part_name"),
                 design_name=doc.get("design_name"),
+                measurand=measurand,
             )
+        except ClassFileError:
+            raise
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
             raise ClassFileError(f"malformed class content: {exc!r}") from None
         if out.to_dict() != dict(doc):
@@ -594,6 +618,7 @@ def tolerance_class(
     t_vertex: float = 0.10,
     t_profile: float = 0.10,
     scanner_sigma: float = DEFAULT_TOL.scanner_sigma,
+    measurand: MeasurandParams | None = None,
     tol: Tolerances = DEFAULT_TOL,
 ) -> ToleranceClass:
     """Problem (2): lambda_max, its binding constraint and J_min (MECHANICS.md §10).
@@ -606,6 +631,9 @@ def tolerance_class(
         Inspection limits stored with the class (DESIGN.md §4).
     scanner_sigma : float, mm
         Scanner's stated 1-sigma accuracy stored with the class (DESIGN.md §5).
+    measurand : MeasurandParams | None
+        Measurand parameters stated by the class (hashed into the revision); None leaves them
+        out (the class is judged with the defaults, and its revision is as before issue 12).
     tol : Tolerances
         ``tau_lambda`` and everything Problem (1) uses.
 
@@ -622,6 +650,11 @@ def tolerance_class(
         if not (math.isfinite(val) and val >= 0.0):
             raise DesignError(f"{name} must be a finite length >= 0, got {val!r}")
     tol = tol.for_vertices(design.part.vertices)  # lengths relative to the part (issue 10)
+    if measurand is not None:
+        try:
+            measurand.check()
+        except ValueError as exc:
+            raise DesignError(str(exc)) from None
     check = check_admissible(design, tol)
     vd = check.validation
     contacts: tuple[Vec2 | None, Vec2 | None] = tuple(check.contacts_used)  # type: ignore[assignment]
@@ -690,6 +723,7 @@ def tolerance_class(
         tau_lambda=float(tol.tau_lambda),
         check=check,
         recheck=outcome,
+        measurand=measurand,
     )
     return _with_revision(out)
 

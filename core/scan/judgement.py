@@ -6,14 +6,20 @@ Characteristics (names in docs/formats.md):
   along the segment, + toward the interior; limits [0, lambda_max];
 * ``vertex:R1.q`` - distance of the measured toppling (R) / pushing (L) vertex from the
   class's A / A'; limit t_vertex;
-* ``profile:R1`` - max distance of the fitted contact line from the nominal line over the
-  measured segment (ISO 1101 line profile, datums D1|D2); limit t_profile / 2;
+* ``profile:R1`` - max distance of the filtered extracted profile of the face from the nominal
+  line over the evaluated length (ISO 1101 line profile, datums D1|D2; :mod:`core.scan.form`);
+  limit t_profile / 2; the fitted line's offset and tilt in its ``details``;
+* ``defect:R1`` (``defect:R1#2`` ...) - a local defect (burr, chip, dent) of the face outside
+  the profile zone, at least ``min_defect_mm`` in size: no limit, always nonconform, position
+  and size in its ``details``;
 * ``admissibility`` - Problem (1) on the measured jaw (value 1 = admissible), see
   :mod:`core.scan.pipeline`.
 
 Decision rule (ISO 14253-1) with expanded uncertainty U (k = 2): conform if the value lies
 inside the limits shrunk by U, nonconform if outside the limits widened by U, else
-inconclusive. A value that could not be measured is inconclusive with its reason.
+inconclusive. A value that could not be measured is inconclusive with its reason. Every characteristic
+names its ``method`` (:data:`METHODS`): a changed definition gets a new name, so values
+measured by different definitions are never mixed (SPC splits series by it).
 Verdict: FAIL if any characteristic nonconforms, PASS if all conform, else INCONCLUSIVE.
 (The Problem (1) result is an ``AdmissibilityResult``, never called a verdict.)
 """
@@ -26,13 +32,15 @@ from typing import Any
 
 import numpy as np
 
-from core.scan.fitting import LineFit
-from core.scan.measurement import MeasuredJaw
+from core.scan.fitting import FailedFit, LineFit
+from core.scan.form import FaceForm
+from core.scan.measurement import MeasuredJaw, MeasuredVertex
 from core.scan.nominal import NominalJaw
 from core.scan.uncertainty import expanded, line_u_at, projected_u
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = [
+    "METHODS",
     "Characteristic",
     "CharacteristicKind",
     "Decision",
@@ -67,7 +75,24 @@ class CharacteristicKind(StrEnum):
     LAMBDA = "lambda"
     VERTEX_POSITION = "vertex_position"
     PROFILE = "profile"
+    DEFECT = "defect"
     ADMISSIBILITY = "admissibility"
+
+
+#: The method (versioned definition) of each way a characteristic is measured (docs/formats.md).
+#: ``*/fit-1`` and ``admissibility/problem1-1`` are the definitions before issue 12 (stored
+#: results without a method keep them); ``profile/filtered-1`` is the filtered extracted profile
+#: with the class's measurand parameters, ``lambda/tip-1`` a tip placed by its neighbouring faces
+#: when its contact face is too short to fit.
+METHODS: dict[str, str] = {
+    "lambda": "lambda/fit-1",
+    "lambda_tip": "lambda/tip-1",
+    "vertex_position": "vertex/fit-1",
+    "profile_fit": "profile/fit-1",
+    "profile": "profile/filtered-1",
+    "defect": "defect/filtered-1",
+    "admissibility": "admissibility/problem1-1",
+}
 
 
 def decide(value: float | None, lower: float | None, upper: float | None, U: float) -> Decision:
@@ -100,10 +125,17 @@ class Characteristic:
     U: float
     decision: Decision
     reason: str = ""
+    method: str = ""
+    details: dict[str, Any] | None = None
+    budget: tuple[dict[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.method:  # the kind's method of today's definition
+            object.__setattr__(self, "method", METHODS.get(str(self.kind), f"{self.kind}/fit-1"))
 
     def to_dict(self) -> dict[str, Any]:
-        """The issue-4 JSON row."""
-        return {
+        """The issue-4 JSON row, plus ``method``, ``details`` and ``budget`` (issue 12)."""
+        out: dict[str, Any] = {
             "name": self.name,
             "kind": str(self.kind),
             "feature": self.feature,
@@ -113,7 +145,11 @@ class Characteristic:
             "U": self.U,
             "decision": self.decision.value,
             "reason": self.reason,
+            "method": self.method,
         }
+        out["details"] = dict(self.details or {})
+        out["budget"] = [dict(b) for b in self.budget]
+        return out
 
 
 @dataclass(frozen=True, slots=True)
@@ -157,13 +193,17 @@ def _char(
     upper: float | None,
     U: float,
     reason: str = "",
+    method: str = "",
+    details: dict[str, Any] | None = None,
+    budget: tuple[dict[str, Any], ...] = (),
 ) -> Characteristic:
     dec = decide(value, lower, upper, U)
     if value is None and not reason:
         reason = "not measured"
     return Characteristic(
         name=name, kind=kind, feature=feature, value=value, lower=lower, upper=upper,
-        U=float(U), decision=dec, reason=reason,
+        U=float(U), decision=dec, reason=reason, method=method or METHODS[str(kind)],
+        details=details, budget=budget,
     )  # fmt: skip
 
 
@@ -215,6 +255,7 @@ def judge_measurement(
                         lower=None,
                         upper=nominal.t_vertex,
                         U=expanded(u, tol),
+                        details=_vertex_details(mv),
                     )
                 )
                 continue
@@ -247,6 +288,7 @@ def judge_measurement(
                     upper=lam_max,
                     U=U,
                     reason=reason,
+                    details=_vertex_details(mv),
                 )
             )
         # profile of the contact face over the measured segment
@@ -283,17 +325,21 @@ def judge_measurement(
             mv = meas.vertices[k][end]
             r = meas.rough_ends[k][end]
             ends.append(mv.point if mv.point is not None else r)
-        p0, n0 = nominal.segments[k, 0], nominal.outward_normal(k)
-        best_dev, best_u = 0.0, 0.0
-        for w in ends:
-            if w is None:
-                continue
-            wl = fit.point_at(float(fit.along(w)[0]))
-            dev = float((wl - p0) @ n0)
-            u = float(np.hypot(line_u_at(fit, wl, nominal.scanner_sigma), tol.u_fit_floor))
-            if abs(dev) >= abs(best_dev):
-                best_dev, best_u = dev, u
-        U_prof = expanded(best_u, tol)
+        form = meas.forms[k] if k < len(meas.forms) else None
+        reason_seg = "; ".join(v.reason for v in meas.vertices[k] if v.reason)
+        details: dict[str, Any] | None = None
+        if isinstance(form, FaceForm):
+            u_line = line_u_at(fit, form.point, nominal.scanner_sigma)
+            u = float(np.sqrt(u_line**2 + form.u_filter**2 + tol.u_fit_floor**2))
+            prof_value: float | None = form.value
+            U_prof = expanded(u, tol) + form.bias
+            method, why = METHODS["profile"], ""
+            details = form.details(nominal.measurand)
+        elif isinstance(form, FailedFit):
+            prof_value, U_prof, method, why = None, 0.0, METHODS["profile"], form.reason
+        else:  # no y coordinates: the fitted line's deviation at the ends (before issue 12)
+            prof_value, U_prof = _fitted_line_profile(fit, ends, nominal, k, tol)
+            method, why = METHODS["profile_fit"], ""
         segs.append(
             SegmentFinding(
                 label=lab,
@@ -301,11 +347,11 @@ def judge_measurement(
                 q=None if ends[1] is None else [float(x) for x in ends[1]],
                 lambda_p=lams[0],
                 lambda_q=lams[1],
-                profile_dev=abs(best_dev),
-                U=U_prof,
+                profile_dev=prof_value,
+                U=U_prof if prof_value is not None else None,
                 rms=fit.rms,
                 n_points=fit.n_points,
-                reason="; ".join(v.reason for v in meas.vertices[k] if v.reason),
+                reason="; ".join(x for x in (reason_seg, why) if x),
             )
         )
         chars.append(
@@ -313,13 +359,73 @@ def judge_measurement(
                 f"profile:{lab}",
                 CharacteristicKind.PROFILE,
                 lab,
-                value=abs(best_dev),
+                value=prof_value,
                 lower=None,
                 upper=nominal.t_profile / 2,
                 U=U_prof,
+                reason=why,
+                method=method,
+                details=details,
             )
         )
+        if isinstance(form, FaceForm):
+            chars.extend(_defects(form, lab, nominal, tol))
+
     return segs, chars
+
+
+def _vertex_details(mv: MeasuredVertex) -> dict[str, Any]:
+    assert mv.point is not None
+    return {"point": [float(mv.point[0]), float(mv.point[1])], "vertex_method": mv.method}
+
+
+def _fitted_line_profile(
+    fit: LineFit, ends: list[Any], nominal: NominalJaw, k: int, tol: Tolerances
+) -> tuple[float, float]:
+    """``profile/fit-1``: the fitted line's largest normal deviation at the measured ends."""
+    p0, n0 = nominal.segments[k, 0], nominal.outward_normal(k)
+    best_dev, best_u = 0.0, 0.0
+    for w in ends:
+        if w is None:
+            continue
+        wl = fit.point_at(float(fit.along(w)[0]))
+        dev = float((wl - p0) @ n0)
+        u = float(np.hypot(line_u_at(fit, wl, nominal.scanner_sigma), tol.u_fit_floor))
+        if abs(dev) >= abs(best_dev):
+            best_dev, best_u = dev, u
+    return abs(best_dev), expanded(best_u, tol)
+
+
+def _defects(
+    form: FaceForm, lab: str, nominal: NominalJaw, tol: Tolerances
+) -> list[Characteristic]:
+    """One nonconforming ``defect:<face>`` characteristic per local defect (largest first)."""
+    out: list[Characteristic] = []
+    for i, d in enumerate(form.defects):
+        what = "burr" if d.height > 0 else "dent or chip"
+        reason = (
+            f"{what} {abs(d.height):.3f} mm {'proud of' if d.height > 0 else 'below'} the fitted "
+            f"face, {d.length:.1f} x {d.width:.1f} mm ({d.area:.1f} mm²) at {d.t:.1f} mm from "
+            f"{lab}.p, y = {d.y:.1f} mm: {d.deviation:.3f} mm from the nominal, outside the "
+            f"{nominal.t_profile:g} mm profile zone"
+        )
+        out.append(
+            Characteristic(
+                name=f"defect:{lab}" + ("" if i == 0 else f"#{i + 1}"),
+                kind=CharacteristicKind.DEFECT,
+                feature=lab,
+                value=abs(d.height),
+                lower=None,
+                upper=None,
+                U=expanded(float(np.hypot(form.u_filter, tol.u_fit_floor)), tol),
+                decision=Decision.NONCONFORM,
+                reason=reason,
+                method=METHODS["defect"],
+                details={"kind": what, "min_defect_mm": nominal.measurand.min_defect_mm}
+                | d.to_dict(),
+            )
+        )
+    return out
 
 
 def verdict_of(chars: list[Characteristic]) -> InspectionVerdict:

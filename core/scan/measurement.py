@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from core.scan.cloud import ransac_plane
 from core.scan.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
+from core.scan.form import FaceForm, evaluate_form
 from core.scan.nominal import NominalJaw, endpoint_label
 from core.scan.uncertainty import DatumUncertainty, vertex_covariance
 from core.tolerances import DEFAULT_TOL, Tolerances
@@ -49,11 +50,14 @@ class MeasuredVertex:
 
 @dataclass(frozen=True, slots=True)
 class MeasuredJaw:
-    """Fitted contact lines (per segment, nominal order) and measured endpoints (m, 2)."""
+    """Fitted contact lines (per segment, nominal order), measured endpoints (m, 2) and the
+    filtered profile of each contact face (:mod:`core.scan.form`; FailedFit with the reason,
+    None when no y coordinates were given)."""
 
     contacts: tuple[LineFit | FailedFit, ...]
     vertices: tuple[tuple[MeasuredVertex, MeasuredVertex], ...]
     rough_ends: tuple[tuple[Array | None, Array | None], ...]
+    forms: tuple[FaceForm | FailedFit | None, ...] = ()
 
 
 def _found_line(
@@ -80,6 +84,7 @@ def measure_jaw(
     *,
     seed: int,
     tol: Tolerances = DEFAULT_TOL,
+    full_y: Array | None = None,
 ) -> MeasuredJaw:
     """Fit the contact faces and horizontals of an aligned scan and intersect them.
 
@@ -90,6 +95,7 @@ def measure_jaw(
     nominal : the class's nominal jaw of the scanned side.
     datum_u : uncertainty of the datum frame, added to every vertex covariance.
     seed : RANSAC seed (fixed per face from it).
+    full_y : (n,) W y of ``full_xz`` (the profile with form needs it; None skips it).
     """
     sigma = nominal.scanner_sigma
     cosmin = np.cos(np.radians(tol.face_normal_deg))
@@ -99,6 +105,8 @@ def measure_jaw(
     fx, fz = np.ascontiguousarray(full_xz[:, 0]), np.ascontiguousarray(full_xz[:, 1])
     contacts: list[LineFit | FailedFit] = []
     rough: list[tuple[Array | None, Array | None]] = []
+    forms: list[FaceForm | FailedFit | None] = []
+    face_pts: dict[int, tuple[Points2D, NDArray[np.intp], tuple[float, float]]] = {}
     shared_ends = {e for pair in nominal.shared_corners(tol) for e in pair}
     floor = np.eye(2) * tol.u_fit_floor**2
     for k in range(nominal.m):
@@ -117,9 +125,12 @@ def measure_jaw(
         start = start.orient(n)
         bx = (min(p[0], q[0]) - s, max(p[0], q[0]) + s)
         bz = (min(p[1], q[1]) - s, max(p[1], q[1]) + s)
-        box = (fx > bx[0]) & (fx < bx[1]) & (fz > bz[0]) & (fz < bz[1])
+        box: NDArray[np.intp] = np.flatnonzero(
+            (fx > bx[0]) & (fx < bx[1]) & (fz > bz[0]) & (fz < bz[1])
+        )
         pp = full_xz[box]
-        pp = pp[np.abs((pp[:, 0] - p[0]) * n[0] + (pp[:, 1] - p[1]) * n[1]) < s]
+        near = np.abs((pp[:, 0] - p[0]) * n[0] + (pp[:, 1] - p[1]) * n[1]) < s
+        pp, box = pp[near], box[near]
         fit = band_refit_line(pp, start, band=tol.refit_band, tol=tol)
         if isinstance(fit, FailedFit):
             contacts.append(FailedFit(f"contact face {lab}: {fit.reason}"))
@@ -154,6 +165,8 @@ def measure_jaw(
             ends = ends[::-1]
         contacts.append(final)
         rough.append((ends[0], ends[1]))
+        ta, tb = sorted(float(final.along(w)[0]) for w in ends)
+        face_pts[k] = (pp, box, (ta, tb))
     shared = {}
     for a, b in nominal.shared_corners(tol):
         shared[a], shared[b] = b, a
@@ -219,7 +232,37 @@ def measure_jaw(
                 MeasuredVertex.unmeasured(lab, f"horizontal face through {lab} unmeasured: {why}")
             )
         verts.append((pair[0], pair[1]))
-    return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough))
+    lines = [c for c in contacts if isinstance(c, LineFit)]
+    lines += [v.horizontal for pair in verts for v in pair if v.horizontal is not None]
+    lines += [h for h in corner_hz.values() if isinstance(h, LineFit)]
+    for k in range(nominal.m):
+        cf = contacts[k]
+        if full_y is None or k not in face_pts or not isinstance(cf, LineFit):
+            forms.append(None)
+            continue
+        pp, box, t_range = face_pts[k]
+        # each point belongs to the nearest measured face (another face's points near a
+        # corner are not this face's form)
+        own = np.abs(cf.signed_distance(pp))
+        mine = np.ones(len(pp), dtype=bool)
+        for other_line in lines:
+            if other_line is not cf:
+                mine &= own <= _segment_distance(other_line, pp)
+        form = evaluate_form(
+            pp[mine], full_y[box[mine]], cf, t_range, nominal.segments[k, 0],
+            nominal.direction(k), nominal.outward_normal(k),
+            t_profile=nominal.t_profile, sigma=sigma, mp=nominal.measurand, tol=tol,
+        )  # fmt: skip
+        forms.append(form)
+    return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough), tuple(forms))
+
+
+def _segment_distance(line: LineFit, pts: Points2D) -> Array:
+    """(n,) distance of points from the fitted face as a segment (its points' extent)."""
+    t = np.clip(line.along(pts), line.t_min, line.t_max)
+    dx = pts[:, 0] - (line.centroid[0] + t * line.direction[0])
+    dz = pts[:, 1] - (line.centroid[1] + t * line.direction[1])
+    return np.asarray(np.hypot(dx, dz))
 
 
 def _dense_extent(t: Array, frac: float = 0.2) -> tuple[float, float]:

@@ -25,7 +25,7 @@ from shapely.geometry import Polygon
 
 from core.errors import GeometryError
 from core.mechanics.design import Design, Plate, jaw, module_polygons, resolve_plate
-from core.tolerances import DEFAULT_TOL, Tolerances
+from core.tolerances import DEFAULT_MEASURAND, DEFAULT_TOL, MeasurandParams, Tolerances
 from core.typed import Array, Points2D, Side, readonly
 
 if TYPE_CHECKING:
@@ -60,6 +60,7 @@ class NominalJaw:
     lambda_max : float | None, mm. None when the class is empty.
     t_vertex, t_profile : mm. Limits of DESIGN.md §4.
     scanner_sigma : mm. The scanner's stated accuracy (1 sigma).
+    measurand : the class's measurand parameters (profile filter, end trim, defect size).
     """
 
     side: Side
@@ -71,6 +72,7 @@ class NominalJaw:
     t_vertex: float
     t_profile: float
     scanner_sigma: float
+    measurand: MeasurandParams = DEFAULT_MEASURAND
 
     @property
     def m(self) -> int:
@@ -230,6 +232,7 @@ def nominal_from_design(
     t_vertex: float = 0.10,
     t_profile: float = 0.10,
     scanner_sigma: float | None = None,
+    measurand: MeasurandParams = DEFAULT_MEASURAND,
     tol: Tolerances = DEFAULT_TOL,
 ) -> NominalJaw:
     """NominalJaw of ``side`` from a design and explicit class data.
@@ -251,6 +254,7 @@ def nominal_from_design(
         t_vertex=float(t_vertex),
         t_profile=float(t_profile),
         scanner_sigma=float(tol.scanner_sigma if scanner_sigma is None else scanner_sigma),
+        measurand=measurand,
     )
 
 
@@ -267,5 +271,6 @@ def nominal_from_class(
         t_vertex=float(tclass.t_vertex),
         t_profile=float(tclass.t_profile),
         scanner_sigma=float(tclass.scanner_sigma),
+        measurand=tclass.measurand_params,
         tol=tol,
     )

@@ -174,6 +174,7 @@ def measure_scan(
     full_xz = np.empty((len(kx), 2))
     full_xz[:, 0] = kx * R[0, 0] + ky * R[0, 1] + kz * R[0, 2] + t[0]
     full_xz[:, 1] = kx * R[2, 0] + ky * R[2, 1] + kz * R[2, 2] + t[2]
+    full_y = np.ascontiguousarray(yw[keep])
     vox_w = apply(pose, vox.points)
     vox_n = vox.normals @ pose.R.T
     wall_w = vox_w[np.abs(vox_n[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))][:, [0, 2]]
@@ -198,7 +199,7 @@ def measure_scan(
         full_xz, vox_w = _best_fit(full_xz, vox_w, nominal, tol)
         alignment = "best-fit"
     say(0.7, "fit")
-    meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol)
+    meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol, full_y=full_y)
     if all(not isinstance(c, LineFit) for c in meas.contacts):
         raise AlignmentError(
             "no contact face lies where the aligned nominal expects one: the scan could not be "

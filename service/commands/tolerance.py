@@ -1,5 +1,6 @@
 """``jawqc tolerance DESIGN.json [-o CLASS.json] [--format json|text] [--svg DIR]
-[--part-name NAME] [--design-name NAME]``.
+[--part-name NAME] [--design-name NAME] [--profile-cutoff MM] [--section-cutoff MM]
+[--profile-end-trim MM] [--min-defect MM]``.
 
 Problem (2) (MECHANICS.md §10): the tolerance class [J_min, J_max] of a design. Exit 0 on a
 completed computation (also when J_max is not admissible: lambda_max is then null), 2 with one
@@ -12,14 +13,36 @@ class's A, A', issue 10 item 2): the class is then printed but no class file is 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from service.commands._common import cli_error
 
-__all__ = ["add_arguments", "run", "write_atomic"]
+if TYPE_CHECKING:
+    from core.tolerances import MeasurandParams
+
+__all__ = ["add_arguments", "measurand_of", "run", "write_atomic"]
+
+
+def measurand_of(**given: float | None) -> MeasurandParams | None:
+    """The class's measurand parameters from the ones given (None when none is): the others
+    keep their defaults; out-of-range values are a DesignError naming the parameter."""
+    from core.errors import DesignError
+    from core.tolerances import DEFAULT_MEASURAND
+
+    chosen = {k: float(v) for k, v in given.items() if v is not None}
+    if not chosen:
+        return None
+    out = dataclasses.replace(DEFAULT_MEASURAND, **chosen)
+    try:
+        out.check()
+    except ValueError as exc:
+        raise DesignError(str(exc)) from None
+    return out
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -33,6 +56,27 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--scanner-sigma", type=float, default=None, help="scanner 1-sigma accuracy, mm"
     )
+    measurand = parser.add_argument_group(
+        "measurand parameters",
+        "how the profile and local defects are measured (stored in the class and its revision "
+        "when any is given; else the defaults of core.tolerances.MeasurandParams)",
+    )
+    measurand.add_argument(
+        "--profile-cutoff", type=float, default=None, metavar="MM",
+        help="Gaussian profile filter cut-off along the profile, mm (default 8)",
+    )  # fmt: skip
+    measurand.add_argument(
+        "--section-cutoff", type=float, default=None, metavar="MM",
+        help="the same filter's cut-off across the profile sections, mm (default 8)",
+    )  # fmt: skip
+    measurand.add_argument(
+        "--profile-end-trim", type=float, default=None, metavar="MM",
+        help="length cut from both ends of a contact face before its profile, mm (default 1)",
+    )  # fmt: skip
+    measurand.add_argument(
+        "--min-defect", type=float, default=None, metavar="MM",
+        help="smallest local defect (extent along or across the profile), mm (default 1)",
+    )  # fmt: skip
     parser.add_argument(
         "--part-name", default=None, help="part name printed on reports (not in the revision)"
     )
@@ -73,7 +117,16 @@ def run(args: argparse.Namespace) -> int:
         design = parse_design(raw)
         sigma = DEFAULT_TOL.scanner_sigma if args.scanner_sigma is None else args.scanner_sigma
         tclass = tolerance_class(
-            design, t_vertex=args.t_vertex, t_profile=args.t_profile, scanner_sigma=sigma
+            design,
+            t_vertex=args.t_vertex,
+            t_profile=args.t_profile,
+            scanner_sigma=sigma,
+            measurand=measurand_of(
+                cutoff_mm=args.profile_cutoff,
+                section_cutoff_mm=args.section_cutoff,
+                end_trim_mm=args.profile_end_trim,
+                min_defect_mm=args.min_defect,
+            ),
         )
     except DesignError as exc:
         return cli_error(f"{args.design}: {exc}")

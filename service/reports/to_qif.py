@@ -262,15 +262,22 @@ def inspection_qif(ctx: ReportContext) -> bytes:
                 b.sub(cdef, "NonTolerance", "MEASURED")
             else:
                 b.sub(tol, "DefinedAsLimit", "true")
-            b.sub(
-                cdef,
-                "WhatToMeasure",
-                f"lambda_i of tip {feature}: signed distance of the measured tip from the J_max "
-                "tip along its segment, + toward the segment interior (mm)"
-                if kind == "lambda"
-                else f"distance of the measured vertex {feature} from the class's "
-                f"{'A' if ctx.side == 'right' else 'A prime'} (mm)",
-            )
+            if kind == "lambda":
+                what = (
+                    f"lambda_i of tip {feature}: signed distance of the measured tip from the "
+                    "J_max tip along its segment, + toward the segment interior (mm)"
+                )
+            elif kind == "defect":
+                what = (
+                    f"local defect of contact face {feature} outside the profile zone: height of "
+                    "the filtered surface above (burr) or below (dent, chip) the fitted face (mm)"
+                )
+            else:
+                what = (
+                    f"distance of the measured vertex {feature} from the class's "
+                    f"{'A' if ctx.side == 'right' else 'A prime'} (mm)"
+                )
+            b.sub(cdef, "WhatToMeasure", what)
         cnom, cnom_id = b.with_id(cnoms, f"{base}Nominal")
         b.sub(cnom, "CharacteristicDefinitionId", cdef_id)
         b.sub(cnom, "Name", name)

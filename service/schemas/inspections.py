@@ -20,6 +20,8 @@ from service.storage.models import InspectionRow, JobRow, ScanRow
 
 __all__ = [
     "SCAN_FORMATS",
+    "BudgetComponent",
+    "CharacteristicDetails",
     "CharacteristicResult",
     "DatumPlaneFit",
     "DatumResult",
@@ -124,6 +126,62 @@ class SegmentResult(BaseModel):
     reason: str = Field(description="why something is unmeasured; empty when all is measured")
 
 
+def _opt(description: str) -> Any:
+    return _optional_key(description)
+
+
+class CharacteristicDetails(BaseModel):
+    """What a characteristic's value was measured from (keys by kind; docs/formats.md)."""
+
+    # lambda, vertex_position
+    point: Point2 | None = _opt("lambda/vertex/defect: the measured point [x, z], W mm")
+    vertex_method: str | None = _opt(
+        "lambda/vertex: `horizontal` (contact line ∩ horizontal), `corner` (two contact lines), "
+        "`neighbours` (a contact face too short to fit: its neighbouring faces place the tip)"
+    )
+    # profile
+    filter: str | None = _opt("profile: the filter and its cut-offs, in words")
+    cutoff_mm: float | None = _opt("profile: Gaussian filter cut-off along the profile, mm")
+    section_cutoff_mm: float | None = _opt("profile: the filter's cut-off across sections, mm")
+    end_trim_mm: float | None = _opt("profile: cut from both ends of the face, mm")
+    evaluated_from: float | None = _opt("profile: start of the evaluated length from p, mm")
+    evaluated_to: float | None = _opt("profile: end of the evaluated length from p, mm")
+    evaluated_length: float | None = _opt("profile: the evaluated length, mm")
+    at: Point2 | None = _opt("profile: where the largest distance is, [x, z] W mm")
+    at_y: float | None = _opt("profile: y of that point, mm")
+    fit_offset: float | None = _opt(
+        "profile: the fitted line's offset from the nominal at mid-length, mm (+ outward)"
+    )
+    fit_tilt_deg: float | None = _opt("profile: the fitted line's tilt against the nominal, °")
+    fit_tilt_mm: float | None = _opt("profile: its offset change over the evaluated length, mm")
+    form: float | None = _opt("profile: largest filtered distance from the fitted line, mm")
+    n_points: int | None = _opt("profile/defect: points evaluated / in the defect")
+    outliers_dropped: int | None = _opt("profile: isolated off-surface points left out")
+    n_defects: int | None = _opt("profile: local defects found on the face")
+    # defect
+    kind: str | None = _opt("defect: `burr` or `dent or chip`")
+    min_defect_mm: float | None = _opt("defect: the class's minimum defect size, mm")
+    y: float | None = _opt("defect: y of its peak, mm")
+    t: float | None = _opt("defect: distance of its peak from the face's p end, mm")
+    height: float | None = _opt("defect: filtered height above (+) / below (-) the face, mm")
+    deviation: float | None = _opt("defect: its peak distance from the nominal line, mm")
+    length: float | None = _opt("defect: extent along the profile, mm")
+    width: float | None = _opt("defect: extent across the profile (along y), mm")
+    area: float | None = _opt("defect: area, mm²")
+
+
+class BudgetComponent(BaseModel):
+    """One component of a characteristic's uncertainty budget (docs/inspection.md §5)."""
+
+    component: str = Field(description="`fit`, `alignment`, `registration`, `sampling`, ...")
+    u: float = Field(description="standard uncertainty, mm (for `type` bias: the bias)")
+    type: Literal["standard", "bias"] = Field(
+        description="`standard`: combined in quadrature, times k; `bias`: an uncorrected "
+        "systematic effect added to U linearly"
+    )
+    note: str = Field(description="what it is and where its number comes from")
+
+
 class CharacteristicResult(BaseModel):
     """One judged characteristic (ISO 14253-1 decision with expanded uncertainty U)."""
 
@@ -136,6 +194,20 @@ class CharacteristicResult(BaseModel):
     U: float = Field(description="expanded uncertainty (k = 2), mm")
     decision: Decision
     reason: str = Field(description="why the value is missing or judged inconclusive/nonconform")
+    method: str | None = _optional_key(
+        "the versioned definition the value was measured by (`profile/filtered-1`, "
+        "`lambda/fit-1`, `lambda/tip-1`, ...; docs/formats.md); absent in results stored "
+        "before methods were named, which were measured by `<kind>/fit-1`"
+    )
+    details: CharacteristicDetails | None = _optional_key(
+        "what the value was measured from: for `profile` the filter and its cut-offs, the end "
+        "trim, the evaluated length, the fitted line's offset and tilt; for `defect` its "
+        "position and size (docs/formats.md)"
+    )
+    budget: list[BudgetComponent] | None = _optional_key(
+        "the uncertainty budget: one entry per component (`component`, standard `u` mm, "
+        "`note`), combined into U (docs/inspection.md §5)"
+    )
 
 
 class DatumPlaneFit(BaseModel):

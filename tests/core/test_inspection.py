@@ -101,7 +101,9 @@ def test_tilted_face_moves_the_pushing_vertex(tclass) -> None:
 def test_small_deviation_inside_limits_conforms(tclass) -> None:
     res, ch = _inspect(tclass, "right", tclass.lambda_max / 2, {"R2": (0.02, 0.0)}, seed=6)
     assert ch["profile:R2"].decision is Decision.CONFORM
-    assert ch["profile:R2"].value == pytest.approx(0.02, abs=0.005)
+    # the filtered profile of a face 0.02 mm proud: 0.02 mm, its noise within U (issue 12)
+    assert abs(ch["profile:R2"].value - 0.02) <= ch["profile:R2"].U
+    assert ch["profile:R2"].details["fit_offset"] == pytest.approx(0.02, abs=0.003)
     assert res.verdict == "pass"
 
 

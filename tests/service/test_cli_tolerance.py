@@ -159,3 +159,26 @@ def test_failed_self_check_exits_1_and_writes_no_class_file(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("jawqc: error: self-check failed")
     assert not out.exists()
+def test_measurand_flags_are_stated_in_the_class(tmp_path: Path) -> None:
+    """issue 12: --profile-cutoff & co. go into limits.measurand and the revision; without
+    them the class keeps its revision (no measurand key: the defaults)."""
+    plain, stated = tmp_path / "plain.json", tmp_path / "stated.json"
+    assert main(["tolerance", str(SEED), "-o", str(plain)]) == 0
+    assert main(["tolerance", str(SEED), "-o", str(stated), "--profile-cutoff", "2.5",
+                 "--min-defect", "0.5"]) == 0  # fmt: skip
+    a, b = json.loads(plain.read_text()), json.loads(stated.read_text())
+    assert "measurand" not in a["limits"]
+    assert b["limits"]["measurand"] == {
+        "profile_filter": "gaussian", "cutoff_mm": 2.5, "section_cutoff_mm": 8.0,
+        "end_trim_mm": 1.0, "min_defect_mm": 0.5,
+    }  # fmt: skip
+    assert a["revision"] != b["revision"]
+    assert ToleranceClass.from_dict(b).measurand_params.cutoff_mm == 2.5
+
+
+def test_a_measurand_flag_out_of_range_is_a_usage_error(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["tolerance", str(SEED), "--profile-cutoff", "0"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "cutoff_mm" in err[0]

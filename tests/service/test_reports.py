@@ -177,7 +177,9 @@ def test_csv_has_one_row_per_characteristic_with_the_documented_columns(
     assert by_name["profile:R1"]["disposition"] == "rework"
     assert "remove" in by_name["profile:R1"]["disposition_action"]
     assert by_name["lambda:R1.p"]["method"] == "lambda/fit-1"
-    assert by_name["profile:R2"]["method"] == "profile/fit-1"
+    assert by_name["profile:R2"]["method"] == "profile/filtered-1"  # issue 12
+    old = {k: v for k, v in chars[0].items() if k != "method"}  # stored before issue 12
+    assert method_of(old) == "lambda/fit-1"
     assert all(r["disposition"] == "" for r in rows if r["decision"] != "nonconform")
 
 

@@ -144,7 +144,7 @@ def test_the_contract_types_the_result() -> None:
     assert schemas["InspectionVerdict"]["enum"] == ["pass", "fail", "inconclusive"]
     assert schemas["Decision"]["enum"] == ["conform", "nonconform", "inconclusive"]
     assert set(schemas["CharacteristicKind"]["enum"]) == {
-        "lambda", "vertex_position", "profile", "admissibility"
+        "lambda", "vertex_position", "profile", "defect", "admissibility"
     }  # fmt: skip
     props = schemas["InspectionResult"]["properties"]
     assert props["alignment"]["enum"] == ["datum", "best-fit"]
