@@ -159,6 +159,8 @@ def test_failed_self_check_exits_1_and_writes_no_class_file(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("jawqc: error: self-check failed")
     assert not out.exists()
+
+
 def test_measurand_flags_are_stated_in_the_class(tmp_path: Path) -> None:
     """issue 12: --profile-cutoff & co. go into limits.measurand and the revision; without
     them the class keeps its revision (no measurand key: the defaults)."""
