@@ -1,23 +1,26 @@
 """J_max synthesis on random convex parts (issue 15): how often a design is found, whether the
 brute-force reference agrees, and how long it takes.
 
-Parts: ``tests.support.generators.random_convex_part(seed, n, shape="dome")`` (a flat base and
-n - 2 vertices on a sheared half-ellipse, theta_f = 30-70 % of theta_land; the "ellipse" shape
-rolls for large n: theta_land -> 0). For each part:
+Two samples, both from ``tests.support.generators``:
 
-* ``core.mechanics.synthesis.synthesize_jaws`` (default options): found or the requirement;
-* reference verdict on the synthesized design: ``tests.reference.brute.reference_check`` at
-  ``--ref-step`` degrees (Problem (1) only): a found design must be admitted;
-* reference existence search (n <= ``--exist-max-n``): ``build_jaws_for_part`` with the
-  reference as acceptance (``--exist-tries`` random designs per MECHANICS.md at 0.5 deg): a part
-  for which synthesis finds nothing but the reference admits a generated design is a miss.
+* **A, parts known to admit a jaw**: the parts of ``tests.reference.corpus.admitted_random_design``
+  (random parts, n = 4..8, with jaws built per MECHANICS.md that the reference admits). The
+  synthesis must find a design on every one; its total contact length is compared with the
+  generated (admitted) design's.
+* **B, random parts** ``random_convex_part(seed, n)`` (default "ellipse" shape, theta_f = 30-70 %
+  of theta_land) for n = 5..50: the fraction for which a design is found and the requirement
+  named otherwise. For n <= ``--exist-max-n`` a part without a design gets the reference's
+  existence search (``build_jaws_for_part`` with the reference as acceptance, ``--exist-tries``
+  designs at 0.5 deg): a part for which the reference admits a generated design but the
+  synthesis finds none is a miss.
 
-Agreement per part: found and reference-admitted, or not found and no reference-admitted design
-(within the tries). Times: wall clock of ``synthesize_jaws`` for n = 5, 20, 50, 100 (one part
-each per seed). The machine is shared: figures are upper bounds; the load average and the CPU
-steal (``vmstat``) are printed beside them.
+Every found design is judged by ``tests.reference.brute.reference_check`` at ``--ref-step`` deg
+(Problem (1)). Agreement per part: found and reference-admitted, or not found and no
+reference-admitted design (within the tries). Times: wall clock of ``synthesize_jaws`` for
+n = 5, 20, 50, 100. The machine is shared: figures are upper bounds; the load average and the
+CPU steal (``vmstat``) are printed beside them.
 
-    .venv/bin/python benchmarks/bench_synthesis.py [--parts N] [--no-write]
+    .venv/bin/python benchmarks/bench_synthesis.py [--parts N] [--admitted N] [--no-write]
 """
 
 from __future__ import annotations
@@ -54,16 +57,25 @@ def _load() -> str:
     return ", ".join(f"{x:.1f}" for x in os.getloadavg())
 
 
-def run_part(n: int, seed: int, args: argparse.Namespace) -> dict[str, Any]:
-    from core.mechanics.synthesis import synthesize_jaws
+def run_part(sample: str, n: int, seed: int, args: argparse.Namespace) -> dict[str, Any]:
+    from core.mechanics.design import parse_design
+    from core.mechanics.synthesis import contact_length, synthesize_jaws
     from tests.reference.brute import reference_check
+    from tests.reference.corpus import admitted_random_design
     from tests.support.generators import build_jaws_for_part, random_convex_part
 
-    part = random_convex_part(seed, n, shape="dome")
+    generated = None
+    if sample == "A":
+        generated = admitted_random_design(seed)
+        part = generated["part"]
+        n = len(part["vertices"])
+    else:
+        part = random_convex_part(seed, n)
     t0 = time.perf_counter()
     res = synthesize_jaws({"part": part})
     dt = time.perf_counter() - t0
     row: dict[str, Any] = {
+        "sample": sample,
         "n": n,
         "seed": seed,
         "seconds": dt,
@@ -73,6 +85,9 @@ def run_part(n: int, seed: int, args: argparse.Namespace) -> dict[str, Any]:
         "length_mm": res.contact_length_mm,
         "load": os.getloadavg()[0],
     }
+    if generated is not None:
+        row["ref_exists"] = True
+        row["generated_mm"] = contact_length(parse_design(generated))
     if res.found and res.design is not None and n <= args.ref_max_n:
         from core.mechanics.design import design_to_dict
 
@@ -83,7 +98,7 @@ def run_part(n: int, seed: int, args: argparse.Namespace) -> dict[str, Any]:
         row["ref_admits"] = bool(ref["admissible"])
         row["ref_failures"] = sorted(ref.get("failures", []))
         row["ref_seconds"] = time.perf_counter() - t1
-    if not res.found and n <= args.exist_max_n:
+    if not res.found and sample == "B" and n <= args.exist_max_n:
 
         def accept(d: dict[str, Any]) -> bool:
             return bool(reference_check(d, dtheta_deg=0.5, lambda_search=False)["admissible"])
@@ -96,10 +111,15 @@ def run_part(n: int, seed: int, args: argparse.Namespace) -> dict[str, Any]:
     return row
 
 
+def _parts(n: int, args: argparse.Namespace) -> int:
+    return int(args.parts if n <= 20 else max(2, args.parts // 2))
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--sizes", default="5,8,12,20,35,50", help="n of the agreement sample")
-    ap.add_argument("--parts", type=int, default=8, help="parts per n (fewer above n = 20)")
+    ap.add_argument("--parts", type=int, default=6, help="parts per n of sample B (half above 20)")
+    ap.add_argument("--admitted", type=int, default=8, help="parts of sample A")
     ap.add_argument("--timing-sizes", default="5,20,50,100")
     ap.add_argument("--timing-seeds", type=int, default=2)
     ap.add_argument("--ref-step", type=float, default=0.1, help="reference theta step, deg")
@@ -113,18 +133,17 @@ def main() -> int:
     cache = Path(args.cache)
     cache.parent.mkdir(parents=True, exist_ok=True)
     rows: list[dict[str, Any]] = json.loads(cache.read_text()) if cache.exists() else []
-    done = {(r["n"], r["seed"]) for r in rows}
+    done = {(r["sample"], r["n"] if r["sample"] == "B" else 0, r["seed"]) for r in rows}
     sizes = [int(x) for x in args.sizes.split(",")]
-    plan = []
+    plan = [("A", 0, s) for s in range(args.admitted)]
     for n in sizes:
-        k = args.parts if n <= 20 else max(2, args.parts // 2)
-        plan += [(n, s) for s in range(k)]
+        plan += [("B", n, s) for s in range(_parts(n, args))]
     for n in [int(x) for x in args.timing_sizes.split(",")]:
-        plan += [(n, s) for s in range(args.timing_seeds) if (n, s) not in plan]
-    for n, s in plan:
-        if (n, s) in done:
+        plan += [("B", n, s) for s in range(args.timing_seeds) if ("B", n, s) not in plan]
+    for key in plan:
+        if key in done:
             continue
-        row = run_part(n, s, args)
+        row = run_part(*key, args)
         rows.append(row)
         cache.write_text(json.dumps(rows, indent=1))
         print(json.dumps(row), flush=True)
@@ -134,9 +153,27 @@ def main() -> int:
     lines.append(
         f"Measured {started} - {utc_now()} on {machine()}. Load average at the start {load0}, "
         f"at the end {load1}; CPU steal (vmstat) {steal0} / {steal1}. Timings are upper bounds "
-        '(2 cores shared by ~7 agents). Parts: `random_convex_part(seed, n, shape="dome")`, '
-        "seeds 0.., default `SynthesisOptions` (48 candidates per jaw, 240 checks)."
+        "(2 cores shared by ~7 agents); default `SynthesisOptions` (48 candidates per jaw, 240 "
+        "checks)."
     )
+    ra = [r for r in rows if r["sample"] == "A" and r["seed"] < args.admitted]
+    if ra:
+        fa = [r for r in ra if r["found"]]
+        ratios = [r["length_mm"] / r["generated_mm"] for r in fa if r.get("generated_mm")]
+        lines += [
+            "",
+            f"**A, parts known to admit a jaw** (`admitted_random_design(seed)`, seeds 0-"
+            f"{args.admitted - 1}, n = {min(r['n'] for r in ra)}-{max(r['n'] for r in ra)}): "
+            f"design found on {len(fa)} of {len(ra)}; the reference admits "
+            f"{sum(bool(r.get('ref_admits')) for r in fa)} of {len(fa)} found designs; total "
+            "contact length / the generated admitted design's: median "
+            f"{statistics.median(ratios) if ratios else float('nan'):.2f}, min "
+            f"{min(ratios) if ratios else float('nan'):.2f}; synthesis time median "
+            f"{statistics.median([r['seconds'] for r in ra]):.1f} s, max "
+            f"{max(r['seconds'] for r in ra):.1f} s.",
+            "",
+            "**B, random parts** (`random_convex_part(seed, n)`):",
+        ]
     lines += [
         "",
         "| n | parts | found | reference admits the found design | not found, reference "
@@ -171,7 +208,7 @@ def main() -> int:
         )
     reqs: dict[str, int] = {}
     for r in rows:
-        if r["requirement"]:
+        if r["requirement"] and r["sample"] == "B":
             reqs[r["requirement"]] = reqs.get(r["requirement"], 0) + 1
     lines += [
         "",
@@ -187,7 +224,9 @@ def main() -> int:
         "|---|---|---|---|---|---|",
     ]
     for n in [int(x) for x in args.timing_sizes.split(",")]:
-        rs = [r for r in rows if r["n"] == n and r["seed"] < args.timing_seeds]
+        rs = [
+            r for r in rows if r["sample"] == "B" and r["n"] == n and r["seed"] < args.timing_seeds
+        ]
         if not rs:
             continue
         secs = [r["seconds"] for r in rs]

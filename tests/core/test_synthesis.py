@@ -190,3 +190,37 @@ def test_design_to_dict_of_result_is_parseable_design(seed_result: SynthesisResu
     d = design_to_dict(seed_result.design)
     assert set(d) >= {"part", "jaws"}
     assert d["jaws"]["right"]["segments"] and d["jaws"]["left"]["segments"]
+
+
+def test_vertex_clearance_wider_than_every_edge_leaves_no_jaw_side() -> None:
+    doc = _part()
+    doc["part"]["vertex_clearance"] = 60.0  # > half of every seed edge (the longest is 78.0)
+    res = synthesize_jaws(doc)
+    assert not res.found and res.failure.requirement == "JAW_SIDE"
+    assert res.failure.side in ("right", "left") and "eps = 60" in res.failure.reason
+
+
+def test_trimming_kernel_keeps_the_free_edges_and_ends_at_the_contact() -> None:
+    from core.mechanics._synthesis import chain_edges, rotated_part, trim_jaw
+    from core.mechanics.geometry import part_geometry
+
+    part = _part()["part"]
+    v = np.array(part["vertices"], dtype=float)
+    geom = part_geometry(v, np.array(part["com"]), math.radians(25.0))
+    theta = np.linspace(0.0, geom.theta_f, 241)
+    rot = rotated_part(geom, theta)
+    chain = chain_edges(geom, "right", 0.0, 1.0, 1e-9)
+    assert [c.edge for c in chain] == [0, 1, 2]  # e1, e2, e3 face jaw R at 25 deg
+    # contact at the canonical a4 on e3 (MECHANICS.md §13)
+    e3 = chain[2]
+    s_a4 = float(np.dot(np.array([5.905, 95.568]) - e3.p0, e3.u))
+    tr = trim_jaw(rot, theta, chain, 2, s_a4, "right", thr=5e-4, dilation=0.05, min_piece=1.0)
+    assert tr is not None and tr.contact_piece >= 0
+    pieces = {chain[e].edge: (a, b) for e, a, b in tr.pieces}
+    # e2 is free over its whole length (the canonical [a1, a2]); on e3 the module ends at a4
+    assert pieces[1][0] == pytest.approx(0.0, abs=1e-9)
+    assert pieces[1][1] == pytest.approx(chain[1].length, abs=1e-9)
+    e, a, b = tr.pieces[tr.contact_piece]
+    assert chain[e].edge == 2 and b == pytest.approx(s_a4, abs=1e-9) and a < 0.1
+    # the base e1 is swept by the part as it rotates: no module there
+    assert 0 not in pieces
