@@ -75,6 +75,7 @@ from core.mechanics._sweep import (
     pair_inflation,
     part_pose,
     piece_overlap,
+    pieces_overlap,
     translation_regimes,
 )
 from core.mechanics.geometry import fast_linspace, sorted_unique
@@ -179,6 +180,10 @@ def combine_trajectories(right: JawTrajectory, left: JawTrajectory) -> Trajector
     """Bundle the two per-jaw results."""
     return TrajectoryResult(right=right, left=left)
 
+
+#: probes x pieces x part vertices up to which every piece is tested at every jaw cell in one
+#: call (small scenes: fewer numpy calls than the per-piece cells)
+_DIRECT_MAX = 60_000
 
 #: cells of the first chunk probed by ``_Probes.first_interval`` (doubled per chunk)
 _FIRST_CHUNK = 32
@@ -505,44 +510,80 @@ def trajectory_clearances(
             ev_piece = np.empty(len(k_in), dtype=np.intp)
             ev_piece[one] = sc.e_piece[j_p[k_in[one]]]
             ev_piece[~one] = sc.w_piece[i_p[k_in[~one]]]
-    # per piece: cells between that piece's events, probed at theta = 0, their midpoints and
-    # theta_f (the overlap with a piece only changes at events of its own pairs, §8.2); probes
-    # are evaluated on demand (``_Probes``)
-    pr = _Probes(sc, _piece_bounds(ev_theta, ev_piece, len(sc.pieces), theta_f, xtol), t_of)
-    out = []
-    for s, jaw in enumerate(jaws):
-        # per jaw: cells between all its events; the rows (theta = 0, each cell's midpoint,
-        # theta_f) read every piece's status from its own cells
+    # per jaw: cells between all its events
+    bounds_l, n_ev = [], []
+    for s in range(n_jaws):
         ev = sorted_unique(ev_theta[ev_jaw == s])
         ev = ev[(ev > 0.0) & (ev < theta_f)]
+        n_ev.append(len(ev))
         bounds = np.concatenate([[0.0], ev, [theta_f]])
         if len(bounds) > 2:  # merge events closer than the root tolerance
             keep = np.concatenate([[True], np.diff(bounds) > xtol])
             keep[-1] = True
             bounds = bounds[keep]
-        mine = np.flatnonzero(sc.piece_jaw == s)
-        mids = 0.5 * (bounds[:-1] + bounds[1:])
-        if stop_at_first:
-            hit_pieces, n_cells = pr.first_interval(mine, mids)
-        else:
-            hit_pieces, n_cells = pr.rows(mine, mids), len(mids)
+        bounds_l.append(bounds)
+    rows_l: list[tuple[NDArray[np.bool_], int]] = []
+    n_rows = sum(len(b) + 1 for b in bounds_l)
+    if n_rows * len(sc.pieces) * len(sc.body) <= _DIRECT_MAX:
+        # small scenes: every piece at theta = 0, each jaw cell's midpoint and theta_f, one call
+        probes_l = [np.concatenate([[0.0], 0.5 * (b[:-1] + b[1:]), [theta_f]]) for b in bounds_l]
+        probe_jaw = np.repeat(np.arange(n_jaws, dtype=np.intp), [len(p) for p in probes_l])
+        probe = np.concatenate(probes_l)
+        hit_all = pieces_overlap(sc, probe, t_of(probe, probe_jaw))
+        for s in range(n_jaws):
+            rows = hit_all[probe_jaw == s][:, sc.piece_jaw == s]
+            n_cells = len(rows) - 2
+            if stop_at_first:
+                n_cells = _first_interval_cells(rows)
+                rows = np.concatenate([rows[: n_cells + 1], rows[-1:]])
+            rows_l.append((rows, n_cells))
+    else:
+        # per piece: cells between that piece's events, probed at theta = 0, their midpoints
+        # and theta_f (the overlap with a piece only changes at events of its own pairs, §8.2),
+        # evaluated on demand (``_Probes``); the jaw's rows read each piece's status there
+        pr = _Probes(sc, _piece_bounds(ev_theta, ev_piece, len(sc.pieces), theta_f, xtol), t_of)
+        for s in range(n_jaws):
+            mine = np.flatnonzero(sc.piece_jaw == s)
+            mids = 0.5 * (bounds_l[s][:-1] + bounds_l[s][1:])
+            if stop_at_first:
+                rows_l.append(pr.first_interval(mine, mids))
+            else:
+                rows_l.append((pr.rows(mine, mids), len(mids)))
+    out = []
+    for s, jaw in enumerate(jaws):
+        hit_pieces, n_cells = rows_l[s]
         out.append(
             _classify(
                 part,
                 sc.pieces,
                 sc.piece_jaw == s,
                 jaw.side,
-                bounds[: n_cells + 1],
+                bounds_l[s][: n_cells + 1],
                 hit_pieces,
                 labels_all[s],
                 trs[s],
-                len(ev),
+                n_ev[s],
                 depth_samples,
                 theta_f,
                 stop_at_first,
             )
         )
     return tuple(out)
+
+
+def _first_interval_cells(rows: NDArray[np.bool_]) -> int:
+    """Cells up to the end of the first collision interval (the first cell clear again after a
+    hit at theta = 0 or in a cell), all when none ends; ``rows`` as for :func:`_classify`."""
+    any_hit = rows.any(axis=1)
+    cells = any_hit[1:-1]
+    start = 0
+    if not any_hit[0]:
+        hits = np.flatnonzero(cells)
+        if not len(hits):
+            return len(cells)
+        start = int(hits[0])
+    clear = np.flatnonzero(~cells[start:])
+    return start + int(clear[0]) + 1 if len(clear) else len(cells)
 
 
 @dataclass(frozen=True, slots=True)

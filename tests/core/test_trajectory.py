@@ -180,8 +180,14 @@ def test_protruding_module_collides() -> None:
     assert res.fail_theta_deg == pytest.approx(thetas[np.argmax(hits)], abs=0.06)
 
 
-def test_event_method_equals_dense_sweep_on_random_obstacles() -> None:
-    """§8.2 == §8.1: random rectangles near the part path; verdict and first collision agree."""
+@pytest.mark.parametrize("direct_max", [None, 0])
+def test_event_method_equals_dense_sweep_on_random_obstacles(
+    direct_max: int | None, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """§8.2 == §8.1: random rectangles near the part path; verdict and first collision agree,
+    with every piece probed at every cell (small scenes) and with per-piece cells (forced)."""
+    if direct_max is not None:
+        monkeypatch.setattr("core.mechanics.trajectory._DIRECT_MAX", direct_max)
     d = _design("design.json")
     base = module_polygons(d.right.segments, resolve_plate(d, "right"), "right")
     t, _ = contact_translation(d.part.vertices, A_ID, "right")
