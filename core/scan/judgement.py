@@ -82,12 +82,13 @@ class CharacteristicKind(StrEnum):
 #: The method (versioned definition) of each way a characteristic is measured (docs/formats.md).
 #: ``*/fit-1`` and ``admissibility/problem1-1`` are the definitions before issue 12 (stored
 #: results without a method keep them); ``profile/filtered-1`` is the filtered extracted profile
-#: with the class's measurand parameters, ``lambda/tip-1`` a tip placed by its neighbouring faces
-#: when its contact face is too short to fit.
+#: with the class's measurand parameters, ``lambda/tip-1`` (``vertex/tip-1``) a tip (A, A')
+#: placed by its neighbouring faces when its contact face is too short to fit.
 METHODS: dict[str, str] = {
     "lambda": "lambda/fit-1",
     "lambda_tip": "lambda/tip-1",
     "vertex_position": "vertex/fit-1",
+    "vertex_tip": "vertex/tip-1",
     "profile_fit": "profile/fit-1",
     "profile": "profile/filtered-1",
     "defect": "defect/filtered-1",
@@ -256,6 +257,9 @@ def judge_measurement(
                         upper=nominal.t_vertex,
                         U=expanded(u, tol),
                         details=_vertex_details(mv),
+                        method=METHODS[
+                            "vertex_tip" if mv.method == "neighbours" else "vertex_position"
+                        ],
                     )
                 )
                 continue
@@ -289,22 +293,32 @@ def judge_measurement(
                     U=U,
                     reason=reason,
                     details=_vertex_details(mv),
+                    method=METHODS["lambda_tip" if mv.method == "neighbours" else "lambda"],
                 )
             )
         # profile of the contact face over the measured segment
         if not isinstance(fit, LineFit):
+            why = fit.reason
+            vs = meas.vertices[k]
+            if all(v.method == "neighbours" and v.point is not None for v in vs):
+                assert vs[0].point is not None and vs[1].point is not None
+                length = float(np.hypot(*(vs[1].point - vs[0].point)))
+                why = (
+                    f"contact face {lab} too short to fit: its neighbouring faces place its ends "
+                    f"{length:.2f} mm apart ({fit.reason})"
+                )
             segs.append(
                 SegmentFinding(
                     label=lab,
-                    p=None,
-                    q=None,
-                    lambda_p=None,
-                    lambda_q=None,
+                    p=None if vs[0].point is None else [float(x) for x in vs[0].point],
+                    q=None if vs[1].point is None else [float(x) for x in vs[1].point],
+                    lambda_p=lams[0],
+                    lambda_q=lams[1],
                     profile_dev=None,
                     U=None,
                     rms=None,
                     n_points=0,
-                    reason=fit.reason,
+                    reason=why,
                 )
             )
             chars.append(
@@ -316,7 +330,7 @@ def judge_measurement(
                     lower=None,
                     upper=nominal.t_profile / 2,
                     U=0.0,
-                    reason=fit.reason,
+                    reason=why,
                 )
             )
             continue

@@ -23,7 +23,7 @@ from core.scan.cloud import ransac_plane
 from core.scan.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
 from core.scan.form import FaceForm, evaluate_form
 from core.scan.nominal import NominalJaw, endpoint_label
-from core.scan.uncertainty import DatumUncertainty, vertex_covariance
+from core.scan.uncertainty import DatumUncertainty, line_u_at, vertex_covariance
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 
@@ -178,6 +178,13 @@ def measure_jaw(
             corner_hz.update(_corner_horizontals(full_xz, fx, fz, nominal, a, b, ra, rb, tol))
     for k in range(nominal.m):
         pair: list[MeasuredVertex] = []
+        placed: tuple[MeasuredVertex, MeasuredVertex] | None = None
+        if isinstance(contacts[k], FailedFit):
+            at_corner = ((k, 0) in shared_ends, (k, 1) in shared_ends)
+            placed = _placed_by_neighbours(full_xz, fx, fz, nominal, k, at_corner, datum_u, tol)
+        if placed is not None:
+            verts.append(placed)
+            continue
         for end in (0, 1):
             lab = endpoint_label(nominal.side, k, end)
             cf = contacts[k]
@@ -255,6 +262,111 @@ def measure_jaw(
         )  # fmt: skip
         forms.append(form)
     return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough), tuple(forms))
+
+
+def _placed_by_neighbours(
+    full_xz: Points2D,
+    fx: Array,
+    fz: Array,
+    nominal: NominalJaw,
+    k: int,
+    at_corner: tuple[bool, bool],
+    datum_u: DatumUncertainty,
+    tol: Tolerances,
+) -> tuple[MeasuredVertex, MeasuredVertex] | None:
+    """Both ends of a contact face too short to fit, placed by its neighbouring horizontals.
+
+    The horizontal faces through the segment's two ends (a tip's, and A's / A''s or the other
+    tip's) are found between the nominal contact line and the plate front within the
+    segment's height span (clusters of full-density heights, each refit like any horizontal;
+    at a shared corner of J_max the span ends at the corner: the other face's tip lies beyond).
+    Each end = its horizontal ∩ the contact line, taken as the nominal line moved by the
+    offset delta of the face's own few points (their median normal distance; none: delta = 0
+    with u = t_profile / (2 sqrt 3), a face within its zone). Only when the two ends prove the
+    face short (closer than 2 corner trims + 2 face-search widths: a face that could be fitted
+    if it were seen) are they used: an occluded long face stays unmeasured.
+    Cov(end) = J diag(u_h², u_delta²) Jᵀ + datum + floor, J = d end / d (horizontal, delta).
+    """
+    p0, q0 = nominal.segments[k]
+    e, n = nominal.direction(k), nominal.outward_normal(k)
+    if abs(e[1]) < np.sin(np.radians(tol.face_normal_deg)):
+        return None  # a nearly horizontal contact face: its horizontals cannot place it
+    xf, trim, hs = nominal.plate.x_front, tol.corner_trim, tol.horizontal_search
+    ext = [0.0 if at_corner[i] else hs for i in (0, 1)]  # beyond a shared corner: the other face
+    (z_lo, e_lo), (z_hi, e_hi) = sorted(((float(p0[1]), ext[0]), (float(q0[1]), ext[1])))
+    z_lo, z_hi = z_lo - e_lo, z_hi + e_hi
+    x_line = p0[0] + (fz - p0[1]) * e[0] / e[1]
+    if nominal.side == "right":
+        zone = (fx > x_line + trim) & (fx < xf - trim)
+    else:
+        zone = (fx < x_line - trim) & (fx > xf + trim)
+    zone &= (fz > z_lo) & (fz < z_hi)
+    pts = full_xz[zone]
+    if len(pts) < tol.min_face_points:
+        return None
+    order = np.argsort(pts[:, 1], kind="stable")
+    zs = pts[order, 1]
+    cuts = np.flatnonzero(np.diff(zs) > 8.0 * nominal.scanner_sigma) + 1
+    groups = [g for g in np.split(order, cuts) if len(g) >= tol.min_face_points]
+    if not groups:
+        return None
+    cands = [float(np.median(pts[g, 1])) for g in groups]
+    sigma = nominal.scanner_sigma
+    ends: list[tuple[Array, LineFit]] = []
+    for end in (0, 1):
+        z_end = float(nominal.segments[k, end, 1])
+        c = min(cands, key=lambda zc: abs(zc - z_end))
+        g = pts[np.abs(pts[:, 1] - c) < tol.refit_band]
+        start = LineFit.from_points(g, min_points=tol.min_face_points)
+        if isinstance(start, FailedFit):
+            return None
+        sign = 1.0 if nominal.segments[k, end, 1] > nominal.segments[k, 1 - end, 1] else -1.0
+        hz = band_refit_line(g, start.orient(np.array([0.0, sign])), band=tol.refit_band, tol=tol)
+        if not isinstance(hz, LineFit):
+            return None
+        if abs(hz.normal[1]) < np.cos(np.radians(tol.face_normal_deg)):
+            return None
+        ends.append((np.zeros(2), hz.orient(np.array([0.0, sign]))))
+    # the face's own points between its two horizontals: its offset from the nominal line
+    za = float(ends[0][1].point_at(0.0)[1])
+    zb = float(ends[1][1].point_at(0.0)[1])
+    lo_z, hi_z = min(za, zb) + tol.refit_band, max(za, zb) - tol.refit_band
+    d_all = (fx - p0[0]) * n[0] + (fz - p0[1]) * n[1]
+    own = (np.abs(d_all) < tol.face_search) & (fz > lo_z) & (fz < hi_z)
+    d_own = d_all[own]
+    if len(d_own) >= 3:
+        delta = float(np.median(d_own))
+        spread = 1.4826 * float(np.median(np.abs(d_own - delta)))
+        u_delta = 1.2533 * max(spread, sigma) / np.sqrt(len(d_own))
+    else:
+        delta, u_delta = 0.0, nominal.t_profile / (2.0 * np.sqrt(3.0))
+    floor = np.eye(2) * tol.u_fit_floor**2
+    out: list[MeasuredVertex] = []
+    pts_end: list[Array] = []
+    for end, (_, hz) in enumerate(ends):
+        m = np.array([hz.normal, n])
+        if abs(float(np.linalg.det(m))) < 1e-6:
+            return None
+        rhs = np.array([float(hz.normal @ hz.centroid), float(n @ p0) + delta])
+        v = np.linalg.solve(m, rhs)
+        minv = np.linalg.inv(m)  # d v / d (horizontal offset, delta) = columns of M⁻¹
+        u_h = line_u_at(hz, v, sigma)
+        cov = minv @ np.diag([u_h * u_h, u_delta * u_delta]) @ minv.T
+        cov = cov + datum_u.covariance(v) + floor
+        pts_end.append(v)
+        out.append(
+            MeasuredVertex(
+                label=endpoint_label(nominal.side, k, end),
+                point=v,
+                cov=np.asarray(cov),
+                method="neighbours",
+                reason="",
+                horizontal=hz,
+            )
+        )
+    if float(np.hypot(*(pts_end[1] - pts_end[0]))) > 2.0 * (trim + tol.face_search):
+        return None  # the neighbours do not show a short face: it is unseen, not vanished
+    return out[0], out[1]
 
 
 def _segment_distance(line: LineFit, pts: Points2D) -> Array:

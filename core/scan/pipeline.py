@@ -200,7 +200,9 @@ def measure_scan(
         alignment = "best-fit"
     say(0.7, "fit")
     meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol, full_y=full_y)
-    if all(not isinstance(c, LineFit) for c in meas.contacts):
+    # aligned when a contact face was found, or a vanished face's neighbours placed its ends
+    placed = any(v.point is not None for pair in meas.vertices for v in pair)
+    if all(not isinstance(c, LineFit) for c in meas.contacts) and not placed:
         raise AlignmentError(
             "no contact face lies where the aligned nominal expects one: the scan could not be "
             "aligned to this jaw ("
