@@ -574,7 +574,7 @@ def trajectory_clearances(
 def _first_interval_cells(rows: NDArray[np.bool_]) -> int:
     """Cells up to the end of the first collision interval (the first cell clear again after a
     hit at theta = 0 or in a cell), all when none ends; ``rows`` as for :func:`_classify`."""
-    any_hit = rows.any(axis=1)
+    any_hit: NDArray[np.bool_] = np.asarray(rows.any(axis=1), dtype=bool)
     cells = any_hit[1:-1]
     start = 0
     if not any_hit[0]:
