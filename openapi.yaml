@@ -774,6 +774,73 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+  /v1/tolerance-classes/{revision}/supersession:
+    get:
+      tags:
+      - tolerance-classes
+      summary: Get Supersession
+      description: 'A revision superseded by a later mechanics version (``jawqc classes verify`` or the
+
+        re-check at service start): its replacement with both lambda_max, and the inspections
+
+        judged against it. 404 when the revision does not exist or is not superseded.'
+      operationId: tolerance-classes-get_supersession
+      security:
+      - APIKeyHeader: []
+      - HTTPBearer: []
+      parameters:
+      - name: revision
+        in: path
+        required: true
+        schema:
+          type: string
+          title: Revision
+      - name: limit
+        in: query
+        required: false
+        schema:
+          type: integer
+          maximum: 5000
+          minimum: 1
+          default: 500
+          title: Limit
+      responses:
+        '200':
+          description: Successful Response
+          content:
+            application/json:
+              schema:
+                $ref: '#/components/schemas/SupersessionPublic'
+        '401':
+          description: Missing or unknown API key
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '403':
+          description: The key's role is too low
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '404':
+          description: No such resource
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '422':
+          description: Validation failed or the input was refused (the `type` says why)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '429':
+          description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}/toppling-graph.svg:
     get:
       tags:
@@ -3894,6 +3961,36 @@ components:
       type: object
       title: AdmissibilityRequest
       description: Exactly one of ``design`` (a design document) or ``design_id`` (a stored design).
+    AffectedInspection:
+      properties:
+        id:
+          type: string
+          title: Id
+        serial:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Serial
+        side:
+          type: string
+          title: Side
+        verdict:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Verdict
+        created_at:
+          type: string
+          format: date-time
+          title: Created At
+      type: object
+      required:
+      - id
+      - serial
+      - side
+      - verdict
+      - created_at
+      title: AffectedInspection
     ApiKeyCreate:
       properties:
         name:
@@ -5647,6 +5744,68 @@ components:
       - data
       - count
       title: StationsPublic
+    SupersessionPublic:
+      properties:
+        revision:
+          type: string
+          title: Revision
+        superseded_by:
+          type: string
+          title: Superseded By
+        superseded_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Superseded At
+        lambda_max:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: Lambda Max
+          description: This (superseded) revision's lambda_max, mm.
+        binding:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Binding
+        new_lambda_max:
+          anyOf:
+          - type: number
+          - type: 'null'
+          title: New Lambda Max
+          description: The replacing revision's lambda_max, mm.
+        new_binding:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: New Binding
+        inspections_count:
+          type: integer
+          title: Inspections Count
+          description: Inspections judged against this revision.
+        inspections:
+          items:
+            $ref: '#/components/schemas/AffectedInspection'
+          type: array
+          title: Inspections
+          description: Those inspections, oldest first (the first ``limit``).
+        links:
+          $ref: '#/components/schemas/Links'
+      type: object
+      required:
+      - revision
+      - superseded_by
+      - superseded_at
+      - lambda_max
+      - binding
+      - new_lambda_max
+      - new_binding
+      - inspections_count
+      - inspections
+      - links
+      title: SupersessionPublic
+      description: A superseded revision, its replacement and the inspections judged against it.
     SynthesisClassSummary:
       properties:
         revision:
@@ -5728,10 +5887,42 @@ components:
           - type: string
           - type: 'null'
           title: Binding
+          description: 'What bounds lambda_max: "LENGTH(<segment>)", "FORM_CLOSURE" or "RECHECK" (the
+            class''s re-check lowered it, docs/errata.md 10.2); null for an empty class.'
+        binding_kind:
+          anyOf:
+          - type: string
+            enum:
+            - LENGTH
+            - FORM_CLOSURE
+            - RECHECK
+          - type: 'null'
+          title: Binding Kind
+          description: '``binding`` without the segment.'
         created_at:
           type: string
           format: date-time
           title: Created At
+        superseded_by:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Superseded By
+          description: 'The revision that replaces this one: a later mechanics version computed another
+            class for the same design and parameters (this revision is kept unchanged; GET .../supersession
+            lists the inspections judged against it).'
+        superseded_at:
+          anyOf:
+          - type: string
+            format: date-time
+          - type: 'null'
+          title: Superseded At
+        verified_mechanics:
+          anyOf:
+          - type: string
+          - type: 'null'
+          title: Verified Mechanics
+          description: Mechanics version that last re-checked (or computed) this revision.
         document:
           additionalProperties: true
           type: object
@@ -5748,6 +5939,7 @@ components:
       - scanner_sigma
       - lambda_max
       - binding
+      - binding_kind
       - created_at
       - document
       - links

@@ -24,6 +24,7 @@ COMMANDS: dict[str, str] = {
     "sample": "write synthetic scans of a jaw design (any state, noise, pose, formats)",
     "batch": "inspect a directory or zip of scans with a manifest offline; write the batch report",
     "report": "fetch a report (inspection, batch, SPC) from a running service",
+    "classes": "re-check the service's stored tolerance classes against the running mechanics",
 }
 
 

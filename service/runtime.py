@@ -15,6 +15,7 @@ from collections.abc import Collection
 from typing import Any
 
 from service.auth import AuthCache
+from service.class_verify import ClassVerifier
 from service.jobs import queue
 from service.jobs.lifeline import die_with_parent
 from service.jobs.worker import LeaseRegistry, WorkerPool
@@ -59,6 +60,7 @@ class Runtime:
         self.limiter = RateLimiter(build_store(settings, self.db), metrics=self.metrics)
         self._celery: Any = None
         self.metrics.watch_queue(self._depth)
+        self.class_verifier = ClassVerifier(self.db, settings.verify_classes_seconds)
 
     def dispatch(self, job_id: str) -> None:
         """A job row was committed as queued: wake the local pool and, with a broker, send the
@@ -117,12 +119,14 @@ class Runtime:
         self.pool.start()
         self.webhooks.start()
         self.sweeper.start()
+        self.class_verifier.start()  # background: readiness does not wait for it
         _log.info(
             "jawqc ready",
             extra={"url": self.settings.url, "job_workers": self.settings.job_workers},
         )
 
     def stop(self) -> None:
+        self.class_verifier.stop()
         self.webhooks.stop()
         if self._celery is not None:
             self._celery.close()

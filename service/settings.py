@@ -52,6 +52,13 @@ class Settings(BaseSettings):
         description="Temp files of uploads no process writes any more are removed when older "
         "than this (at start, then every min(this/2, 10 min)).",
     )
+    verify_classes_seconds: float = Field(
+        300.0,
+        ge=0,
+        description="After start, stored tolerance-class revisions not yet re-checked by the "
+        "running mechanics version are re-checked in the background for at most this long "
+        "(the rest at the next start or by `jawqc classes verify`); 0 turns it off.",
+    )
     host: str = "127.0.0.1"
     port: int = Field(8000, ge=0, le=65535)
     workers: int = Field(1, ge=1, le=64, description="uvicorn worker processes.")

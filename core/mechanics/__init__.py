@@ -22,4 +22,11 @@ nothing, so loading one module does not load the others.
 
 from __future__ import annotations
 
-__all__: list[str] = []
+__all__: list[str] = ["MECHANICS_VERSION"]
+
+#: Version of the mechanics' results: bump it whenever the same design and parameters can give
+#: another tolerance class (lambda_max, binding or verdict). Stored class revisions verified by an
+#: older version are re-checked (``jawqc classes verify``, the service at start; docs/api.md).
+#: "2026-12-21.issue10": contact identification, the class re-check, EVAL_ERROR, PUSH_TIP at
+#: jamming/lifting corners, lengths relative to the part (docs/errata.md 10.1-10.5).
+MECHANICS_VERSION = "2026-12-21.issue10"

@@ -12,6 +12,8 @@ from service.api.downloads import download, download_content
 from service.deps import RuntimeDep, SessionDep
 from service.figures_adapter import class_figure_svg, toppling_graph_svg
 from service.schemas.classes import (
+    AffectedInspection,
+    SupersessionPublic,
     ToleranceClassCreate,
     ToleranceClassesPublic,
     ToleranceClassPublic,
@@ -82,6 +84,49 @@ def get_tolerance_class(revision: str, session: SessionDep) -> ToleranceClassPub
     if row is None:
         raise not_found("tolerance class", revision)
     return ToleranceClassPublic.from_row(row)
+
+
+@router.get(
+    "/{revision}/supersession",
+    response_model=SupersessionPublic,
+    dependencies=OPERATOR,
+    responses=problems(404),
+)
+def get_supersession(
+    revision: str,
+    session: SessionDep,
+    limit: Annotated[int, Query(ge=1, le=5000)] = 500,
+) -> SupersessionPublic:
+    """A revision superseded by a later mechanics version (``jawqc classes verify`` or the
+    re-check at service start): its replacement with both lambda_max, and the inspections
+    judged against it. 404 when the revision does not exist or is not superseded."""
+    row = repo.get_class(session=session, revision=revision)
+    if row is None:
+        raise not_found("tolerance class", revision)
+    if row.superseded_by is None:
+        raise not_found("supersession of tolerance class", revision)
+    new = repo.get_class(session=session, revision=row.superseded_by)
+    judged = repo.inspections_judged_against(session=session, revision=revision)
+    return SupersessionPublic(
+        revision=revision,
+        superseded_by=row.superseded_by,
+        superseded_at=row.superseded_at,
+        lambda_max=row.lambda_max,
+        binding=row.binding,
+        new_lambda_max=None if new is None else new.lambda_max,
+        new_binding=None if new is None else new.binding,
+        inspections_count=len(judged),
+        inspections=[
+            AffectedInspection(id=i, serial=s, side=d, verdict=v, created_at=c)
+            for i, s, d, v, c in judged[:limit]
+        ],
+        links={
+            "self": f"/v1/tolerance-classes/{revision}/supersession",
+            "revision": f"/v1/tolerance-classes/{revision}",
+            "superseded_by": f"/v1/tolerance-classes/{row.superseded_by}",
+            "inspections": f"/v1/inspections?class_revision={revision}",
+        },
+    )
 
 
 @router.get(

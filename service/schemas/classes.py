@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
-from typing import Any
+from typing import Any, Literal
 
 from pydantic import BaseModel, Field
 
@@ -12,10 +12,22 @@ from service.storage.models import ToleranceClassRow
 
 __all__ = [
     "AdmissibilityRequest",
+    "AffectedInspection",
+    "SupersessionPublic",
     "ToleranceClassCreate",
     "ToleranceClassPublic",
     "ToleranceClassesPublic",
 ]
+
+BindingKind = Literal["LENGTH", "FORM_CLOSURE", "RECHECK"]
+
+
+def _binding_kind(binding: str | None) -> BindingKind | None:
+    if binding is None:
+        return None
+    if binding.startswith("LENGTH("):
+        return "LENGTH"
+    return "RECHECK" if binding == "RECHECK" else "FORM_CLOSURE"
 
 
 class ToleranceClassCreate(Strict):
@@ -34,8 +46,22 @@ class ToleranceClassPublic(BaseModel):
     t_profile: float
     scanner_sigma: float
     lambda_max: float | None
-    binding: str | None
+    binding: str | None = Field(
+        description='What bounds lambda_max: "LENGTH(<segment>)", "FORM_CLOSURE" or "RECHECK" '
+        "(the class's re-check lowered it, docs/errata.md 10.2); null for an empty class."
+    )
+    binding_kind: BindingKind | None = Field(description="``binding`` without the segment.")
     created_at: dt.datetime
+    superseded_by: str | None = Field(
+        None,
+        description="The revision that replaces this one: a later mechanics version computed "
+        "another class for the same design and parameters (this revision is kept unchanged; "
+        "GET .../supersession lists the inspections judged against it).",
+    )
+    superseded_at: dt.datetime | None = None
+    verified_mechanics: str | None = Field(
+        None, description="Mechanics version that last re-checked (or computed) this revision."
+    )
     document: dict[str, Any] = Field(description="The class file (jawqc.tolerance-class/1).")
     links: Links
 
@@ -50,7 +76,11 @@ class ToleranceClassPublic(BaseModel):
             scanner_sigma=row.scanner_sigma,
             lambda_max=row.lambda_max,
             binding=row.binding,
+            binding_kind=_binding_kind(row.binding),
             created_at=row.created_at,
+            superseded_by=row.superseded_by,
+            superseded_at=row.superseded_at,
+            verified_mechanics=row.verified_mechanics,
             document=row.document,
             links=Links(
                 self=base,
@@ -58,8 +88,41 @@ class ToleranceClassPublic(BaseModel):
                 toppling_graph=f"{base}/toppling-graph.svg",
                 figure=f"{base}/figure.svg",
                 inspections=f"/v1/inspections?class_revision={row.revision}",
+                **(
+                    {}
+                    if row.superseded_by is None
+                    else {
+                        "superseded_by": f"/v1/tolerance-classes/{row.superseded_by}",
+                        "supersession": f"{base}/supersession",
+                    }
+                ),
             ),
         )
+
+
+class AffectedInspection(BaseModel):
+    id: str
+    serial: str | None
+    side: str
+    verdict: str | None
+    created_at: dt.datetime
+
+
+class SupersessionPublic(BaseModel):
+    """A superseded revision, its replacement and the inspections judged against it."""
+
+    revision: str
+    superseded_by: str
+    superseded_at: dt.datetime | None
+    lambda_max: float | None = Field(description="This (superseded) revision's lambda_max, mm.")
+    binding: str | None
+    new_lambda_max: float | None = Field(description="The replacing revision's lambda_max, mm.")
+    new_binding: str | None
+    inspections_count: int = Field(description="Inspections judged against this revision.")
+    inspections: list[AffectedInspection] = Field(
+        description="Those inspections, oldest first (the first ``limit``)."
+    )
+    links: Links
 
 
 class ToleranceClassesPublic(BaseModel):

@@ -28,6 +28,20 @@ def upgrade(db: Database, revision: str = "head") -> None:
     """Migrate the database to ``revision`` (idempotent)."""
     db.ensure_schema()
     cfg = alembic_config()
-    with db.engine.begin() as conn:
-        cfg.attributes["connection"] = conn
-        command.upgrade(cfg, revision)
+    with db.engine.connect() as conn:
+        if db.is_sqlite:
+            # a batch migration rebuilds a table (copy, DROP, rename): with foreign_keys=ON
+            # the DROP of a referenced table fails. The pragma only acts outside a transaction,
+            # so it is set before BEGIN; the references are checked before the commit instead.
+            conn.connection.dbapi_connection.execute("PRAGMA foreign_keys=OFF")  # type: ignore[union-attr]
+        try:
+            with conn.begin():
+                cfg.attributes["connection"] = conn
+                command.upgrade(cfg, revision)
+                if db.is_sqlite:
+                    bad = conn.exec_driver_sql("PRAGMA foreign_key_check").fetchall()
+                    if bad:
+                        raise RuntimeError(f"migration left dangling references: {bad[:5]}")
+        finally:
+            if db.is_sqlite:
+                conn.connection.dbapi_connection.execute("PRAGMA foreign_keys=ON")  # type: ignore[union-attr]

@@ -25,6 +25,7 @@ from sqlalchemy import (
     Text,
     TypeDecorator,
     UniqueConstraint,
+    text,
 )
 from sqlalchemy.engine import Dialect
 from sqlalchemy.orm import Mapped, mapped_column, relationship
@@ -137,12 +138,17 @@ class DesignRow(Base):
 class ToleranceClassRow(Base):
     __tablename__ = "tolerance_classes"
     __table_args__ = (
-        UniqueConstraint(
+        # one current (not superseded) revision per design and parameter set (migration
+        # 20261221_class_supersession); superseded revisions are kept, immutable
+        Index(
+            "uq_tolerance_classes_current_params",
             "design_id",
             "t_vertex",
             "t_profile",
             "scanner_sigma",
-            name="uq_tolerance_classes_params",
+            unique=True,
+            sqlite_where=text("superseded_by IS NULL"),
+            postgresql_where=text("superseded_by IS NULL"),
         ),
     )
     revision: Mapped[str] = mapped_column(String(64), primary_key=True)
@@ -154,6 +160,13 @@ class ToleranceClassRow(Base):
     binding: Mapped[str | None] = mapped_column(String(64), nullable=True)
     document: Mapped[dict[str, Any]] = mapped_column(JSON)
     created_at: Mapped[dt.datetime] = mapped_column(UTCDateTime(), default=utcnow, index=True)
+    #: the revision that replaces this one (a later mechanics version computed another class
+    #: for the same design and parameters; service.class_verify), and when
+    superseded_by: Mapped[str | None] = mapped_column(String(64), nullable=True, index=True)
+    superseded_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
+    #: core.mechanics.MECHANICS_VERSION that last re-checked this revision, and when
+    verified_mechanics: Mapped[str | None] = mapped_column(String(64), nullable=True)
+    verified_at: Mapped[dt.datetime | None] = mapped_column(UTCDateTime(), nullable=True)
 
 
 class ScanRow(Base):

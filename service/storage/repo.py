@@ -18,6 +18,7 @@ from typing import Any, Generic, TypeVar
 from sqlalchemy import ColumnElement, Select, and_, delete, func, or_, select, update
 from sqlalchemy.orm import InstrumentedAttribute, Session, defer
 
+from core.mechanics import MECHANICS_VERSION
 from service.auth import generate_key, key_prefix, verify_key
 from service.storage.models import (
     ApiKey,
@@ -314,6 +315,8 @@ def store_class(
         binding=binding,
         document=document,
         created_at=utcnow(),
+        verified_mechanics=MECHANICS_VERSION,  # computed by the running mechanics
+        verified_at=utcnow(),
     )
     session.add(row)
     session.flush()
@@ -333,8 +336,61 @@ def find_class_by_params(
             ToleranceClassRow.t_vertex == t_vertex,
             ToleranceClassRow.t_profile == t_profile,
             ToleranceClassRow.scanner_sigma == scanner_sigma,
+            ToleranceClassRow.superseded_by.is_(None),  # the current revision only
         )
     )
+
+
+def classes_to_verify(*, session: Session, version: str) -> list[str]:
+    """Current revisions not yet re-checked by mechanics ``version`` (oldest first)."""
+    return list(
+        session.scalars(
+            select(ToleranceClassRow.revision)
+            .where(
+                ToleranceClassRow.superseded_by.is_(None),
+                or_(
+                    ToleranceClassRow.verified_mechanics.is_(None),
+                    ToleranceClassRow.verified_mechanics != version,
+                ),
+            )
+            .order_by(ToleranceClassRow.created_at, ToleranceClassRow.revision)
+        )
+    )
+
+
+def forget_class_verification(*, session: Session) -> int:
+    """Mark every current revision unverified (``jawqc classes verify --all``); returns count."""
+    res = session.execute(
+        update(ToleranceClassRow)
+        .where(ToleranceClassRow.superseded_by.is_(None))
+        .values(verified_mechanics=None, verified_at=None)
+    )
+    return int(res.rowcount or 0)  # type: ignore[attr-defined]
+
+
+def lock_class(*, session: Session, revision: str) -> ToleranceClassRow | None:
+    """The class row, locked for update (PostgreSQL; SQLite serialises writers anyway)."""
+    return session.scalar(
+        select(ToleranceClassRow).where(ToleranceClassRow.revision == revision).with_for_update()
+    )
+
+
+def inspections_judged_against(
+    *, session: Session, revision: str
+) -> list[tuple[str, str | None, str, str | None, dt.datetime]]:
+    """(id, serial, side, verdict, created_at) of every inspection of a class revision."""
+    rows = session.execute(
+        select(
+            InspectionRow.id,
+            InspectionRow.serial,
+            InspectionRow.side,
+            InspectionRow.verdict,
+            InspectionRow.created_at,
+        )
+        .where(InspectionRow.class_revision == revision)
+        .order_by(InspectionRow.created_at, InspectionRow.id)
+    )
+    return [(r[0], r[1], r[2], r[3], r[4]) for r in rows]
 
 
 def list_classes(

@@ -33,6 +33,7 @@ POLICY: dict[tuple[str, str], str | None] = {
     ("GET", "/v1/tolerance-classes/{revision}"): "operator",
     ("GET", "/v1/tolerance-classes/{revision}/toppling-graph.svg"): "operator",
     ("GET", "/v1/tolerance-classes/{revision}/figure.svg"): "operator",
+    ("GET", "/v1/tolerance-classes/{revision}/supersession"): "operator",
     ("POST", "/v1/admissibility-checks"): "operator",
     ("GET", "/v1/inspections"): "operator",
     ("POST", "/v1/inspections"): "operator",

@@ -107,3 +107,50 @@ def test_upgrade_backfills_characteristics_of_existing_inspections(db: Database)
     assert rows[1].decision == "nonconform" and rows[1].reason == "proud"
     assert rows[2].value is None
     assert lots == [(None,), (None,)]
+
+
+def test_class_supersession_keeps_revisions_and_one_current_per_parameter_set(
+    db: Database,
+) -> None:
+    """20261221_class_supersession: a stored class referenced by an inspection survives the
+    table rebuild unverified (so the service re-checks it); only one *current* revision per
+    design and parameter set, any number of superseded ones."""
+    before = _script().get_revision("20261221_class_supersession").down_revision
+    assert isinstance(before, str)
+    upgrade(db, before)
+    now = dt.datetime(2026, 12, 1, tzinfo=dt.UTC)
+    cls = {"design_id": "d", "t_vertex": 0.1, "t_profile": 0.1, "scanner_sigma": 0.02,
+           "created_at": now}  # fmt: skip
+    with db.engine.begin() as c:
+        c.execute(sa.text("INSERT INTO parts (id, name, description, created_at) "
+                          "VALUES ('p', 'p', '', :t)"), {"t": now})  # fmt: skip
+        c.execute(sa.text("INSERT INTO designs (id, part_id, name, digest, document, admissible, "
+                          "failures, created_at) VALUES ('d', 'p', 'd', 'x', '{}', true, '[]', :t)"),
+                  {"t": now})  # fmt: skip
+        c.execute(sa.text("INSERT INTO tolerance_classes (revision, design_id, t_vertex, t_profile, "
+                          "scanner_sigma, document, created_at) VALUES (:r, :design_id, :t_vertex, "
+                          ":t_profile, :scanner_sigma, '{}', :created_at)"), cls | {"r": "a" * 64})  # fmt: skip
+        c.execute(sa.text("INSERT INTO scans (sha256, size, format, n_points, created_at) "
+                          "VALUES (:s, 1, 'ply', 1, :t)"), {"s": "s" * 64, "t": now})  # fmt: skip
+        c.execute(sa.text("INSERT INTO inspections (id, class_revision, side, scan_sha256, state, "
+                          "fingerprint, synchronous, created_at, updated_at) VALUES ('i', :r, "
+                          "'right', :s, 'completed', 'f', true, :t, :t)"),
+                  {"r": "a" * 64, "s": "s" * 64, "t": now})  # fmt: skip
+    upgrade(db)
+    insert = sa.text("INSERT INTO tolerance_classes (revision, design_id, t_vertex, t_profile, "
+                     "scanner_sigma, document, created_at) VALUES (:r, :design_id, :t_vertex, "
+                     ":t_profile, :scanner_sigma, '{}', :created_at)")  # fmt: skip
+    with db.engine.connect() as c:
+        row = c.execute(
+            sa.text("SELECT superseded_by, verified_mechanics FROM tolerance_classes")
+        ).one()
+        assert tuple(row) == (None, None)
+        assert c.execute(sa.text("SELECT class_revision FROM inspections")).scalar() == "a" * 64
+    with pytest.raises(sa.exc.IntegrityError), db.engine.begin() as c:
+        c.execute(insert, cls | {"r": "b" * 64})  # a second current revision
+    with db.engine.begin() as c:
+        c.execute(sa.text("UPDATE tolerance_classes SET superseded_by = :b"), {"b": "b" * 64})
+        c.execute(insert, cls | {"r": "b" * 64})
+    with db.engine.connect() as c:
+        n = c.execute(sa.text("SELECT count(*) FROM tolerance_classes")).scalar()
+    assert n == 2
