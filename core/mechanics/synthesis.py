@@ -117,6 +117,8 @@ REQUIREMENTS: dict[str, str] = {
     "CONTACT_MISMATCH": "the jaw first touches the part elsewhere than the chosen vertex (§2.5)",
     "INPUT_PLATE": "a plate would reach the table (§1.6)",
     "EVAL_ERROR": "a stage of the admissibility check could not be evaluated",
+    "CLASS_SELF_CHECK": "the design is admissible but its tolerance class fails its self-check"
+    " (a J(lambda) of the class is not admissible, issue 10 item 2)",
 }
 _PRIORITY = tuple(REQUIREMENTS)
 #: validation codes of the part alone (MECHANICS.md §1 steps 1-3b)
@@ -463,6 +465,19 @@ def _check(ctx: _Ctx, cr: _Cand, cl: _Cand) -> tuple[Design, AdmissibilityResult
     return design, res
 
 
+def _class_ok(ctx: _Ctx, design: Design) -> ToleranceClass | None:
+    """The design's tolerance class, or None (counted as CLASS_SELF_CHECK) when its self-check
+    fails (issue 10 item 2: a J(lambda) of the class would not be admissible)."""
+    tc = tolerance_class(design, tol=ctx.tol)
+    if tc.self_check_ok is False:
+        ctx.codes["CLASS_SELF_CHECK"] += 1
+        ctx.common = (
+            {"CLASS_SELF_CHECK"} if ctx.common is None else ctx.common & {"CLASS_SELF_CHECK"}
+        )
+        return None
+    return tc
+
+
 def _intended(ctx: _Ctx, c: _Cand) -> Array:
     return ctx.chains[c.side][c.edge].point(c.s)
 
@@ -550,9 +565,11 @@ def _refine(
                     pout = (out, cur[1]) if idx == 0 else (cur[0], out)
                     if pair[0].length + pair[1].length > base + ctx.opts.length_tie:
                         d, r = _check(ctx, *pair)
-                        if r.admissible:
-                            r = _check(ctx, *pout)[1]
-                        if r.admissible:
+                        if (
+                            r.admissible
+                            and _check(ctx, *pout)[1].admissible
+                            and _class_ok(ctx, d) is not None
+                        ):
                             cur[idx] = cand
                             design, res, ok = d, r, True
                             moves += 1
@@ -671,7 +688,7 @@ def synthesize_jaws(
     ]
     heapq.heapify(heap)
     version = {"right": [0] * len(rs), "left": [0] * len(ls)}
-    winners: list[tuple[_Cand, _Cand, Design, AdmissibilityResult]] = []
+    winners: list[tuple[_Cand, _Cand, Design, AdmissibilityResult, ToleranceClass]] = []
     best_len = -math.inf
     budget_hit = False
     n_pairs = len(heap)
@@ -690,8 +707,10 @@ def synthesize_jaws(
             break
         design, res = _check(ctx, cr, cl)
         if res.admissible:
-            winners.append((cr, cl, design, res))
-            best_len = max(best_len, cr.length + cl.length)
+            tc = _class_ok(ctx, design)
+            if tc is not None:
+                winners.append((cr, cl, design, res, tc))
+                best_len = max(best_len, cr.length + cl.length)
             continue
         if "TRAJ_COLLISION" in res.failures:
             # the theta sampling may have missed a sliver: re-trim with a wider dilation
@@ -730,8 +749,7 @@ def synthesize_jaws(
     if not winners:
         return result(failure=_diagnose(ctx, left_over, budget_hit))
     scored = []
-    for cr, cl, design, res in winners:
-        tc = tolerance_class(design, tol=tol) if len(winners) > 1 else None
+    for cr, cl, design, res, tc in winners:
         scored.append((_score(res, tc), cr, cl, design, res))
     scored.sort(key=lambda t: t[0], reverse=True)
     _, cr, cl, design, res = scored[0]
