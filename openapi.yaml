@@ -128,6 +128,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - parts
@@ -185,6 +206,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/parts/{part_id}:
     get:
       tags:
@@ -234,6 +269,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -309,6 +358,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '200':
           description: The same design was already stored
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - designs
@@ -374,6 +444,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/designs/{design_id}:
     get:
       tags:
@@ -423,6 +507,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -517,6 +615,27 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/DesignSynthesisPublic'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
       security:
       - APIKeyHeader: []
       - HTTPBearer: []
@@ -573,6 +692,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -648,6 +781,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '200':
           description: This class revision was already stored
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - tolerance-classes
@@ -721,6 +875,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}:
     get:
       tags:
@@ -770,6 +938,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -841,6 +1023,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}/toppling-graph.svg:
     get:
       tags:
@@ -900,6 +1096,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/tolerance-classes/{revision}/figure.svg:
     get:
       tags:
@@ -955,6 +1165,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1023,6 +1247,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1246,6 +1484,27 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/InspectionPublic'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
       requestBody:
         required: true
         description: 'The scan: a multipart form (file part `scan` plus metadata fields) or the raw file
@@ -1437,6 +1696,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}:
     get:
       tags:
@@ -1490,6 +1763,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}/scan:
     get:
       tags:
@@ -1538,6 +1825,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1603,6 +1904,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1673,6 +1988,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/inspections/{inspection_id}/report.csv:
     get:
       tags:
@@ -1730,6 +2059,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1796,6 +2139,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -1904,6 +2261,27 @@ paths:
             application/json:
               schema:
                 $ref: '#/components/schemas/BatchPublic'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
       requestBody:
         required: true
         description: 'multipart/form-data: `class_revision`, a `manifest` (CSV with a header row or JSON;
@@ -2021,6 +2399,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/batches/{batch_id}:
     get:
       tags:
@@ -2077,6 +2469,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/batches/{batch_id}/report.csv:
     get:
       tags:
@@ -2128,6 +2534,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -2192,6 +2612,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/batches/{batch_id}/report.json:
     get:
       tags:
@@ -2241,6 +2675,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -2349,6 +2797,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/designs/{design_id}/spc.json:
     get:
       tags:
@@ -2449,6 +2911,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -2559,6 +3035,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/designs/{design_id}/spc.csv:
     get:
       tags:
@@ -2661,6 +3151,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -2776,6 +3280,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/designs/{design_id}/spc.pdf:
     get:
       tags:
@@ -2887,6 +3405,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/jobs/{job_id}:
     get:
       tags:
@@ -2938,6 +3470,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -3005,6 +3551,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -3077,6 +3637,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - stations
@@ -3134,6 +3715,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/stations/{station_id}:
     get:
       tags:
@@ -3183,6 +3778,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -3266,6 +3875,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/api-keys:
     post:
       tags:
@@ -3327,6 +3957,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - api-keys
@@ -3384,6 +4035,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/api-keys/{key_id}:
     delete:
       tags:
@@ -3436,6 +4101,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
           content:
             application/problem+json:
               schema:
@@ -3499,6 +4185,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     get:
       tags:
       - webhooks
@@ -3556,6 +4263,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/webhooks/{webhook_id}:
     get:
       tags:
@@ -3605,6 +4326,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -3680,6 +4415,27 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
     delete:
       tags:
       - webhooks
@@ -3725,6 +4481,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
           content:
             application/problem+json:
               schema:
@@ -3814,6 +4591,20 @@ paths:
             application/problem+json:
               schema:
                 $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
   /v1/webhooks/{webhook_id}/deliveries/{delivery_id}:
     get:
       tags:
@@ -3869,6 +4660,20 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault: `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable), `storage-unwritable` (storage cannot be written); send again after
+            `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
           content:
             application/problem+json:
               schema:
@@ -3938,6 +4743,27 @@ paths:
                 $ref: '#/components/schemas/Problem'
         '429':
           description: Rate limit of the key or client exhausted (`Retry-After` says when to retry)
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '503':
+          description: 'Storage fault; nothing was kept: `storage-unwritable` (storage cannot be written),
+            `database-locked` (database is locked), `database-missing` (database is missing), `database-unavailable`
+            (database is unavailable); send again after `Retry-After` seconds'
+          headers:
+            Retry-After:
+              description: seconds after which the request may be sent again
+              schema:
+                type: integer
+                minimum: 1
+          content:
+            application/problem+json:
+              schema:
+                $ref: '#/components/schemas/Problem'
+        '507':
+          description: 'Insufficient storage; nothing was kept: `insufficient-storage` (insufficient storage);
+            free space, then send again'
           content:
             application/problem+json:
               schema:

@@ -11,6 +11,7 @@ from fastapi import FastAPI
 from fastapi.openapi.utils import get_openapi
 from fastapi.routing import APIRoute
 
+from service.api.common import declare_storage_faults
 from service.api.main import api_router, root_router
 from service.logs import setup_logging
 from service.middleware import RequestContextMiddleware
@@ -110,6 +111,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
             schemas["Problem"] = Problem.model_json_schema()
             schemas.pop("HTTPValidationError", None)
             schemas.pop("ValidationError", None)
+            declare_storage_faults(schema)
             app.openapi_schema = schema
         return app.openapi_schema
 

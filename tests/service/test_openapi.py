@@ -55,3 +55,41 @@ def test_the_scan_formats_of_the_contract_are_the_registry() -> None:
     # each raw media type of the registry, listed in the extension
     assert set(body) == {"multipart/form-data", "application/octet-stream"}
     assert op["requestBody"]["x-jawqc-raw-media-types"] == sorted(raw_media_types())
+
+
+def test_storage_faults_are_declared_per_operation() -> None:
+    """Issue 11 item 5: every /v1 operation documents 503 problem+json with `Retry-After`
+    (naming the fault types a read or a write can meet), and every operation that writes
+    documents 507 `insufficient-storage`; the statuses are the ones the server answers."""
+    from service.problems import STORAGE_FAULT_MAP
+    from service.storage import faults as F
+
+    assert STORAGE_FAULT_MAP[F.InsufficientStorage][0] == 507
+    for fault in (F.DatabaseLocked, F.DatabaseMissing, F.StorageUnwritable):
+        assert STORAGE_FAULT_MAP[fault][0] == 503
+    spec = current_spec()
+    writes = reads = 0
+    for path, item in spec["paths"].items():
+        if not path.startswith("/v1/"):
+            continue
+        for method, op in item.items():
+            where = f"{method.upper()} {path}"
+            answers = op["responses"]
+            busy = answers.get("503")
+            assert busy is not None, where
+            assert "application/problem+json" in busy["content"], where
+            assert busy["headers"]["Retry-After"]["schema"]["type"] == "integer", where
+            assert "`database-missing`" in busy["description"], where
+            stateless = op["operationId"] == "admissibility-check_admissibility"
+            if method in ("post", "put", "patch", "delete") and not stateless:
+                writes += 1
+                for kind in ("database-locked", "storage-unwritable", "database-unavailable"):
+                    assert f"`{kind}`" in busy["description"], (where, kind)
+                assert "`insufficient-storage`" in answers["507"]["description"], where
+                assert "application/problem+json" in answers["507"]["content"], where
+            else:
+                reads += 1
+                assert "507" not in answers, where  # a read never fills the disk
+                assert "`database-locked`" not in busy["description"], where
+    assert writes >= 12 and reads >= 30  # uploads, batches, catalog, stations, keys, webhooks
+    assert "503" in spec["paths"]["/readyz"]["get"]["responses"]  # its own, kept as it was
