@@ -17,8 +17,8 @@ Sessions follow one rule in every router:
 
 from __future__ import annotations
 
-from collections.abc import Awaitable, Callable, Iterator
-from typing import Annotated
+from collections.abc import AsyncIterator, Awaitable, Callable
+from typing import Annotated, Any, TypeVar
 
 from fastapi import Depends, Request, Security
 from fastapi.concurrency import run_in_threadpool
@@ -42,7 +42,10 @@ __all__ = [
     "SettingsDep",
     "get_runtime",
     "require_role",
+    "run_read",
 ]
+
+T = TypeVar("T")
 
 
 async def get_runtime(request: Request) -> Runtime:
@@ -61,17 +64,48 @@ async def get_blobs(rt: RuntimeDep) -> BlobStore:
     return rt.blobs
 
 
-def get_session(rt: RuntimeDep) -> Iterator[Session]:
-    """The request's read session (see the module docstring); it refuses to write."""
-    with rt.db.session() as session:
-        event.listen(session, "before_flush", _refuse_writes)
-        yield session
+class _RequestSession(Session):
+    """The request's read session: a flush raises (the listener is registered once on the
+    class, not per request)."""
 
 
 def _refuse_writes(session: Session, *_: object) -> None:
     raise RuntimeError(
         "the request session only reads: write in a use case's own transaction (service/deps.py)"
     )
+
+
+event.listen(_RequestSession, "before_flush", _refuse_writes)
+
+
+async def get_session(rt: RuntimeDep) -> AsyncIterator[Session]:
+    """The request's read session (see the module docstring); it refuses to write.
+
+    Made on the event loop: a session does no I/O until its first query (which runs where the
+    handler runs), so entering it needs no worker thread. Closing it ends the read
+    transaction: inline on SQLite (a local ROLLBACK of a read, microseconds), in a worker
+    thread on a server database when a transaction is open (a round trip). The profile that
+    led here (each worker-thread hop is a GIL hand-over): docs/benchmarks.md, "reading one
+    inspection, the CPU budget".
+    """
+    session = _RequestSession(bind=rt.db.engine, expire_on_commit=False)
+    try:
+        yield session
+    finally:
+        if rt.db.is_sqlite or not session.in_transaction():
+            session.close()
+        else:
+            await run_in_threadpool(session.close)
+
+
+async def run_read(rt: Runtime, fn: Callable[..., T], *args: Any) -> T:
+    """Run the read ``fn(*args)`` of an ``async def`` route: inline on SQLite, where a read
+    is a local, non-blocking call (WAL: readers never wait for a writer's lock) that costs
+    less than the hop to a worker thread; in a worker thread on a server database (network
+    round trips must not stall the event loop)."""
+    if rt.db.is_sqlite:
+        return fn(*args)
+    return await run_in_threadpool(fn, *args)
 
 
 SettingsDep = Annotated[Settings, Depends(get_settings_dep)]

@@ -22,7 +22,7 @@ from service import inspections
 from service.api.common import OPERATOR, fetch_page, not_found, problems
 from service.api.downloads import download, download_content
 from service.api.uploads import UploadDep
-from service.deps import BlobStoreDep, CurrentKey, RuntimeDep, SessionDep
+from service.deps import BlobStoreDep, CurrentKey, RuntimeDep, SessionDep, run_read
 from service.figures_adapter import overlay_svg
 from service.problems import ProblemError
 from service.schemas.inspections import (
@@ -269,12 +269,17 @@ def list_inspections(
     dependencies=OPERATOR,
     responses=problems(404),
 )
-def get_inspection(inspection_id: str, session: SessionDep) -> Response:
+async def get_inspection(inspection_id: str, session: SessionDep, rt: RuntimeDep) -> Response:
     # encoded once by pydantic-core: returning the model would have FastAPI validate it
-    # against the response model again and encode it through jsonable_encoder (the same JSON;
-    # benchmarks.md "Service: HTTP throughput" has the profile)
-    body = _found(session, inspection_id)
-    return Response(body.model_dump_json(by_alias=True), media_type="application/json")
+    # against the response model again and encode it through jsonable_encoder (the same JSON);
+    # async, with the read inline on SQLite (deps.run_read): no worker-thread hop per request
+    # (docs/benchmarks.md, "reading one inspection": the profiles)
+    body = await run_read(rt, _encoded, session, inspection_id)
+    return Response(body, media_type="application/json")
+
+
+def _encoded(session: SessionDep, inspection_id: str) -> str:
+    return _found(session, inspection_id).model_dump_json(by_alias=True)
 
 
 @router.get(

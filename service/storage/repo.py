@@ -15,7 +15,17 @@ from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from sqlalchemy import ColumnElement, Select, and_, delete, func, or_, select, update
+from sqlalchemy import (
+    ColumnElement,
+    Select,
+    and_,
+    bindparam,
+    delete,
+    func,
+    or_,
+    select,
+    update,
+)
 from sqlalchemy.orm import InstrumentedAttribute, Session, defer
 
 from core.mechanics import MECHANICS_VERSION
@@ -485,20 +495,25 @@ def get_inspection(*, session: Session, inspection_id: str) -> InspectionRow | N
     return session.get(InspectionRow, inspection_id)
 
 
+#: the statement of :func:`inspection_view`, built once: building it per call (the loader
+#: option, the join, its cache key) cost ~2 ms CPU of a ~0.7 ms query (docs/benchmarks.md,
+#: "reading one inspection, the CPU budget")
+_INSPECTION_VIEW = (
+    select(InspectionRow, ScanRow, JobRow)
+    .join(ScanRow, ScanRow.sha256 == InspectionRow.scan_sha256)
+    .outerjoin(JobRow, JobRow.inspection_id == InspectionRow.id)
+    .where(InspectionRow.id == bindparam("inspection_id"))
+    .options(defer(InspectionRow.overlay))
+    .limit(1)
+)
+
+
 def inspection_view(
     *, session: Session, inspection_id: str
 ) -> tuple[InspectionRow, ScanRow, JobRow | None] | None:
     """One inspection with its scan row and job row (None when it has none) in one query;
     the overlay column (the largest JSON, unused by the representation) is not loaded."""
-    stmt = (
-        select(InspectionRow, ScanRow, JobRow)
-        .join(ScanRow, ScanRow.sha256 == InspectionRow.scan_sha256)
-        .outerjoin(JobRow, JobRow.inspection_id == InspectionRow.id)
-        .where(InspectionRow.id == inspection_id)
-        .options(defer(InspectionRow.overlay))
-        .limit(1)
-    )
-    found = session.execute(stmt).first()
+    found = session.execute(_INSPECTION_VIEW, {"inspection_id": inspection_id}).first()
     return None if found is None else (found[0], found[1], found[2])
 
 

@@ -5,6 +5,7 @@ transaction. Real app on SQLite (and PostgreSQL when it answers)."""
 from __future__ import annotations
 
 import ast
+import asyncio
 from pathlib import Path
 
 import pytest
@@ -117,13 +118,16 @@ def test_accept_scan_refuses_an_unknown_class_and_keeps_nothing(svc: Svc, seed_s
 
 
 def test_the_request_session_only_reads(svc: Svc) -> None:
-    deps = get_session(svc.runtime)
-    session = next(deps)
-    assert repo.list_parts(session=session).count == 0  # reading is fine
-    session.add(PartRow(id=repo.new_id(), name="sneaky", description="", created_at=utcnow()))
-    with pytest.raises(RuntimeError, match="only reads"):
-        session.flush()
-    deps.close()
+    async def use_it() -> None:  # the dependency is an async generator (made on the loop)
+        deps = get_session(svc.runtime)
+        session = await anext(deps)
+        assert repo.list_parts(session=session).count == 0  # reading is fine
+        session.add(PartRow(id=repo.new_id(), name="sneaky", description="", created_at=utcnow()))
+        with pytest.raises(RuntimeError, match="only reads"):
+            session.flush()
+        await deps.aclose()
+
+    asyncio.run(use_it())
     with svc.runtime.db.session() as s:
         assert repo.get_part_by_name(session=s, name="sneaky") is None
 
