@@ -1371,6 +1371,18 @@ paths:
           description: Scan format
           title: Format
         description: Scan format
+      - name: scan_index
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - type: integer
+            maximum: 1000000
+            minimum: 0
+          - type: 'null'
+          description: 'E57: inspect only this scan (0-based); default all, merged by pose'
+          title: Scan Index
+        description: 'E57: inspect only this scan (0-based); default all, merged by pose'
       - name: idempotency-key
         in: header
         required: false
@@ -1559,6 +1571,10 @@ paths:
                   - stl
                   - obj
                   - e57
+                scan_index:
+                  type: integer
+                  minimum: 0
+                  maximum: 1000000
           application/octet-stream:
             schema:
               type: string
@@ -5947,6 +5963,12 @@ components:
           - type: string
           - type: 'null'
           title: Filename
+        scan_index:
+          anyOf:
+          - type: integer
+          - type: 'null'
+          title: Scan Index
+          description: 'The one scan of a multi-scan file inspected; null: all, merged.'
         scan:
           $ref: '#/components/schemas/ScanInfo'
         synchronous:

@@ -131,8 +131,12 @@ def accept_scan(
         if replay is not None:
             return replay
     _require_class(rt, meta.class_revision)
-    n_points = _count(rt, scan, fmt, filename)
-    cloud = _read(scan, fmt, filename) if n_points <= rt.settings.sync_max_points else None
+    n_points = _count(rt, scan, fmt, filename, meta.scan_index)
+    cloud = (
+        _read(scan, fmt, filename, meta.scan_index)
+        if n_points <= rt.settings.sync_max_points
+        else None
+    )
     if cloud is not None:
         n_points = cloud.n_points  # (a mesh: the points sampled from it)
     small = cloud is not None and cloud.n_points <= rt.settings.sync_max_points
@@ -175,7 +179,9 @@ def accept_scan(
 def _fingerprint(sha: str, meta: InspectionMetadata, fmt: str) -> str:
     """What makes two uploads the same request (scan content, metadata, format)."""
     # (lot is left out when absent: requests from before the lot existed keep their print)
-    doc = meta.model_dump(exclude={"lot"} if meta.lot is None else None)
+    # (and scan_index: an upload that selects no scan keeps the print it had before E57)
+    absent = {k for k in ("lot", "scan_index") if getattr(meta, k) is None}
+    doc = meta.model_dump(exclude=absent or None)
     doc |= {"format": fmt, "sha256": sha}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
@@ -234,13 +240,15 @@ def _require_class(rt: Runtime, revision: str) -> None:
         )
 
 
-def _count(rt: Runtime, scan: TempUpload, fmt: str, filename: str | None) -> int:
+def _count(
+    rt: Runtime, scan: TempUpload, fmt: str, filename: str | None, scan_index: int | None
+) -> int:
     """The scan's point count (header or one streaming pass): 422 when the header is
     malformed, 413 above ``max_points``."""
     from core.scan.formats import count_points
 
     try:
-        n = count_points(scan.path, fmt)
+        n = count_points(scan.path, fmt, scan_index=scan_index)
     except Exception as exc:
         raise _scan_problem(exc, scan, filename) from None
     limit = rt.settings.max_points
@@ -256,12 +264,12 @@ def _count(rt: Runtime, scan: TempUpload, fmt: str, filename: str | None) -> int
     return n
 
 
-def _read(scan: TempUpload, fmt: str, filename: str | None) -> ScanCloud:
+def _read(scan: TempUpload, fmt: str, filename: str | None, scan_index: int | None) -> ScanCloud:
     """The scan's points, or its problem (naming the upload, never the temp file)."""
     from core.scan.formats import read_scan
 
     try:
-        return read_scan(scan.path, fmt)
+        return read_scan(scan.path, fmt, scan_index=scan_index)
     except Exception as exc:
         raise _scan_problem(exc, scan, filename) from None
 
@@ -307,6 +315,7 @@ def _insert_rows(
                     station=meta.station,
                     operator=meta.operator,
                     lot=meta.lot,
+                    scan_index=meta.scan_index,
                     scan_sha256=scan.sha256,
                     filename=PurePath(filename).name[:255] if filename else None,
                     state="queued" if token is None else "running",

@@ -40,7 +40,9 @@ __all__ = ["router"]
 
 router = APIRouter(prefix="/inspections", tags=["inspections"])
 
-_META_FIELDS = ("class_revision", "side", "serial", "station", "operator", "lot", "format")
+_META_FIELDS = (
+    "class_revision", "side", "serial", "station", "operator", "lot", "format", "scan_index"
+)  # fmt: skip
 #: format name -> media type of the scan download (the registry's first one; else octet-stream)
 _MEDIA = {f.name: f.media_types[0] for f in REGISTRY if f.media_types}
 
@@ -75,6 +77,7 @@ _UPLOAD_BODY: dict[str, Any] = {
                     "operator": {"type": "string"},
                     "lot": {"type": "string"},
                     "format": {"type": "string", "enum": list(format_names())},
+                    "scan_index": {"type": "integer", "minimum": 0, "maximum": 1_000_000},
                 },
             }
         },
@@ -189,6 +192,14 @@ def create_inspection(
     operator: Annotated[str | None, Query(description="Operator")] = None,
     lot: Annotated[str | None, Query(description="Production lot")] = None,
     format: Annotated[ScanFormatName | None, Query(description="Scan format")] = None,
+    scan_index: Annotated[
+        int | None,
+        Query(
+            ge=0,
+            le=1_000_000,
+            description="E57: inspect only this scan (0-based); default all, merged by pose",
+        ),
+    ] = None,
     idempotency_key: Annotated[
         str | None,
         Header(
@@ -206,7 +217,8 @@ def create_inspection(
     another scan or metadata answers 422 `idempotency-key-mismatch`.
     """
     query = {"class_revision": class_revision, "side": side, "serial": serial, "station": station,
-             "operator": operator, "lot": lot, "format": format}  # fmt: skip
+             "operator": operator, "lot": lot, "format": format,
+             "scan_index": None if scan_index is None else str(scan_index)}  # fmt: skip
     meta = _metadata(query, upload.fields)
     fmt = _format(meta, upload.filename, upload.implied_format)
     done = inspections.accept_scan(

@@ -170,6 +170,7 @@ def run_inspection(
         srow = s.get(ScanRow, insp.scan_sha256)
         assert crow is not None and srow is not None
         inspection_id, side, sha, fmt = insp.id, insp.side, srow.sha256, srow.format
+        scan_index = insp.scan_index
         scanner = scanner_of(session=s, station=insp.station)
 
     last = [0.0]
@@ -203,7 +204,7 @@ def run_inspection(
         if cloud is None:
             from core.scan.formats import read_scan
 
-            cloud = read_scan(blobs.path_for(sha), fmt)
+            cloud = read_scan(blobs.path_for(sha), fmt, scan_index=scan_index)
         options = None
         if scanner is not None:  # a registered station's scanner replaces the class's sigma
             options = InspectOptions(scanner_sigma=scanner.combined_with(tclass.scanner_sigma))

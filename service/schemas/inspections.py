@@ -64,6 +64,13 @@ class InspectionMetadata(Strict):
     format: ScanFormatName | None = Field(
         None, description="Scan format; default from the file name."
     )
+    scan_index: int | None = Field(
+        None,
+        ge=0,
+        le=1_000_000,
+        description="E57 with several scans: inspect only this scan (0-based, in the file's "
+        "frame); default: every scan merged with its stored pose. Single-scan formats take 0.",
+    )
 
 
 class ScanInfo(BaseModel):
@@ -329,6 +336,9 @@ class InspectionPublic(BaseModel):
     operator: str | None
     lot: str | None
     filename: str | None
+    scan_index: int | None = Field(
+        None, description="The one scan of a multi-scan file inspected; null: all, merged."
+    )
     scan: ScanInfo
     synchronous: bool
     job_id: str | None
@@ -362,6 +372,7 @@ class InspectionPublic(BaseModel):
             operator=row.operator,
             lot=row.lot,
             filename=row.filename,
+            scan_index=row.scan_index,
             scan=ScanInfo.from_row(scan),
             synchronous=row.synchronous,
             job_id=job.id if job is not None else None,

@@ -465,6 +465,7 @@ def add_inspection(
     synchronous: bool,
     api_key_id: str | None,
     lot: str | None = None,
+    scan_index: int | None = None,
 ) -> InspectionRow:
     """A new inspection row (its scan row must exist; its job row is the caller's next step)."""
     now = utcnow()
@@ -478,6 +479,7 @@ def add_inspection(
         lot=lot,
         scan_sha256=scan_sha256,
         filename=filename,
+        scan_index=scan_index,
         state=state,
         idempotency_key=idempotency_key,
         fingerprint=fingerprint,
