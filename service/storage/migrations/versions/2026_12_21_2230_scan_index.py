@@ -3,7 +3,7 @@
 Null (every existing row): all scans of the file, merged with their stored poses.
 
 Revision ID: 20261221_scan_index
-Revises: 20261221_design_syntheses
+Revises: 20261221_class_supersession
 Create Date: 2026-12-21 22:30:00
 """
 
@@ -15,7 +15,7 @@ import sqlalchemy as sa
 from alembic import op
 
 revision: str = "20261221_scan_index"
-down_revision: str | None = "20261221_design_syntheses"
+down_revision: str | None = "20261221_class_supersession"
 branch_labels: str | Sequence[str] | None = None
 depends_on: str | Sequence[str] | None = None
 
