@@ -192,6 +192,19 @@ class Tolerances:
         if not self.relative_lengths:
             return self
         if not (math.isfinite(rho) and rho > 0.0):
+            rho = math.nan
+        key = (id(self), rho)
+        hit = _SCALED.get(key)
+        if hit is not None and hit[0] is self:
+            return hit[1]
+        out = self._scaled(rho)
+        if len(_SCALED) >= 256:  # a bounded memo of immutable values (dataclasses.replace of
+            _SCALED.clear()  # ~50 fields costs ~40 us, more than a Problem (1) stage)
+        _SCALED[key] = (self, out)
+        return out
+
+    def _scaled(self, rho: float) -> Tolerances:
+        if rho != rho:  # not a usable length: keep the values, mark them absolute
             return dataclasses.replace(self, relative_lengths=False)
         k = rho / self.reference_length
         return dataclasses.replace(
@@ -211,11 +224,15 @@ class Tolerances:
         if not self.relative_lengths:
             return self
         try:
-            rho = max(math.hypot(float(x), float(z)) for x, z in vertices)
+            pts = vertices.tolist() if hasattr(vertices, "tolist") else vertices
+            rho = max(math.hypot(x, z) for x, z in pts)
         except (TypeError, ValueError):
             rho = math.nan
-        return self.for_part(rho)
+        return self.for_part(float(rho))
 
+
+#: (id(base), rho) -> (base, scaled): ``Tolerances.for_part`` results (values are immutable)
+_SCALED: dict[tuple[int, float], tuple[Tolerances, Tolerances]] = {}
 
 DEFAULT_TOL = Tolerances()
 
