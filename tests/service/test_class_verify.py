@@ -180,3 +180,33 @@ def test_cli_classes_verify(
     assert main([*argv, "--all", "--format", "json"]) == 0  # the current revisions again
     again = json.loads(capsys.readouterr().out)["revisions"]
     assert again and all(r["status"] == "verified" for r in again)
+
+
+def test_a_class_failing_its_self_check_is_refused_and_not_stored(
+    svc: Svc, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Issue 10 item 2: the self-check is enforced by the service too. Fault injection: the
+    item-1 defect is put back (a group's first member identifies the contact) and the re-check
+    gets no refinement round, so J(lambda) below lambda_max still fails."""
+    import core.mechanics._recheck as recheck_mod
+    import core.mechanics.contacts as contacts_mod
+
+    doc = json.loads(SEED.read_text())
+    doc["jaws"]["right"]["segments"][1] = [[14.503211, 90.462045], [5.905, 95.568]]
+    with svc.runtime.db.transaction() as s:
+        part, _ = ensure_part(session=s, name="short R2")
+        design, _ = register_design(session=s, part_id=part.id, name="short R2", doc=doc)
+        design_id = design.id
+    monkeypatch.setattr(contacts_mod, "_group_winner", lambda group, gaps, k: group[0])
+    monkeypatch.setattr(recheck_mod, "_ROUNDS", 0)
+    res = svc.client.post(
+        "/v1/tolerance-classes", json={"design_id": design_id}, headers=svc.h("engineer")
+    )
+    assert res.status_code == 422, res.text
+    assert res.headers["content-type"].startswith("application/problem+json")
+    assert res.json()["type"].endswith("class-self-check")
+    assert "self-check failed" in res.json()["detail"]
+    listed = svc.client.get(
+        f"/v1/tolerance-classes?design_id={design_id}", headers=svc.h("operator")
+    ).json()
+    assert listed["count"] == 0
