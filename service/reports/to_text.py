@@ -223,6 +223,15 @@ def class_text(tclass: ToleranceClass) -> str:
         lines.append(
             f"J_min re-check: admissible {rc.get('admissible')}, same A/A' {rc.get('same_contacts')}"
         )
+        node = rc.get("recheck")
+        if node:  # binding RECHECK (issue 10 item 2): the re-check lowered lambda_max
+            fail = node.get("first_failure") or {}
+            lines.append(
+                f"class re-check: lambda_max lowered from {node.get('lambda_unchecked'):.6f} mm; "
+                f"first failure {', '.join(fail.get('failures') or []) or '-'} at lambda = "
+                f"{fail.get('lambda', float('nan')):.6f} mm (same A/A' {fail.get('same_contacts')}); "
+                f"{'passes' if node.get('ok') else 'STILL FAILS'} after {node.get('checked')} checks"
+            )
     lines.append(
         f"limits: t_vertex {tclass.t_vertex} mm, t_profile {tclass.t_profile} mm, "
         f"scanner sigma {tclass.scanner_sigma} mm"

@@ -184,3 +184,22 @@ def test_a_measurand_flag_out_of_range_is_a_usage_error(
     assert main(["tolerance", str(SEED), "--profile-cutoff", "0"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "cutoff_mm" in err[0]
+
+
+def test_a_rechecked_class_says_so_in_text(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the item-1 defect injected back the re-check lowers lambda_max (binding RECHECK):
+    the class is complete (exit 0) and the text output names the failure it refined."""
+    import core.mechanics.contacts as contacts_mod
+
+    doc = json.loads(SEED.read_text())
+    doc["jaws"]["right"]["segments"][1] = [[14.503211, 90.462045], [5.905, 95.568]]
+    design = tmp_path / "short-r2.json"
+    design.write_text(json.dumps(doc))
+    monkeypatch.setattr(contacts_mod, "_group_winner", lambda group, gaps, k: group[0])
+    assert main(["tolerance", str(design), "--format", "text"]) == 0
+    out = capsys.readouterr().out
+    assert "(binding RECHECK)" in out
+    assert "class re-check: lambda_max lowered from 10.000000 mm" in out
+    assert "TRAJ_COLLISION at lambda = 9.950001 mm" in out
