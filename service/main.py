@@ -7,12 +7,12 @@ from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
 from typing import Any
 
-from fastapi import FastAPI
+from fastapi import APIRouter, FastAPI
 from fastapi.openapi.utils import get_openapi
 from fastapi.routing import APIRoute
 
 from service.api.common import declare_storage_faults
-from service.api.main import api_router, root_router
+from service.api.main import api_doc_router, api_router, root_router
 from service.logs import setup_logging
 from service.middleware import RequestContextMiddleware
 from service.problems import Problem, install_handlers
@@ -95,8 +95,13 @@ def create_app(settings: Settings | None = None) -> FastAPI:
         client_limit=runtime.limits.client,
     )
 
-    app.include_router(root_router)
+    # /v1 first: its reads are the hot path (routing tries candidates in order); the document
+    # lists the routes in their documented order (root, then /v1 as api_doc_router has it)
     app.include_router(api_router, prefix="/v1")
+    app.include_router(root_router)
+    documented = APIRouter(generate_unique_id_function=custom_generate_unique_id)
+    documented.include_router(root_router)
+    documented.include_router(api_doc_router, prefix="/v1")
 
     def openapi() -> dict[str, Any]:
         if app.openapi_schema is None:
@@ -104,7 +109,7 @@ def create_app(settings: Settings | None = None) -> FastAPI:
                 title=app.title,
                 version=app.version,
                 description=app.description,
-                routes=app.routes,
+                routes=documented.routes,
                 tags=app.openapi_tags,
             )
             schemas = schema.setdefault("components", {}).setdefault("schemas", {})
