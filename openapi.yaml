@@ -5255,6 +5255,29 @@ components:
       - data
       - count
       title: BatchesPublic
+    BestFitRecord:
+      properties:
+        n_points:
+          type: integer
+          title: N Points
+          description: voxel points on the non-functional faces used
+        rms:
+          type: number
+          title: Rms
+          description: residual, mm
+        faces:
+          items:
+            type: string
+          type: array
+          title: Faces
+          description: the non-functional profile lines the points lie on
+      type: object
+      required:
+      - n_points
+      - rms
+      - faces
+      title: BestFitRecord
+      description: The best fit on the non-functional faces (alignment `best-fit`).
     BudgetComponent:
       properties:
         component:
@@ -5500,18 +5523,32 @@ components:
           type: number
           title: Rms
           description: residual of the plane fit, mm
+        source:
+          type: string
+          enum:
+          - face
+          - simulator
+          title: Source
+          description: '`face`: fitted on the datum face; `simulator`: the surface plate the jaw rests
+            on, where the face was not captured (ISO 5459)'
       type: object
       required:
       - n_points
       - rms
       title: DatumPlaneFit
-      description: A datum plane fitted on the scan (D1 or D2).
+      description: A datum plane fitted on the scan (D1 or D2), or its simulator.
     DatumResult:
       properties:
         D1:
-          $ref: '#/components/schemas/DatumPlaneFit'
+          anyOf:
+          - $ref: '#/components/schemas/DatumPlaneFit'
+          - type: 'null'
+          description: null when D1 neither fitted nor simulated
         D2:
-          $ref: '#/components/schemas/DatumPlaneFit'
+          anyOf:
+          - $ref: '#/components/schemas/DatumPlaneFit'
+          - type: 'null'
+          description: null when D2 neither fitted nor simulated
         D3:
           $ref: '#/components/schemas/DatumSideWalls'
         u_x:
@@ -5526,6 +5563,27 @@ components:
           type: number
           title: U Rot Rad
           description: standard uncertainty of the in-profile rotation, rad
+        mode:
+          type: string
+          enum:
+          - datum
+          - datum+simulator
+          - fixture
+          - best-fit
+          title: Mode
+          description: the alignment used (as the result's alignment)
+        missing:
+          items:
+            type: string
+          type: array
+          title: Missing
+          description: datum faces that were not captured, each with the reason
+        best_fit:
+          $ref: '#/components/schemas/BestFitRecord'
+          description: 'only with alignment best-fit: the fit''s record'
+        scene:
+          $ref: '#/components/schemas/SceneRecord'
+          description: how the jaw was found in the scene
       type: object
       required:
       - D1
@@ -5535,7 +5593,9 @@ components:
       - u_z
       - u_rot_rad
       title: DatumResult
-      description: The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties.
+      description: 'The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties (those of
+
+        whichever alignment was used; they enter every U).'
     DatumSideWalls:
       properties:
         method:
@@ -6070,9 +6130,14 @@ components:
           type: string
           enum:
           - datum
+          - datum+simulator
+          - fixture
           - best-fit
           title: Alignment
-          description: which alignment was used
+          description: 'which alignment was used: `datum` (D1 and D2 fitted on the scan), `datum+simulator`
+            (a datum face not captured replaced by the surface plate it rests on, ISO 5459), `fixture`
+            (the station''s calibrated fixture frame), `best-fit` (the non-functional faces, contact faces
+            excluded); docs/inspection.md'
         points_used:
           type: integer
           title: Points Used
@@ -6371,6 +6436,39 @@ components:
       - sigma_used
       title: ScannerResult
       description: The registered station's scanner an inspection ran with (DESIGN.md §6, issue 12).
+    SceneRecord:
+      properties:
+        planes_removed:
+          type: integer
+          title: Planes Removed
+          description: planes larger than the jaw removed (table, vise)
+        plane_extents_mm:
+          items:
+            type: number
+          type: array
+          title: Plane Extents Mm
+          description: their extents, mm
+        components:
+          type: integer
+          title: Components
+          description: connected components of the rest
+        component_voxels:
+          type: integer
+          title: Component Voxels
+          description: scene voxels of the component kept as the jaw
+        isolated:
+          type: boolean
+          title: Isolated
+          description: 'false: the scan was the jaw alone (nothing removed)'
+      type: object
+      required:
+      - planes_removed
+      - plane_extents_mm
+      - components
+      - component_voxels
+      - isolated
+      title: SceneRecord
+      description: 'How the jaw was found in the scan (issue 12): scene planes removed, components.'
     SegmentResult:
       properties:
         label:

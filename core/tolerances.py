@@ -81,16 +81,29 @@ class Tolerances:
     coarse_points : count. Points the coarse stages keep at most before the voxel grid
         (per-cell capped, ``core.scan.cloud.capped_sample``).
     coarse_cell : mm. Cell edge of that capped sampling (issue 12: every face keeps its share).
+    scene_voxel : mm. Voxel edge of the scene cloud in which the jaw is looked for.
     scene_plane_distance : mm. Inlier distance of the RANSAC search for scene planes.
     scene_plane_factor : 1. A plane whose inliers span more than this times the jaw's
         extent is scene (table, vise face), not jaw, and is removed (``core.scan.scene``).
     scene_max_planes : count. Planes tried by that search.
+    scene_size_ratio : 1. The largest scene, in jaw extents, that a scan in metres or
+        inches is recognised as (×1000, ×25.4).
     scene_cluster_eps : mm. DBSCAN neighbourhood of the connected components of the rest.
     scene_cluster_min : count. DBSCAN core-point neighbours.
+    scene_cut_keep : 1. Cutting a scene component at the jaw's depth along the extrusion
+        (clutter on an end face) is accepted only when it keeps this share of the side-wall
+        points inside that depth.
     simulator_angle_deg : degrees. A removed plane parallel to a missing datum face within
         this, and ``simulator_offset`` mm from it in the coarse pose, is that datum's
         simulator (ISO 5459).
     simulator_offset : mm. See ``simulator_angle_deg``.
+    simulator_u : mm. Standard uncertainty of a datum simulator beyond its fit (the surface
+        plate's flatness under the jaw and the contact; ISO 5459).
+    match_retry_fraction : 1. Below this coarse match fraction, the profile match also starts
+        from the corners of the box (clutter attached to the jaw).
+    bestfit_min_info : count. The best fit on the non-functional faces must be constrained
+        in every direction (x, z, rotation at a 50 mm lever) by at least this many
+        points' worth of normal information, else the pose is unconstrained.
     axis_candidates : count. Directions tried by the extrusion-axis search (§5.3).
     icp_points : count. Points of the 2D ICP of the coarse profile match (§5.3).
     icp_iterations : count. Iterations per ICP distance stage.
@@ -156,13 +169,19 @@ class Tolerances:
     extent_ratio_hi: float = 2.5
     coarse_points: int = 200_000
     coarse_cell: float = 2.0
+    scene_voxel: float = 3.0
     scene_plane_distance: float = 0.5
     scene_plane_factor: float = 1.15
     scene_max_planes: int = 6
-    scene_cluster_eps: float = 3.0
+    scene_size_ratio: float = 12.0
+    scene_cluster_eps: float = 7.0
     scene_cluster_min: int = 4
+    scene_cut_keep: float = 0.8
     simulator_angle_deg: float = 3.0
     simulator_offset: float = 2.0
+    simulator_u: float = 0.003
+    match_retry_fraction: float = 0.85
+    bestfit_min_info: float = 30.0
     axis_candidates: int = 800
     icp_points: int = 1500
     icp_iterations: int = 8

@@ -8,7 +8,16 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["AlignmentMode", "Array", "Points2D", "Points3D", "Side", "Vec2", "readonly"]
+__all__ = [
+    "AlignmentMode",
+    "AlignmentUsed",
+    "Array",
+    "Points2D",
+    "Points3D",
+    "Side",
+    "Vec2",
+    "readonly",
+]
 
 Array = NDArray[np.float64]
 #: (n, 2) float64, mm, in the frame named by the variable.
@@ -19,9 +28,13 @@ Points3D = NDArray[np.float64]
 Vec2 = NDArray[np.float64]
 #: jaw side: "right" = R (toppling jaw, +x), "left" = L (pushing jaw, -x).
 Side = Literal["right", "left"]
-#: how a scan is put into the W frame: the datum frame D1|D2|D3, or a best fit on the
-#: class-invariant faces (DESIGN.md §5.3; ``core.scan.pipeline.InspectOptions.alignment``).
-AlignmentMode = Literal["datum", "best-fit"]
+#: how a scan is to be put into the W frame (``core.scan.pipeline.InspectOptions.alignment``):
+#: the datum frame D1|D2|D3 with its fallbacks (default), a best fit on the non-functional
+#: faces, or the station's fixture frame (DESIGN.md §5.3; core.scan.alignment).
+AlignmentMode = Literal["datum", "best-fit", "fixture"]
+#: how it was put there (the result's ``alignment``): both datum faces, a datum replaced by
+#: its simulator (the surface plate it rests on), the fixture frame, or the best fit.
+AlignmentUsed = Literal["datum", "datum+simulator", "fixture", "best-fit"]
 
 
 def readonly(a: Any, *, copy: bool = True) -> Array:

@@ -23,9 +23,10 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from core.errors import AlignmentError, ScanSideError
+from core.errors import AlignmentError, ScanExtentError, ScanSideError
 from core.mechanics.design import Design, JawSpec, PlateSpec
-from core.scan.cloud import voxel_cloud
+from core.scan.alignment import FixtureFrame, align
+from core.scan.cloud import VoxelCloud, subset, voxel_cloud
 from core.scan.disposition import dispose
 from core.scan.fitting import LineFit
 from core.scan.formats import ScanCloud, check_scan_extent, read_scan
@@ -45,15 +46,19 @@ from core.scan.registration import (
     Pose,
     apply,
     coarse_pose,
-    datum_frame,
     extrusion_axis,
-    icp_2d,
     match_profile,
     profile_basis,
 )
-from core.scan.uncertainty import DatumUncertainty
+from core.scan.scene import (
+    SceneSplit,
+    check_scene_size,
+    extrusion_component,
+    find_jaw,
+    full_density_mask,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
-from core.typed import AlignmentMode, Side
+from core.typed import AlignmentMode, AlignmentUsed, Side
 
 if TYPE_CHECKING:
     from core.mechanics.tolerance_class import ToleranceClass
@@ -72,18 +77,21 @@ Progress = Callable[[float, str], None]
 
 @dataclass(frozen=True, slots=True)
 class InspectOptions:
-    """alignment: "datum" (default, DESIGN.md §5.3) or "best-fit" (in-plane refinement on
-    the class-invariant faces, reported); fmt: scan format override; check_side: compare
-    the match with the other jaw's nominal and reject a scan of the other side;
-    scanner_sigma: mm (1 sigma), replaces the class's scanner sigma when given (a station's
-    scanner, issue 12); scan_index: one scan of a multi-scan file (E57, 0-based), None: all
-    scans merged with their poses (``core.scan.formats.read_scan``)."""
+    """alignment: "datum" (default, DESIGN.md §5.3: datum faces, then a support-plane
+    simulator, the fixture frame, a best fit on the non-functional faces;
+    core.scan.alignment), "best-fit" or "fixture" (forced); fmt: scan format override;
+    check_side: compare the match with the other jaw's nominal and reject a scan of the
+    other side; scanner_sigma: mm (1 sigma), replaces the class's scanner sigma when given
+    (a station's scanner, issue 12); scan_index: one scan of a multi-scan file (E57,
+    0-based), None: all scans merged with their poses (``core.scan.formats.read_scan``);
+    fixture: the station's calibrated fixture frame."""
 
     alignment: AlignmentMode = "datum"
     fmt: str | None = None
     check_side: bool = True
     scanner_sigma: float | None = None
     scan_index: int | None = None
+    fixture: FixtureFrame | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,10 +103,11 @@ class Measurement:
     points_used: int
     n_points: int
     match_fraction: float
-    alignment: AlignmentMode
+    alignment: AlignmentUsed
     datum: dict[str, Any]
     profile_xz: np.ndarray
     timings: dict[str, float] = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
 
 
 def _side_of(other: Side) -> Side:
@@ -131,13 +140,45 @@ def measure_scan(
     t0 = time.perf_counter()
     say = progress or (lambda f, s: None)
     pts = cloud.points
-    check_scan_extent(pts, nominal.extent(), tol)
+    ext = nominal.extent()
+    ratio = check_scene_size(pts, ext, tol)
     say(0.1, "clean")
+    split: SceneSplit | None = None
+    if ratio > tol.scene_plane_factor:  # larger than the jaw: a scene (issue 12)
+        pts, split = find_jaw(
+            pts, ext, seed=seed, score=lambda p: _component_score(p, nominal, tol), tol=tol
+        )
     vox = voxel_cloud(pts, tol)
+    try:
+        check_scan_extent(pts, ext, tol)
+    except ScanExtentError as exc:
+        if split is None:
+            raise
+        raise ScanExtentError(
+            f"no part of the scene is this jaw: after removing {len(split.planes)} plane(s) "
+            f"larger than the jaw and splitting the rest into {split.components} component(s), "
+            f"the one kept does not fit ({exc})"
+        ) from None
     tm["clean"] = time.perf_counter() - t0
     axis, _ = extrusion_axis(vox.normals, tol, points=vox.points, depth=nominal.plate.depth)
     u, v = profile_basis(axis)
     wall = np.abs(vox.normals @ axis) < np.sin(np.radians(tol.axis_angle_deg))
+    if split is not None and split.isolated:
+        # clutter attached beyond an end face: cut at the jaw's depth, where that matches better
+        cut = extrusion_component(vox.points, vox.points @ axis, wall, nominal.plate.depth, tol)
+        if cut is not None:
+            # only when it leaves the jaw's own walls (those in its depth slab) nearly whole:
+            # a jaw seen in pieces must not lose one, and a piece alone matches well too
+            slab = wall & _depth_slab(vox.points @ axis, wall, nominal.plate.depth, tol)
+            kept = np.count_nonzero(slab & cut) / float(max(int(np.count_nonzero(slab)), 1))
+            if kept >= tol.scene_cut_keep:
+                vc = subset(vox, cut)
+                before = _wall_match(vox, axis, wall, nominal, tol)
+                after = _wall_match(vc, axis, wall[cut], nominal, tol)
+                if after > before:
+                    vox, wall = vc, wall[cut]
+                    pts = pts[full_density_mask(pts, vox.points, tol.voxel_size)]
+    wall &= _depth_slab(vox.points @ axis, wall, nominal.plate.depth, tol)
     prof = np.c_[vox.points[wall] @ u, vox.points[wall] @ v]
     say(0.3, "match")
     match = match_profile(prof, nominal, tol)
@@ -154,7 +195,7 @@ def measure_scan(
                 f"nominal) better than the requested {nominal.side} jaw ({match.inlier_fraction:.0%}): "
                 f"inspect it with --side {other.side}"
             )
-    if match.inlier_fraction < tol.align_min_inliers:
+    if match.inlier_fraction < tol.align_min_inliers and opt.alignment != "fixture":
         raise AlignmentError(
             f"the scan's profile does not match the nominal {nominal.side} jaw: only "
             f"{match.inlier_fraction:.0%} of it lies within {tol.align_inlier_dist} mm "
@@ -163,7 +204,11 @@ def measure_scan(
     tm["match"] = time.perf_counter() - t0
     coarse = coarse_pose(axis, match)
     say(0.5, "datum")
-    pose, d1, d2, (y_lo, y_hi) = datum_frame(vox, pts, coarse, nominal, seed=seed, tol=tol)
+    al = align(
+        vox, pts, coarse, nominal, mode=opt.alignment, planes=() if split is None else split.planes,
+        fixture=opt.fixture, seed=seed, tol=tol,
+    )  # fmt: skip
+    pose, (y_lo, y_hi) = al.pose, al.y_range
     tm["datum"] = time.perf_counter() - t0
     # W y first (end faces out), then x, z of the kept points only: column arithmetic
     px, py, pz = pts[:, 0], pts[:, 1], pts[:, 2]
@@ -181,23 +226,14 @@ def measure_scan(
     d_chk, _, _ = InvariantProfile(nominal).query(
         wall_w[:: max(1, len(wall_w) // 3000)], tol.align_inlier_dist
     )
-    frac_datum = float(np.mean(np.isfinite(d_chk)))
+    frac_datum = float(np.mean(np.isfinite(d_chk))) if len(d_chk) else 0.0
     if frac_datum < tol.align_min_inliers:
         raise AlignmentError(
-            f"the datum frame disagrees with the profile: only {frac_datum:.0%} of the profile lies "
-            f"within {tol.align_inlier_dist} mm of the nominal after datum alignment"
+            f"the {al.mode} alignment disagrees with the profile: only {frac_datum:.0%} of the "
+            f"profile lies within {tol.align_inlier_dist} mm of the nominal after it"
         )
-    sig = nominal.scanner_sigma
-    s1, s2 = max(d1.rms, sig), max(d2.rms, sig)
-    u_rot = s1 / (np.sqrt(d1.n_points) * max(float(d1.spread.max()), 1e-9))
-    piv = np.array([nominal.x_back, 0.5 * (nominal.plate.z_lo + nominal.plate.z_hi)])
-    du = DatumUncertainty(
-        u_x=s1 / np.sqrt(d1.n_points), u_z=s2 / np.sqrt(d2.n_points), u_rot=float(u_rot), pivot=piv
-    )
-    alignment: AlignmentMode = "datum"
-    if opt.alignment == "best-fit":
-        full_xz, vox_w = _best_fit(full_xz, vox_w, nominal, tol)
-        alignment = "best-fit"
+    du = al.u
+    alignment: AlignmentUsed = al.mode
     say(0.7, "fit")
     meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol, full_y=full_y)
     # aligned when a contact face was found, or a vanished face's neighbours placed its ends
@@ -210,12 +246,13 @@ def measure_scan(
             + ")"
         )
     tm["fit"] = time.perf_counter() - t0
-    datum = {
-        "D1": {"n_points": d1.n_points, "rms": d1.rms},
-        "D2": {"n_points": d2.n_points, "rms": d2.rms},
-        "D3": {"method": "side-wall extent along y", "depth_measured": y_hi - y_lo},
-        "u_x": du.u_x, "u_z": du.u_z, "u_rot_rad": du.u_rot,
-    }  # fmt: skip
+    datum = dict(al.datum)
+    datum["scene"] = (
+        split.to_dict()
+        if split is not None
+        else {"planes_removed": 0, "plane_extents_mm": [], "components": 1,
+              "component_voxels": len(vox.points), "isolated": False}
+    )  # fmt: skip
     return Measurement(
         pose=pose,
         measured=meas,
@@ -226,27 +263,50 @@ def measure_scan(
         datum=datum,
         profile_xz=full_xz,
         timings=tm,
+        notes=al.notes,
     )
 
 
-def _best_fit(
-    full_xz: np.ndarray, vox_w: np.ndarray, nominal: NominalJaw, tol: Tolerances
-) -> tuple[np.ndarray, np.ndarray]:
-    """In-plane least-squares refinement on the class-invariant faces (optional mode)."""
-    step = max(1, len(full_xz) // 20000)
-    M, c = icp_2d(
-        full_xz[::step],
-        InvariantProfile(nominal),
-        np.eye(2),
-        np.zeros(2),
-        (0.5, 0.3, tol.refit_band),
-        10,
-    )
-    xz = full_xz @ M.T + c
-    vxz = vox_w[:, [0, 2]] @ M.T + c
-    vw = vox_w.copy()
-    vw[:, 0], vw[:, 2] = vxz[:, 0], vxz[:, 1]
-    return np.ascontiguousarray(xz), vw
+def _component_score(pts: np.ndarray, nominal: NominalJaw, tol: Tolerances) -> float:
+    """How well a scene component's profile matches the nominal (coarse fraction)."""
+    if len(pts) < 4 * tol.min_face_points:
+        return 0.0
+    try:
+        sub = voxel_cloud(pts, tol)
+        axis, _ = extrusion_axis(sub.normals, tol, points=sub.points, depth=nominal.plate.depth)
+    except Exception:
+        return 0.0
+    u, v = profile_basis(axis)
+    wall = np.abs(sub.normals @ axis) < np.sin(np.radians(tol.axis_angle_deg))
+    if wall.sum() < tol.min_face_points:
+        return 0.0
+    prof = np.c_[sub.points[wall] @ u, sub.points[wall] @ v]
+    return match_profile(prof, nominal, tol, coarse_only=True).inlier_fraction
+
+
+def _wall_match(
+    vox: VoxelCloud, axis: np.ndarray, wall: np.ndarray, nominal: NominalJaw, tol: Tolerances
+) -> float:
+    """Coarse match fraction of the wall points (within the depth slab) to the nominal."""
+    w = wall & _depth_slab(vox.points @ axis, wall, nominal.plate.depth, tol)
+    if w.sum() < tol.min_face_points:
+        return 0.0
+    u, v = profile_basis(axis)
+    prof = np.c_[vox.points[w] @ u, vox.points[w] @ v]
+    return match_profile(prof, nominal, tol, coarse_only=True).inlier_fraction
+
+
+def _depth_slab(s: np.ndarray, wall: np.ndarray, depth: float, tol: Tolerances) -> np.ndarray:
+    """The side-wall points within the densest slab of the jaw's depth along the axis (+ the
+    normal radius each side): clutter beyond the end faces (a clamp on the top end face)
+    never enters the profile. All True when the walls span no more than that."""
+    sw = np.sort(s[wall])
+    width = depth + 2 * tol.normal_radius
+    if len(sw) < 2 or sw[-1] - sw[0] <= width:
+        return np.ones(len(s), dtype=bool)
+    ends = np.searchsorted(sw, sw + width, side="right")
+    i = int(np.argmax(ends - np.arange(len(sw))))
+    return np.asarray((s >= sw[i]) & (s <= sw[i] + width))
 
 
 @dataclass(frozen=True, slots=True)
@@ -259,7 +319,7 @@ class InspectionResult:
     characteristics: tuple[Characteristic, ...]
     admissible: bool | None
     admissibility: dict[str, Any] | None
-    alignment: AlignmentMode
+    alignment: AlignmentUsed
     points_used: int
     n_points: int
     class_revision: str
@@ -498,6 +558,7 @@ def inspect_scan(
         "functional admissibility uses the measured endpoints projected onto their nominal part "
         "edges; how face normal deviations would shift the final pose is not modelled",
         f"alignment: {meas.alignment}",
+        *meas.notes,
     ]
     if nominal.lambda_max is None:
         notes.append("the tolerance class is empty (J_max not admissible): lambda cannot be judged")

@@ -37,11 +37,13 @@ __all__ = [
     "apply",
     "coarse_pose",
     "datum_frame",
+    "datum_planes",
     "extrusion_axis",
     "icp_2d",
     "invariant_samples",
     "match_profile",
     "profile_basis",
+    "y_datum",
 ]
 
 
@@ -195,10 +197,13 @@ def _rot(th: float) -> Array:
 
 
 class InvariantProfile:
-    """Exact nearest-point queries against a few line segments (the invariant profile)."""
+    """Exact nearest-point queries against a few line segments (the invariant profile);
+    ``exclude``: names of :meth:`NominalJaw.invariant_lines` left out (e.g. the contact
+    segments, for the best fit on the non-functional faces)."""
 
-    def __init__(self, nominal: NominalJaw) -> None:
-        lines = nominal.invariant_lines()
+    def __init__(self, nominal: NominalJaw, exclude: frozenset[str] = frozenset()) -> None:
+        lines = [ln for ln in nominal.invariant_lines() if ln[0] not in exclude]
+        self.names = [ln[0] for ln in lines]
         self.a = np.array([ln[1] for ln in lines], dtype=np.float64)
         self.b = np.array([ln[2] for ln in lines], dtype=np.float64)
         d = self.b - self.a
@@ -265,7 +270,9 @@ def match_profile(
     """Match projected side-wall points (n, 2) to the nominal profile (§5 step 3).
 
     Tries both mirror states and 8 start rotations (45° apart) with the bounding-box centres
-    aligned; the best four after a coarse ICP get one fine stage, the best (two if close) are
+    aligned (and, when the best start matches less than ``tol.match_retry_fraction``, the
+    four box corners of the best three, so that clutter attached to the jaw cannot decide the
+    start); the best four after a coarse ICP get one fine stage, the best (two if close) are
     refined to the end (``coarse_only``: returns the best coarse start, its fraction within
     1 mm, from a shorter coarse ICP). Deterministic.
     """
@@ -288,6 +295,29 @@ def match_profile(
             d, _, _ = target.query(coarse @ M.T + c, 1.0)
             cands.append((float(np.mean(np.isfinite(d))), k, mirror, M, c))
     cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
+    if cands[0][0] < tol.match_retry_fraction:
+        # clutter attached to the jaw (a clamp bar) stretches the box: the centre start is
+        # off by half the clutter, a corner of the box on the jaw's side is not (issue 12)
+        plo, phi = poly.min(axis=0), poly.max(axis=0)
+        best0 = cands[0][0]
+        for _, k, mirror, _, _ in cands[:3]:
+            M0 = _rot(k * np.pi / 4.0) @ np.diag([mirror, 1.0])
+            s = coarse @ M0.T
+            lo, hi = np.percentile(s, [1, 99], axis=0)
+            for cx in (0, 1):
+                for cz in (0, 1):
+                    corner_t = np.array([(plo, phi)[cx][0], (plo, phi)[cz][1]])
+                    corner_s = np.array([(lo, hi)[cx][0], (lo, hi)[cz][1]])
+                    M, c = icp_2d(
+                        coarse, target, M0, corner_t - corner_s, (12.0, 6.0, 3.0),
+                        5 if coarse_only else 8,
+                    )  # fmt: skip
+                    d, _, _ = target.query(coarse @ M.T + c, 1.0)
+                    frac = float(np.mean(np.isfinite(d)))
+                    # only a clear gain counts: a symmetric plate fits mirrored nearly as well
+                    if frac > best0 + tol.side_margin:
+                        cands.append((frac, k, mirror, M, c))
+        cands.sort(key=lambda x: (x[0], -x[1], x[2]), reverse=True)
     if coarse_only:
         return ProfileMatch(
             M=cands[0][3],
@@ -391,7 +421,7 @@ def _datum_plane(
     return fit
 
 
-def datum_frame(
+def datum_planes(
     vox: VoxelCloud,
     full: Points3D,
     coarse: Pose,
@@ -399,23 +429,18 @@ def datum_frame(
     *,
     seed: int,
     tol: Tolerances = DEFAULT_TOL,
-) -> tuple[Pose, PlaneFit, PlaneFit, tuple[float, float]]:
-    """Datum alignment D1|D2|D3 (DESIGN.md §2, §5 step 3).
-
-    Returns the refined scan -> W pose, the D1 and D2 plane fits (in the coarse W frame) and
-    the side-wall y extent (y_lo, y_hi) in the final frame.
-
-    Raises
-    ------
-    AlignmentError
-        D1 or D2 is unseen or cannot be fitted.
-    """
+) -> tuple[PlaneFit | FailedFit, PlaneFit | FailedFit]:
+    """The datum planes D1 and D2 fitted in the coarse W frame (DESIGN.md §2, §5 step 3), each
+    a :class:`PlaneFit` or a :class:`FailedFit` saying why not (unseen, too few points)."""
     pl = nominal.plate
     vw = apply(coarse, vox.points)
     nw = vox.normals @ coarse.R.T
     fw = apply(coarse, full)
     s_wall = np.sin(np.radians(tol.axis_angle_deg))
     wall = np.abs(nw[:, 1]) < s_wall
+    if wall.sum() < 2:
+        fail = FailedFit("no side-wall points")
+        return fail, fail
     y_lo, y_hi = np.percentile(vw[wall, 1], [0.5, 99.5])
 
     def zin(p: Array) -> Mask:
@@ -455,27 +480,21 @@ def datum_frame(
         tol,
         seed + 1,
     )
-    for fit in (d1, d2):
-        if isinstance(fit, FailedFit):
-            raise AlignmentError(f"datum alignment failed: {fit.reason}")
-    assert isinstance(d1, PlaneFit) and isinstance(d2, PlaneFit)
-    d1 = d1.orient(np.array([1.0, 0.0, 0.0]))
-    d2 = d2.orient(np.array([0.0, 0.0, 1.0]))
-    xh = d1.normal
-    zh = d2.normal - (d2.normal @ xh) * xh
-    zh /= np.linalg.norm(zh)
-    yh = np.cross(zh, xh)
-    Rd = np.array([xh, yh, zh])
-    # x(D1 centroid) = x_back, z(D2 centroid) = z_lo, y keeps the coarse origin.
-    td = np.array([xb - xh @ d1.centroid, 0.0, pl.z_lo - zh @ d2.centroid])
-    pose = coarse.then(Pose(Rd, td))
+    return d1, d2
+
+
+def y_datum(
+    pose: Pose, vox: VoxelCloud, tol: Tolerances = DEFAULT_TOL
+) -> tuple[Pose, tuple[float, float]]:
+    """D3: the y origin at the end face y = 0 where seen (or the support plane it rests on),
+    else at the side-wall extent widened by the normal radius (wall normals bend near the
+    edges); returns the pose moved so and the side-wall y extent (0, depth) in W."""
     vw2 = apply(pose, vox.points)
     nw2 = vox.normals @ pose.R.T
+    wall = np.abs(nw2[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))
     w0, w1 = np.percentile(vw2[wall, 1], [0.5, 99.5])
     cap = np.abs(nw2[:, 1]) > np.cos(np.radians(tol.axis_angle_deg))
     mid = 0.5 * (w0 + w1)
-    # D3: the end faces where seen (or the support plane they rest on), else the wall extent
-    # widened by the normal radius (wall normals bend near the edges).
     ends = []
     for sel, fallback, sgn in (
         (cap & (vw2[:, 1] < mid), w0, -1.0),
@@ -489,5 +508,42 @@ def datum_frame(
             else fallback + sgn * tol.normal_radius
         )
     y0, y1 = ends
-    pose = Pose(pose.R, pose.t - np.array([0.0, y0, 0.0]))
-    return pose, d1, d2, (0.0, float(y1 - y0))
+    return Pose(pose.R, pose.t - np.array([0.0, y0, 0.0])), (0.0, float(y1 - y0))
+
+
+def datum_frame(
+    vox: VoxelCloud,
+    full: Points3D,
+    coarse: Pose,
+    nominal: NominalJaw,
+    *,
+    seed: int,
+    tol: Tolerances = DEFAULT_TOL,
+) -> tuple[Pose, PlaneFit, PlaneFit, tuple[float, float]]:
+    """Datum alignment D1|D2|D3 (DESIGN.md §2, §5 step 3) when both datum faces are captured.
+
+    Returns the refined scan -> W pose, the D1 and D2 plane fits (in the coarse W frame) and
+    the side-wall y extent (y_lo, y_hi) in the final frame. The fallbacks for datum faces
+    that were not captured are :func:`core.scan.alignment.align`'s.
+
+    Raises
+    ------
+    AlignmentError
+        D1 or D2 is unseen or cannot be fitted.
+    """
+    d1, d2 = datum_planes(vox, full, coarse, nominal, seed=seed, tol=tol)
+    for fit in (d1, d2):
+        if isinstance(fit, FailedFit):
+            raise AlignmentError(f"datum alignment failed: {fit.reason}")
+    assert isinstance(d1, PlaneFit) and isinstance(d2, PlaneFit)
+    d1 = d1.orient(np.array([1.0, 0.0, 0.0]))
+    d2 = d2.orient(np.array([0.0, 0.0, 1.0]))
+    xh = d1.normal
+    zh = d2.normal - (d2.normal @ xh) * xh
+    zh /= np.linalg.norm(zh)
+    yh = np.cross(zh, xh)
+    Rd = np.array([xh, yh, zh])
+    # x(D1 centroid) = x_back, z(D2 centroid) = z_lo, y keeps the coarse origin.
+    td = np.array([nominal.x_back - xh @ d1.centroid, 0.0, nominal.plate.z_lo - zh @ d2.centroid])
+    pose, yr = y_datum(coarse.then(Pose(Rd, td)), vox, tol)
+    return pose, d1, d2, yr

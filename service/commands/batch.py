@@ -69,7 +69,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="report format when the extension does not tell",
     )
     parser.add_argument(
-        "--alignment", choices=("datum", "best-fit"), default="datum", help="as for jawqc inspect"
+        "--alignment",
+        choices=("datum", "best-fit"),
+        default="datum",
+        help="as for jawqc inspect (fixture needs a station's frame: jawqc inspect --fixture)",
     )
     parser.add_argument("--seed", type=int, default=None, help="RANSAC seed (as jawqc inspect)")
 

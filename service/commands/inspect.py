@@ -47,9 +47,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--png", metavar="PATH", help="also write the overlay as PNG")
     parser.add_argument(
         "--alignment",
-        choices=("datum", "best-fit"),
+        choices=("datum", "best-fit", "fixture"),
         default="datum",
-        help="datum alignment D1|D2|D3 (default) or best fit on the invariant faces",
+        help="datum: D1|D2|D3, falling back to a support-plane simulator, the --fixture frame, "
+        "a best fit on the non-functional faces (default); best-fit or fixture: forced",
+    )
+    parser.add_argument(
+        "--fixture",
+        metavar="FIXTURE.json",
+        default=None,
+        help="the station's calibrated fixture frame: {scan_from_jaw: 4x4 row-major mm, "
+        "u_translation_mm, u_rotation_deg} (as a station's fixture document)",
     )
     parser.add_argument(
         "--scan-format",
@@ -85,7 +93,26 @@ def run(args: argparse.Namespace) -> int:
         tclass = ToleranceClass.from_dict(raw)
     except DesignError as exc:
         return cli_error(f"{args.tclass}: {exc}", 2)
-    opt = InspectOptions(alignment=args.alignment, fmt=args.scan_format, scan_index=args.scan_index)
+    fixture = None
+    if args.fixture is not None:
+        import json
+
+        from core.scan.alignment import FixtureFrame
+
+        try:
+            fixture = FixtureFrame.from_dict(json.loads(Path(args.fixture).read_bytes()))
+        except OSError as exc:
+            return cli_error(f"cannot read {args.fixture}: {exc.strerror or exc}", 2)
+        except ValueError as exc:  # json.JSONDecodeError is a ValueError
+            return cli_error(f"{args.fixture}: {exc}", 2)
+    if args.alignment == "fixture" and fixture is None:
+        return cli_error("--alignment fixture needs --fixture FIXTURE.json", 2)
+    opt = InspectOptions(
+        alignment=args.alignment,
+        fmt=args.scan_format,
+        scan_index=args.scan_index,
+        fixture=fixture,
+    )
     try:
         result = inspect_scan(args.scan, tclass, args.side, options=opt, rng=args.seed)
     except ScanError as exc:

@@ -14,7 +14,7 @@ from pydantic import BaseModel, Field
 from core.scan.disposition import DispositionCategory
 from core.scan.formats import format_names
 from core.scan.judgement import CharacteristicKind, Decision, InspectionVerdict
-from core.typed import AlignmentMode, Side
+from core.typed import AlignmentUsed, Side
 from service.schemas.common import Links, Strict
 from service.storage.models import InspectionRow, JobRow, ScanRow
 
@@ -218,10 +218,14 @@ class CharacteristicResult(BaseModel):
 
 
 class DatumPlaneFit(BaseModel):
-    """A datum plane fitted on the scan (D1 or D2)."""
+    """A datum plane fitted on the scan (D1 or D2), or its simulator."""
 
     n_points: int = Field(description="points in the plane fit")
     rms: float = Field(description="residual of the plane fit, mm")
+    source: Literal["face", "simulator"] | None = _optional_key(
+        "`face`: fitted on the datum face; `simulator`: the surface plate the jaw rests on, "
+        "where the face was not captured (ISO 5459)"
+    )
 
 
 class DatumSideWalls(BaseModel):
@@ -231,15 +235,40 @@ class DatumSideWalls(BaseModel):
     depth_measured: float = Field(description="measured jaw depth along y, mm")
 
 
-class DatumResult(BaseModel):
-    """The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties."""
+class BestFitRecord(BaseModel):
+    """The best fit on the non-functional faces (alignment `best-fit`)."""
 
-    D1: DatumPlaneFit
-    D2: DatumPlaneFit
+    n_points: int = Field(description="voxel points on the non-functional faces used")
+    rms: float = Field(description="residual, mm")
+    faces: list[str] = Field(description="the non-functional profile lines the points lie on")
+
+
+class SceneRecord(BaseModel):
+    """How the jaw was found in the scan (issue 12): scene planes removed, components."""
+
+    planes_removed: int = Field(description="planes larger than the jaw removed (table, vise)")
+    plane_extents_mm: list[float] = Field(description="their extents, mm")
+    components: int = Field(description="connected components of the rest")
+    component_voxels: int = Field(description="scene voxels of the component kept as the jaw")
+    isolated: bool = Field(description="false: the scan was the jaw alone (nothing removed)")
+
+
+class DatumResult(BaseModel):
+    """The datum frame D1|D2|D3 of DESIGN.md §5.3 and its standard uncertainties (those of
+    whichever alignment was used; they enter every U)."""
+
+    D1: DatumPlaneFit | None = Field(description="null when D1 neither fitted nor simulated")
+    D2: DatumPlaneFit | None = Field(description="null when D2 neither fitted nor simulated")
     D3: DatumSideWalls
     u_x: float = Field(description="standard uncertainty of the D1 offset (moves every x), mm")
     u_z: float = Field(description="standard uncertainty of the D2 offset (moves every z), mm")
     u_rot_rad: float = Field(description="standard uncertainty of the in-profile rotation, rad")
+    mode: AlignmentUsed | None = _optional_key("the alignment used (as the result's alignment)")
+    missing: list[str] | None = _optional_key(
+        "datum faces that were not captured, each with the reason"
+    )
+    best_fit: BestFitRecord | None = _optional_key("only with alignment best-fit: the fit's record")
+    scene: SceneRecord | None = _optional_key("how the jaw was found in the scene")
 
 
 class DispositionActionResult(BaseModel):
@@ -308,7 +337,12 @@ class InspectionResult(BaseModel):
         "AdmissibilityResult.to_dict(): admissible, failures, per-condition details); null "
         "with admissible"
     )
-    alignment: AlignmentMode = Field(description="which alignment was used")
+    alignment: AlignmentUsed = Field(
+        description="which alignment was used: `datum` (D1 and D2 fitted on the scan), "
+        "`datum+simulator` (a datum face not captured replaced by the surface plate it rests "
+        "on, ISO 5459), `fixture` (the station's calibrated fixture frame), `best-fit` (the "
+        "non-functional faces, contact faces excluded); docs/inspection.md"
+    )
     points_used: int = Field(description="full-density side-wall points in the fits' selection")
     n_points: int = Field(description="points in the scan")
     class_revision: str | None = _optional_key("the class revision judged against")

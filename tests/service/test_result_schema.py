@@ -64,7 +64,8 @@ def test_the_model_names_every_key_core_produces(stored: dict[str, Any]) -> None
         assert set(seg) == _keys(SegmentResult)
     for char in stored["characteristics"]:
         assert set(char) == _keys(CharacteristicResult)
-    assert set(stored["datum"]) == _keys(DatumResult)
+    only_best_fit = set() if stored["alignment"] == "best-fit" else {"best_fit"}
+    assert set(stored["datum"]) == _keys(DatumResult) - only_best_fit
 
 
 def test_a_stored_result_parses_and_is_served_unchanged(stored: dict[str, Any]) -> None:
@@ -147,7 +148,7 @@ def test_the_contract_types_the_result() -> None:
         "lambda", "vertex_position", "profile", "defect", "admissibility"
     }  # fmt: skip
     props = schemas["InspectionResult"]["properties"]
-    assert props["alignment"]["enum"] == ["datum", "best-fit"]
+    assert props["alignment"]["enum"] == ["datum", "datum+simulator", "fixture", "best-fit"]
     assert "disposition" not in schemas["InspectionResult"]["required"]
     assert schemas["DispositionResult"]["properties"]["overall"]["enum"] == [
         "rework", "remachine_or_scrap", "concession"
