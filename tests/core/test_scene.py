@@ -123,7 +123,7 @@ def test_a_fixture_frame_aligns_what_the_datums_cannot(tclass) -> None:
     judged as far as it sees: the contact faces' profiles conform, the tips are unmeasured."""
     from core.scan.alignment import FixtureFrame
 
-    jaw, sc = _scene(tclass, "right", tclass.lambda_max / 2, 5, setup="end", views=("front",))
+    _, sc = _scene(tclass, "right", tclass.lambda_max / 2, 5, setup="end", views=("front",))
     m = np.eye(4)
     m[:3, :3] = np.asarray(sc.truth["pose"]["R"])
     m[:3, 3] = np.asarray(sc.truth["pose"]["t"])
