@@ -431,10 +431,11 @@ def _sat_one(
     q, nrm = rq[:, :n], rq[:, n:]  # (k, n, 2) part vertices, rotated normals
     part_lo = sc.body_lo[None, :] + tt[:, None] * nrm[..., 0]  # (k, n)
     part_hi = part_lo + sc.body_width[None, :]
-    qp = np.matmul(q, axes.transpose(0, 2, 1))  # (k, n, A): part vertices on the piece's axes
-    pj = np.matmul(nrm, verts.transpose(0, 2, 1))  # (k, n, m): the piece on the part's axes
-    sep1 = ((qp.max(axis=1) <= a_lo) | (a_hi <= qp.min(axis=1))).any(axis=1)
-    sep2 = ((part_hi <= pj.min(axis=2)) | (pj.max(axis=2) <= part_lo)).any(axis=1)
+    # (k, A, n) and (k, m, n): the reductions run along contiguous rows of n
+    qp = np.matmul(axes, q.transpose(0, 2, 1))  # part vertices on the piece's axes
+    pj = np.matmul(verts, nrm.transpose(0, 2, 1))  # the piece's vertices on the part's axes
+    sep1 = ((qp.max(axis=2) <= a_lo) | (a_hi <= qp.min(axis=2))).any(axis=1)
+    sep2 = ((part_hi <= pj.min(axis=1)) | (pj.max(axis=1) <= part_lo)).any(axis=1)
     out: NDArray[np.bool_] = ~(sep1 | sep2)
     return out
 

@@ -630,6 +630,7 @@ def test_erosion_that_collapses_the_part_is_an_error() -> None:
         erode_convex(tri, 0.5)
 
 
+@pytest.mark.regression_pin  # "two intervals", "> 1000 events": the fast code's own figures
 def test_stopping_at_the_first_collision_keeps_the_verdict_onset_and_blocking_piece(
     monkeypatch: pytest.MonkeyPatch,
 ) -> None:

@@ -18,8 +18,11 @@ from tests.support.generators import build_jaws_for_part, jitter_seed_design, ra
 __all__ = [
     "admitted_random_design",
     "admitted_seed_jitter",
+    "friction_from_zero",
+    "refined_design",
     "reversed_segments",
     "scaled_design",
+    "single_tip_seed",
     "well_conditioned",
 ]
 
@@ -129,3 +132,103 @@ def well_conditioned(ref: dict[str, Any], rho: float, rel: float = 1e-3) -> bool
         if abs(v) <= rel * scale:
             return False
     return True
+
+
+# ----------------------------------------------------------------------------- issue 10 item 7
+
+#: the seed's contacts (MECHANICS.md §13(a)): A = a4 ends R2, A' = a8 ends L2
+SEED_A = (5.905, 95.568)
+SEED_AP = (-6.641, 3.707)
+
+
+def single_tip_seed(seed_doc: dict[str, Any], side: str, length_mm: float) -> dict[str, Any]:
+    """The seed with the segment that ends at A (jaw R: R2) or A' (jaw L: L2) cut to its last
+    ``length_mm`` (measured from A / A' along the segment): that segment keeps one tip, its
+    other end is the contact, so LENGTH of it binds λ_max once it is the shortest (issue 10
+    item 1: R2 cut to 10 mm). With ``length_mm`` below 0.1 mm the tip ends within 0.1 mm of the
+    contact (around tol_on_edge = 0.05 mm: the endpoint grouping of §2.5)."""
+    out = copy.deepcopy(seed_doc)
+    c = np.asarray(SEED_A if side == "right" else SEED_AP, dtype=float)
+    segs = out["jaws"][side]["segments"]
+    k = next(i for i, (p, q) in enumerate(segs) if min(math.dist(p, c), math.dist(q, c)) < 1e-6)
+    p, q = (np.asarray(w, dtype=float) for w in segs[k])
+    far = p if math.dist(p, c) > math.dist(q, c) else q
+    u = (far - c) / float(np.hypot(*(far - c)))
+    tip = (c + length_mm * u).tolist()
+    segs[k] = [tip, c.tolist()] if far is p else [c.tolist(), tip]
+    return out
+
+
+def friction_from_zero(
+    d: dict[str, Any], gripper: float | None, surface: float | None
+) -> dict[str, Any]:
+    """``d`` with the friction ranges [0, gripper] and/or [0, surface] (None: unchanged), so the
+    friction box contains 0 (sticking limits, §5.2, §7)."""
+    out = copy.deepcopy(d)
+    if gripper is not None:
+        out["part"]["mu_gripper"] = [0.0, gripper]
+    if surface is not None:
+        out["part"]["mu_surface"] = [0.0, surface]
+    return out
+
+
+def _arc(p: Any, q: Any, k: int, sag: float) -> list[list[float]]:
+    """k points strictly between p and q on a circular arc bulging outward (to the right of
+    p -> q, outside a CCW polygon) by ``sag`` at its middle."""
+    p, q = np.asarray(p, dtype=float), np.asarray(q, dtype=float)
+    d = q - p
+    ln = float(np.hypot(*d))
+    nrm = np.array([d[1], -d[0]]) / ln
+    r = (ln * ln / 4 + sag * sag) / (2 * sag)
+    c = (p + q) / 2 - nrm * (r - sag)
+    a0 = math.atan2(p[1] - c[1], p[0] - c[0])
+    a1 = math.atan2(q[1] - c[1], q[0] - c[0])
+    if a1 < a0:  # counter-clockwise about the centre, which lies inside the part
+        a1 += 2 * math.pi
+    return [
+        [float(c[0] + r * math.cos(a)), float(c[1] + r * math.sin(a))]
+        for a in np.linspace(a0, a1, k + 2)[1:-1]
+    ]
+
+
+def refined_design(d: dict[str, Any], n: int, rel_sag: float = 1e-3) -> dict[str, Any] | None:
+    """``d`` with its free part edges (neither the base e1 nor an edge carrying a segment, by the
+    reference's own segment assignment at θ_f) refined into outward circular arcs of sagitta
+    ``rel_sag`` x the edge length until the part has ``n`` vertices (a strictly convex
+    n-gon with the same jaws); None when ``d`` has no free edge or more than n vertices.
+    Vertices are shared out in proportion to the free edges' lengths."""
+    from core.mechanics.design import parse_design  # parsing only, as the reference does
+
+    design = parse_design(d)
+    v = np.asarray(design.part.vertices, dtype=float)
+    m = len(v)
+    th = math.radians(design.part.theta_f_deg)
+    rot = np.array([[math.cos(th), math.sin(th)], [-math.sin(th), math.cos(th)]])
+    vf = v @ rot  # vertices at theta_f (W frame)
+    used = {0}
+    for side in ("right", "left"):
+        for seg in d["jaws"][side]["segments"]:
+            mid = (np.asarray(seg[0], dtype=float) + np.asarray(seg[1], dtype=float)) / 2
+            dist = []
+            for i in range(m):
+                a, b = vf[i], vf[(i + 1) % m]
+                e = b - a
+                t = float(np.clip(np.dot(mid - a, e) / np.dot(e, e), 0.0, 1.0))
+                dist.append(float(np.hypot(*(a + t * e - mid))))
+            used.add(int(np.argmin(dist)))
+    free = [i for i in range(m) if i not in used]
+    extra = n - m
+    if extra < 0 or (extra and not free):
+        return None
+    lens = np.array([float(np.hypot(*(v[(i + 1) % m] - v[i]))) for i in free])
+    share = np.floor(extra * lens / lens.sum()).astype(int)
+    share[np.argsort(-lens)[: extra - int(share.sum())]] += 1
+    verts: list[list[float]] = []
+    for i in range(m):
+        verts.append([float(x) for x in v[i]])
+        if i in free and share[free.index(i)]:
+            p, q = v[i], v[(i + 1) % m]
+            verts += _arc(p, q, int(share[free.index(i)]), rel_sag * float(np.hypot(*(q - p))))
+    out = copy.deepcopy(d)
+    out["part"]["vertices"] = verts
+    return out
