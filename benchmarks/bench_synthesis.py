@@ -183,11 +183,7 @@ def main() -> int:
     ]
     agree_all = total_all = 0
     for n in sizes:
-        rs = [
-            r
-            for r in rows
-            if r["n"] == n and r["seed"] < (args.parts if n <= 20 else max(2, args.parts // 2))
-        ]
+        rs = [r for r in rows if r["sample"] == "B" and r["n"] == n and r["seed"] < _parts(n, args)]
         if not rs:
             continue
         found = [r for r in rs if r["found"]]

@@ -117,6 +117,8 @@ REQUIREMENTS: dict[str, str] = {
     "CONTACT_MISMATCH": "the jaw first touches the part elsewhere than the chosen vertex (§2.5)",
     "INPUT_PLATE": "a plate would reach the table (§1.6)",
     "EVAL_ERROR": "a stage of the admissibility check could not be evaluated",
+    "MARGIN_SIGN": "check_admissible admits the design but reports a non-positive drive, force"
+    " or wedge margin (a pole of the §5.2 forces between its samples); not returned",
     "CLASS_SELF_CHECK": "the design is admissible but its tolerance class fails its self-check"
     " (a J(lambda) of the class is not admissible, issue 10 item 2)",
 }
@@ -456,6 +458,8 @@ def _check(ctx: _Ctx, cr: _Cand, cl: _Cand) -> tuple[Design, AdmissibilityResult
     design = _assemble(ctx, cr, cl)
     res = check_admissible(design, ctx.tol)
     ctx.checks += 1
+    if res.admissible and not _margins_positive(res):
+        res = replace(res, admissible=False, failures=(*res.failures, "MARGIN_SIGN"))
     ctx.cache[key] = (design, res)
     if not res.admissible:
         fs = set(res.failures)
@@ -463,6 +467,20 @@ def _check(ctx: _Ctx, cr: _Cand, cl: _Cand) -> tuple[Design, AdmissibilityResult
         ctx.common = fs if ctx.common is None else ctx.common & fs
         _attribute(ctx, res, cr, cl)
     return design, res
+
+
+def _margins_positive(res: AdmissibilityResult) -> bool:
+    """An admitted design must also report positive drive, force and wedge margins (§5.1-§5.3):
+    a verdict and margins that disagree (seen where a pole of the §5.2 forces lies between the
+    sign samples, docs/mechanics.md "J_max synthesis") is not returned as J_max."""
+    top = res.toppling
+    if top is None:
+        return True
+    for key in ("u_L", "N_A", "N_A'", "N_P", "wedge"):
+        v = top.margins.get(key)
+        if isinstance(v, int | float) and math.isfinite(v) and v <= 0.0:
+            return False
+    return True
 
 
 def _class_ok(ctx: _Ctx, design: Design) -> ToleranceClass | None:

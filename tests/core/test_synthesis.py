@@ -224,3 +224,18 @@ def test_trimming_kernel_keeps_the_free_edges_and_ends_at_the_contact() -> None:
     assert chain[e].edge == 2 and b == pytest.approx(s_a4, abs=1e-9) and a < 0.1
     # the base e1 is swept by the part as it rotates: no module there
     assert 0 not in pieces
+
+
+def test_an_admitted_design_with_a_negative_force_margin_is_not_returned() -> None:
+    # check_admissible admitted the synthesized design of random_convex_part(1, 50) while its
+    # toppling margins said N_A = -29.9 W (a pole of the §5.2 forces near 4.0 deg between the
+    # sign samples; the reference finds SEPARATION on [3.99, 4.01] deg): the synthesis guard
+    from dataclasses import replace
+
+    from core.mechanics.synthesis import _margins_positive
+
+    res = check_admissible(parse_design((SEED / "design.json").read_text()))
+    assert res.admissible and _margins_positive(res)
+    bad = replace(res.toppling, margins={**res.toppling.margins, "N_A": -29.85})
+    assert not _margins_positive(replace(res, toppling=bad))
+    assert "MARGIN_SIGN" in REQUIREMENTS
