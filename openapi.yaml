@@ -6426,8 +6426,8 @@ components:
         sigma_used:
           type: number
           title: Sigma Used
-          description: 'the point error the fits used: sigma (or the class''s) and registration error
-            combined in quadrature, mm'
+          description: the per-point sigma the fits used (the station's, or the class's), mm; the registration
+            error is a budget component of its own (issue 12)
       type: object
       required:
       - station

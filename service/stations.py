@@ -112,7 +112,8 @@ class StationScanner:
     """The scanner properties an inspection runs with (recorded as the result's ``scanner``).
 
     ``sigma`` (None: the class's) and ``registration_error`` (None: 0) are the station's,
-    mm; :meth:`combined_with` is what the fit statistics use.
+    mm; the fits use the sigma per point and the registration error as its own budget term
+    (issue 12); :meth:`combined_with` is their quadrature sum (the one-number summary).
     """
 
     station: str

@@ -113,6 +113,8 @@ class FaceForm:
     form : largest filtered residual from the fitted line.
     u_filter, bias, n_eff : noise of the filtered value at the maximum (standard u), the noise
         maximum's expected bias, effective points there.
+    u_sampling : standard u of the maximum from where the grid stops short of the evaluated
+        length's ends (a tilted face is largest at an end): slope x gap / sqrt 3.
     n_points, outliers : points evaluated, isolated off-surface points dropped.
     defects : local defects, largest first.
     """
@@ -130,6 +132,7 @@ class FaceForm:
     u_filter: float
     bias: float
     n_eff: float
+    u_sampling: float
     n_points: int
     outliers: int
     defects: tuple[FaceDefect, ...]
@@ -269,6 +272,9 @@ def evaluate_form(
         return float((np.asarray(q) - p0) @ e0)
 
     ends = sorted((along_nominal(fit.point_at(t_lo)), along_nominal(fit.point_at(t_hi))))
+    rows = np.flatnonzero(valid.any(axis=1))
+    gap = max(float(tc[rows[0]] - t_lo), float(t_hi - tc[rows[-1]]))
+    u_sampling = abs(float(fit.direction @ n0)) * gap / np.sqrt(3.0)
     # local defects: outside the zone and clearly off the fitted line
     half = 0.5 * t_profile
     out = valid & (np.abs(dev) > half) & (np.abs(f) > np.maximum(4.0 * u_cell, 0.25 * t_profile))
@@ -312,6 +318,7 @@ def evaluate_form(
         u_filter=u_f,
         bias=bias,
         n_eff=float(n_eff[i, j]),
+        u_sampling=u_sampling,
         n_points=len(t),
         outliers=n_out,
         defects=tuple(defects),

@@ -33,10 +33,16 @@ from typing import Any
 import numpy as np
 
 from core.scan.fitting import FailedFit, LineFit
-from core.scan.form import FaceForm
+from core.scan.form import GAUSS_ALPHA, FaceForm
 from core.scan.measurement import MeasuredJaw, MeasuredVertex
 from core.scan.nominal import NominalJaw
-from core.scan.uncertainty import expanded, line_u_at, projected_u
+from core.scan.uncertainty import (
+    budget_entry,
+    expanded,
+    line_u_at,
+    projected_u,
+    registration_covariance,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 
 __all__ = [
@@ -215,6 +221,7 @@ def judge_measurement(
     segs: list[SegmentFinding] = []
     chars: list[Characteristic] = []
     lam_max = nominal.lambda_max
+    src = "datum" if meas.datum_u is None else meas.datum_u.source
     seen_fixed: list[np.ndarray] = []
     for k, lab in enumerate(nominal.labels()):
         fit = meas.contacts[k]
@@ -243,10 +250,13 @@ def judge_measurement(
                     continue
                 dv = mv.point - T
                 dist = float(np.hypot(*dv))
-                if dist > 1e-9:
+                u_max = float(np.sqrt(np.linalg.eigvalsh(mv.cov).max()))
+                if dist > 3.0 * u_max:
                     u = projected_u(mv.cov, dv)
-                else:
-                    u = float(np.sqrt(np.linalg.eigvalsh(mv.cov).max()))
+                    U_v, budget = expanded(u, tol), _budget(mv, dv, src)
+                else:  # a 2D deviation near 0: its length has a radial (Rayleigh) spread
+                    U_v = _K_RADIAL * u_max
+                    budget = _budget(mv, None, src)
                 chars.append(
                     _char(
                         f"vertex:{mv.label}",
@@ -255,7 +265,8 @@ def judge_measurement(
                         value=dist,
                         lower=None,
                         upper=nominal.t_vertex,
-                        U=expanded(u, tol),
+                        U=U_v,
+                        budget=budget,
                         details=_vertex_details(mv),
                         method=METHODS[
                             "vertex_tip" if mv.method == "neighbours" else "vertex_position"
@@ -281,6 +292,7 @@ def judge_measurement(
             lam = float((mv.point - T) @ into)
             lams[end] = lam
             U = expanded(projected_u(mv.cov, into), tol)
+            lam_budget = _budget(mv, into, src)
             reason = "" if lam_max is not None else "the class is empty (no lambda_max)"
             chars.append(
                 _char(
@@ -293,6 +305,7 @@ def judge_measurement(
                     U=U,
                     reason=reason,
                     details=_vertex_details(mv),
+                    budget=lam_budget,
                     method=METHODS["lambda_tip" if mv.method == "neighbours" else "lambda"],
                 )
             )
@@ -342,11 +355,10 @@ def judge_measurement(
         form = meas.forms[k] if k < len(meas.forms) else None
         reason_seg = "; ".join(v.reason for v in meas.vertices[k] if v.reason)
         details: dict[str, Any] | None = None
+        prof_budget: tuple[dict[str, Any], ...] = ()
         if isinstance(form, FaceForm):
-            u_line = line_u_at(fit, form.point, nominal.scanner_sigma)
-            u = float(np.sqrt(u_line**2 + form.u_filter**2 + tol.u_fit_floor**2))
             prof_value: float | None = form.value
-            U_prof = expanded(u, tol) + form.bias
+            U_prof, prof_budget = _profile_budget(form, fit, meas, nominal, k, tol)
             method, why = METHODS["profile"], ""
             details = form.details(nominal.measurand)
         elif isinstance(form, FailedFit):
@@ -380,12 +392,92 @@ def judge_measurement(
                 reason=why,
                 method=method,
                 details=details,
+                budget=prof_budget,
             )
         )
         if isinstance(form, FaceForm):
             chars.extend(_defects(form, lab, nominal, tol))
 
     return segs, chars
+
+
+#: coverage factor of the length of a 2D normal deviation near 0 (Rayleigh, 95 %): sqrt(-2 ln 0.05)
+_K_RADIAL = float(np.sqrt(-2.0 * np.log(0.05)))
+
+_NOTES = {
+    "fit": "least-squares lines (per-point sigma = max(residual rms, scanner sigma), effective "
+    "independent points from the residuals' correlation length)",
+    "alignment": "the alignment frame's offsets and rotation",
+    "registration": "multi-view registration (per-view rigid error stated with the scanner)",
+    "model": "floor for effects the statistics miss (face extent, edge rounding; tol.u_fit_floor)",
+}
+
+
+def _budget(
+    mv: MeasuredVertex, direction: Any, source: str = "datum"
+) -> tuple[dict[str, Any], ...]:
+    """The budget of a value derived from a measured point: each covariance part projected on
+    ``direction`` (None: its largest eigenvalue)."""
+    if mv.parts is None:
+        return ()
+    out = []
+    for name, c in mv.parts.items():
+        if direction is None:
+            u = float(np.sqrt(max(float(np.linalg.eigvalsh(c).max()), 0.0)))
+        else:
+            u = projected_u(c, direction)
+        note = _NOTES[name] + (f" ({source})" if name == "alignment" else "")
+        out.append(budget_entry(name, u, note))
+    return tuple(out)
+
+
+def _profile_budget(
+    form: FaceForm, fit: LineFit, meas: MeasuredJaw, nominal: NominalJaw, k: int, tol: Tolerances
+) -> tuple[float, tuple[dict[str, Any], ...]]:
+    """U of a filtered profile value and its budget (docs/inspection.md §5)."""
+    n0 = nominal.outward_normal(k)
+    sigma = nominal.scanner_sigma
+    u_fit = line_u_at(fit, form.point, sigma, corr_length=meas.corr_length, depth=meas.depth)
+    u_al = 0.0 if meas.datum_u is None else projected_u(meas.datum_u.covariance(form.point), n0)
+    pivot = form.point if meas.datum_u is None else meas.datum_u.pivot
+    reg = registration_covariance(
+        nominal.registration_error, form.point, pivot, 0.5 * nominal.extent()
+    )
+    u_reg = projected_u(reg, n0)
+    # correlated noise also averages less inside the filter's footprint (2 alpha² lc ls mm²)
+    mp = nominal.measurand
+    footprint = 2.0 * GAUSS_ALPHA**2 * mp.cutoff_mm * mp.section_cutoff_mm
+    infl = float(np.sqrt(1.0 + form.n_eff * 2.0 * np.pi * meas.corr_length**2 / footprint))
+    u_filt, bias = form.u_filter * infl, form.bias * infl
+    comps = [
+        budget_entry("fit", u_fit, _NOTES["fit"] + ", at the profile's maximum"),
+        budget_entry(
+            "alignment",
+            u_al,
+            _NOTES["alignment"]
+            + f" ({'datum' if meas.datum_u is None else meas.datum_u.source}), along the face normal",
+        ),
+        budget_entry("registration", u_reg, _NOTES["registration"]),
+        budget_entry(
+            "filter",
+            u_filt,
+            f"scanner noise left by the filter ({form.n_eff:.0f} effective points)",
+        ),
+        budget_entry(
+            "sampling",
+            form.u_sampling,
+            "the grid of the filter and the evaluated length's ends (the maximum of a tilted face)",
+        ),
+        budget_entry("model", tol.u_fit_floor, _NOTES["model"]),
+        budget_entry(
+            "filter-maximum",
+            bias,
+            "the largest of the filtered noise over the face (an uncorrected bias, added to U)",
+            "bias",
+        ),
+    ]
+    u_c = float(np.sqrt(sum(c["u"] ** 2 for c in comps if c["type"] == "standard")))
+    return expanded(u_c, tol) + bias, tuple(comps)
 
 
 def _vertex_details(mv: MeasuredVertex) -> dict[str, Any]:
@@ -432,6 +524,10 @@ def _defects(
                 lower=None,
                 upper=None,
                 U=expanded(float(np.hypot(form.u_filter, tol.u_fit_floor)), tol),
+                budget=(
+                    budget_entry("filter", form.u_filter, "scanner noise left by the filter"),
+                    budget_entry("model", tol.u_fit_floor, _NOTES["model"]),
+                ),
                 decision=Decision.NONCONFORM,
                 reason=reason,
                 method=METHODS["defect"],

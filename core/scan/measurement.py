@@ -23,7 +23,13 @@ from core.scan.cloud import ransac_plane
 from core.scan.fitting import FailedFit, LineFit, band_refit_line, intersect_lines
 from core.scan.form import FaceForm, evaluate_form
 from core.scan.nominal import NominalJaw, endpoint_label
-from core.scan.uncertainty import DatumUncertainty, line_u_at, vertex_covariance
+from core.scan.uncertainty import (
+    DatumUncertainty,
+    correlation_length,
+    line_u_at,
+    registration_covariance,
+    vertex_covariance,
+)
 from core.tolerances import DEFAULT_TOL, Tolerances
 from core.typed import Array, Points2D, Points3D
 
@@ -33,7 +39,9 @@ __all__ = ["MeasuredJaw", "MeasuredVertex", "measure_jaw"]
 @dataclass(frozen=True, slots=True)
 class MeasuredVertex:
     """One measured endpoint (W, mm): ``point`` (2,) or None with ``reason``; ``cov`` (2, 2)
-    mm²; ``method`` "horizontal" | "corner"; ``horizontal`` the fitted horizontal (if any)."""
+    mm²; ``method`` "horizontal" | "corner" | "neighbours"; ``horizontal`` the fitted
+    horizontal (if any); ``parts`` the covariance by budget component (``fit``,
+    ``alignment``, ``registration``, ``model``; they sum to ``cov``)."""
 
     label: str
     point: Array | None
@@ -41,6 +49,7 @@ class MeasuredVertex:
     method: str
     reason: str
     horizontal: LineFit | None
+    parts: dict[str, Array] | None = None
 
     @classmethod
     def unmeasured(cls, label: str, reason: str) -> MeasuredVertex:
@@ -52,12 +61,17 @@ class MeasuredVertex:
 class MeasuredJaw:
     """Fitted contact lines (per segment, nominal order), measured endpoints (m, 2) and the
     filtered profile of each contact face (:mod:`core.scan.form`; FailedFit with the reason,
-    None when no y coordinates were given)."""
+    None when no y coordinates were given); ``corr_length`` the residuals' correlation length
+    and ``depth`` the faces' extent along y (their area for n_eff), ``datum_u`` the frame's
+    uncertainty (the budgets' alignment component)."""
 
     contacts: tuple[LineFit | FailedFit, ...]
     vertices: tuple[tuple[MeasuredVertex, MeasuredVertex], ...]
     rough_ends: tuple[tuple[Array | None, Array | None], ...]
     forms: tuple[FaceForm | FailedFit | None, ...] = ()
+    corr_length: float = 0.0
+    depth: float = 0.0
+    datum_u: DatumUncertainty | None = None
 
 
 def _found_line(
@@ -167,6 +181,22 @@ def measure_jaw(
         rough.append((ends[0], ends[1]))
         ta, tb = sorted(float(final.along(w)[0]) for w in ends)
         face_pts[k] = (pp, box, (ta, tb))
+    depth = max(nominal.plate.depth - 2.0 * tol.end_trim, tol.refit_band)
+    corr = 0.0
+    if full_y is not None:
+        for k_, (pp_, box_, _) in face_pts.items():
+            cf_ = contacts[k_]
+            if isinstance(cf_, LineFit):
+                r_ = cf_.signed_distance(pp_)
+                ok = np.abs(r_) < 3.0 * max(cf_.rms, sigma)
+                corr = max(corr, correlation_length(cf_.along(pp_)[ok], full_y[box_][ok], r_[ok]))
+    radius = 0.5 * nominal.extent()
+
+    def parts_of(fit_cov: Array, v: Array) -> dict[str, Array]:
+        reg = registration_covariance(nominal.registration_error, v, datum_u.pivot, radius)
+        return {"fit": fit_cov, "alignment": datum_u.covariance(v), "registration": reg,
+                "model": floor}  # fmt: skip
+
     shared = {}
     for a, b in nominal.shared_corners(tol):
         shared[a], shared[b] = b, a
@@ -181,7 +211,9 @@ def measure_jaw(
         placed: tuple[MeasuredVertex, MeasuredVertex] | None = None
         if isinstance(contacts[k], FailedFit):
             at_corner = ((k, 0) in shared_ends, (k, 1) in shared_ends)
-            placed = _placed_by_neighbours(full_xz, fx, fz, nominal, k, at_corner, datum_u, tol)
+            placed = _placed_by_neighbours(
+                full_xz, fx, fz, nominal, k, at_corner, datum_u, tol, corr, depth
+            )
         if placed is not None:
             verts.append(placed)
             continue
@@ -204,15 +236,18 @@ def measure_jaw(
             if isinstance(hz, LineFit):
                 v = intersect_lines(cf, hz)
                 if v is not None:
-                    cov = vertex_covariance(cf, hz, v, sigma) + datum_u.covariance(v) + floor
+                    parts = parts_of(
+                        vertex_covariance(cf, hz, v, sigma, corr_length=corr, depth=depth), v
+                    )
                     pair.append(
                         MeasuredVertex(
                             label=lab,
                             point=v,
-                            cov=cov,
+                            cov=sum(parts.values(), np.zeros((2, 2))),
                             method="horizontal",
                             reason="",
                             horizontal=hz,
+                            parts=parts,
                         )
                     )
                     continue
@@ -223,10 +258,18 @@ def measure_jaw(
                 v = intersect_lines(cf, cf2)
                 # a closed corner: the two faces' point sets meet (within the corner trim)
                 if v is not None and float(np.hypot(*(r - r2))) <= tol.corner_trim:
-                    cov = vertex_covariance(cf, cf2, v, sigma) + datum_u.covariance(v) + floor
+                    parts = parts_of(
+                        vertex_covariance(cf, cf2, v, sigma, corr_length=corr, depth=depth), v
+                    )
                     pair.append(
                         MeasuredVertex(
-                            label=lab, point=v, cov=cov, method="corner", reason="", horizontal=None
+                            label=lab,
+                            point=v,
+                            cov=sum(parts.values(), np.zeros((2, 2))),
+                            method="corner",
+                            reason="",
+                            horizontal=None,
+                            parts=parts,
                         )
                     )
                     continue
@@ -261,7 +304,9 @@ def measure_jaw(
             t_profile=nominal.t_profile, sigma=sigma, mp=nominal.measurand, tol=tol,
         )  # fmt: skip
         forms.append(form)
-    return MeasuredJaw(tuple(contacts), tuple(verts), tuple(rough), tuple(forms))
+    return MeasuredJaw(
+        tuple(contacts), tuple(verts), tuple(rough), tuple(forms), corr, depth, datum_u
+    )
 
 
 def _placed_by_neighbours(
@@ -273,6 +318,8 @@ def _placed_by_neighbours(
     at_corner: tuple[bool, bool],
     datum_u: DatumUncertainty,
     tol: Tolerances,
+    corr: float = 0.0,
+    depth: float = 0.0,
 ) -> tuple[MeasuredVertex, MeasuredVertex] | None:
     """Both ends of a contact face too short to fit, placed by its neighbouring horizontals.
 
@@ -350,18 +397,25 @@ def _placed_by_neighbours(
         rhs = np.array([float(hz.normal @ hz.centroid), float(n @ p0) + delta])
         v = np.linalg.solve(m, rhs)
         minv = np.linalg.inv(m)  # d v / d (horizontal offset, delta) = columns of M⁻¹
-        u_h = line_u_at(hz, v, sigma)
-        cov = minv @ np.diag([u_h * u_h, u_delta * u_delta]) @ minv.T
-        cov = cov + datum_u.covariance(v) + floor
+        u_h = line_u_at(hz, v, sigma, corr_length=corr, depth=depth)
+        parts = {
+            "fit": np.asarray(minv @ np.diag([u_h * u_h, u_delta * u_delta]) @ minv.T),
+            "alignment": datum_u.covariance(v),
+            "registration": registration_covariance(
+                nominal.registration_error, v, datum_u.pivot, 0.5 * nominal.extent()
+            ),
+            "model": floor,
+        }
         pts_end.append(v)
         out.append(
             MeasuredVertex(
                 label=endpoint_label(nominal.side, k, end),
                 point=v,
-                cov=np.asarray(cov),
+                cov=sum(parts.values(), np.zeros((2, 2))),
                 method="neighbours",
                 reason="",
                 horizontal=hz,
+                parts=parts,
             )
         )
     if float(np.hypot(*(pts_end[1] - pts_end[0]))) > 2.0 * (trim + tol.face_search):

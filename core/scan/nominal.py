@@ -61,6 +61,8 @@ class NominalJaw:
     t_vertex, t_profile : mm. Limits of DESIGN.md §4.
     scanner_sigma : mm. The scanner's stated accuracy (1 sigma).
     measurand : the class's measurand parameters (profile filter, end trim, defect size).
+    registration_error : mm. The scanner's multi-view registration error (1 sigma per view;
+        a station's, 0 when none is stated): a systematic term of every position (not /sqrt n).
     """
 
     side: Side
@@ -73,6 +75,7 @@ class NominalJaw:
     t_profile: float
     scanner_sigma: float
     measurand: MeasurandParams = DEFAULT_MEASURAND
+    registration_error: float = 0.0
 
     @property
     def m(self) -> int:

@@ -84,7 +84,9 @@ class InspectOptions:
     other side; scanner_sigma: mm (1 sigma), replaces the class's scanner sigma when given
     (a station's scanner, issue 12); scan_index: one scan of a multi-scan file (E57,
     0-based), None: all scans merged with their poses (``core.scan.formats.read_scan``);
-    fixture: the station's calibrated fixture frame."""
+    fixture: the station's calibrated fixture frame; registration_error: mm, the scanner's
+    multi-view registration error (1 sigma per view; a station's), a systematic term of every
+    position's budget."""
 
     alignment: AlignmentMode = "datum"
     fmt: str | None = None
@@ -92,6 +94,7 @@ class InspectOptions:
     scanner_sigma: float | None = None
     scan_index: int | None = None
     fixture: FixtureFrame | None = None
+    registration_error: float | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -232,7 +235,7 @@ def measure_scan(
             f"the {al.mode} alignment disagrees with the profile: only {frac_datum:.0%} of the "
             f"profile lies within {tol.align_inlier_dist} mm of the nominal after it"
         )
-    du = al.u
+    du = replace(al.u, source=str(al.mode))  # the budgets name the alignment that was used
     alignment: AlignmentUsed = al.mode
     say(0.7, "fit")
     meas = measure_jaw(full_xz, vox_w, vox_n, nominal, du, seed=seed, tol=tol, full_y=full_y)
@@ -550,6 +553,11 @@ def inspect_scan(
             raise ValueError(f"scanner_sigma must be a positive number of mm, got {sigma!r}")
         nominal = replace(nominal, scanner_sigma=sigma)
         other = replace(other, scanner_sigma=sigma)
+    if opt.registration_error is not None:
+        reg = float(opt.registration_error)
+        if not (np.isfinite(reg) and reg >= 0):
+            raise ValueError(f"registration_error must be a number of mm >= 0, got {reg!r}")
+        nominal = replace(nominal, registration_error=reg)
     meas = measure_scan(
         cloud, nominal, other=other, options=opt, seed=seed, tol=tol, progress=progress
     )

@@ -207,7 +207,10 @@ def run_inspection(
             cloud = read_scan(blobs.path_for(sha), fmt, scan_index=scan_index)
         options = None
         if scanner is not None:  # a registered station's scanner replaces the class's sigma
-            options = InspectOptions(scanner_sigma=scanner.combined_with(tclass.scanner_sigma))
+            options = InspectOptions(  # its registration error is its own budget term
+                scanner_sigma=tclass.scanner_sigma if scanner.sigma is None else scanner.sigma,
+                registration_error=scanner.registration_error or 0.0,
+            )
         result = inspect_scan(cloud, tclass, side, options=options, progress=progress)
         verdict = str(result.verdict)
         result_doc = jsonable(result.to_dict())

@@ -316,8 +316,8 @@ class ScannerResult(BaseModel):
         description="the station's multi-view registration error, mm (1 sigma)"
     )
     sigma_used: float = Field(
-        description="the point error the fits used: sigma (or the class's) and registration "
-        "error combined in quadrature, mm"
+        description="the per-point sigma the fits used (the station's, or the class's), mm; "
+        "the registration error is a budget component of its own (issue 12)"
     )
 
 

@@ -100,7 +100,10 @@ def test_a_registered_station_s_sigma_enters_the_inspection_and_the_result(
         0.2,
         0.1,
     )
-    assert scanner["sigma_used"] == pytest.approx(math.hypot(0.2, 0.1))
+    assert scanner["sigma_used"] == pytest.approx(0.2)  # the registration error: its own term
+    reg = [b for c in noisy.json()["result"]["characteristics"] for b in c["budget"]
+           if b["component"] == "registration"]  # fmt: skip
+    assert reg and all(b["u"] >= 0.1 * math.sqrt(2) - 1e-9 for b in reg)
     before, after = _u_by_name(free.json()), _u_by_name(noisy.json())
     assert before and before.keys() == after.keys()
     assert all(after[k] > before[k] for k in before), (before, after)
