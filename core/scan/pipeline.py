@@ -535,6 +535,9 @@ def inspect_scan(
     Raises only ``ScanError`` / ``AlignmentError`` (the scan cannot be read or aligned).
     """
     opt = options or InspectOptions()
+    # the mechanics lengths (tol_on_edge, ...) relative to the class's part, as the class itself
+    # was computed (issue 10 item 5); the scan-pipeline lengths are not scaled
+    tol = tol.for_vertices(tclass.design.part.vertices)
     if side not in ("right", "left"):
         raise ValueError(f"side must be 'right' or 'left', got {side!r}")
     seed = int(np.random.default_rng(0 if rng is None else rng).integers(0, 2**31 - 1))

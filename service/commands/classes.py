@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 
 from service.commands._common import cli_error
@@ -50,11 +49,9 @@ def run(args: argparse.Namespace) -> int:
     from service.storage.db import Database
     from service.storage.migrate import upgrade
 
-    for key, val in (("JAWQC_DATA_DIR", args.data_dir), ("JAWQC_DATABASE_URL", args.database_url)):
-        if val is not None:
-            os.environ[key] = val
-    try:
-        settings = Settings()
+    given = {"data_dir": args.data_dir, "database_url": args.database_url}
+    try:  # options over the environment, without changing the process environment
+        settings = Settings(**{k: v for k, v in given.items() if v is not None})
     except ValidationError as exc:
         first = exc.errors()[0]
         return cli_error(f"setting {first['loc'][0]}: {first['msg']}")
