@@ -34,9 +34,16 @@ from tests.reference.compare import compare  # noqa: E402
 from tests.reference.corpus import (  # noqa: E402
     admitted_random_design,
     admitted_seed_jitter,
+    friction_from_zero,
+    refined_design,
+    scaled_design,
+    single_tip_seed,
     well_conditioned,
 )
 from tests.support.generators import build_jaws_for_part, jitter_seed_design, random_convex_part  # noqa: E402
+
+#: max |v| of the seed part (mm): the λ contract 1e-4 mm is scaled by rho / SEED_RHO
+SEED_RHO = 103.2506
 
 #: seeds of the "raw" recipe whose class is bound by form closure (scan of 3000 seeds)
 FC_BOUND_SEEDS = (1136, 1957, 2164, 2324, 2834)
@@ -72,6 +79,41 @@ def designs(n: int) -> list[tuple[str, dict[str, Any]]]:
             (w for g in d["jaws"]["left"]["segments"] for w in g), key=lambda w: w[1]
         )
         out.append((f"declared-{s}", d))
+    return out + issue10_designs(n)
+
+
+#: name prefixes of the issue 10 item 7 designs
+ISSUE10_PREFIXES = ("tip1-", "near-", "mu0-", "scaled-", "refined-")
+
+#: part sizes of the refined designs (issue 10 item 7: 100-300 vertices)
+BIG_NS = (100, 200, 300)
+
+
+def issue10_designs(n: int) -> list[tuple[str, dict[str, Any]]]:
+    """Issue 10 item 7: single-tip LENGTH bindings, tips within 0.1 mm of A / A', friction ranges
+    containing 0, scaled parts, and parts with 100-300 vertices (tests.reference.corpus)."""
+    seed = json.loads((ROOT / "samples/seed/design.json").read_text())
+    out: list[tuple[str, dict[str, Any]]] = []
+    for side in ("right", "left"):
+        for length in (20.0, 10.0, 1.0):
+            out.append((f"tip1-{side[0]}-{length:g}", single_tip_seed(seed, side, length)))
+        for length in (0.1, 0.07, 0.04):  # the tip within 0.1 mm of A / A'
+            out.append((f"near-{side[0]}-{length:g}", single_tip_seed(seed, side, length)))
+    for g, sf in ((0.2, None), (None, 0.5), (0.3, 1.0), (5.0, 5.0)):
+        out.append((f"mu0-{g}-{sf}", friction_from_zero(seed, g, sf)))
+    for s in range(max(1, n // 3)):
+        out.append(
+            (f"mu0-jitter-{s}", friction_from_zero(admitted_seed_jitter(1000 + s), 0.1, 0.3))
+        )
+    for k in (1e-3, 1e-1, 10.0, 1e3):
+        out.append((f"scaled-seed-{k:g}", scaled_design(seed, k)))
+        out.append((f"scaled-tip1-{k:g}", scaled_design(single_tip_seed(seed, "right", 10.0), k)))
+    bases = [admitted_random_design(2000 + s) for s in range(max(1, n // 3))]
+    for b, base in enumerate(bases):
+        for nv in BIG_NS:
+            big = refined_design(base, nv)
+            if big is not None:
+                out.append((f"refined-{b}-{nv}", big))
     return out
 
 
@@ -79,6 +121,9 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=6, help="designs per kind (5 kinds)")
     ap.add_argument("--step", type=float, default=0.01, help="reference theta step, deg")
+    ap.add_argument(
+        "--big-step", type=float, default=0.05, help="reference theta step for >= 100 vertices"
+    )
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--json", type=Path, default=None, help="also dump per-design rows here")
     args = ap.parse_args()
@@ -91,7 +136,8 @@ def main() -> int:
         v = np.asarray(d["part"]["vertices"], float)
         rho = float(np.max(np.hypot(v[:, 0], v[:, 1])))
         t0 = time.perf_counter()
-        ref = reference_check(d, dtheta_deg=args.step, lambda_grid=4, recheck_jmin=False)
+        step = args.big_step if len(v) >= 100 else args.step
+        ref = reference_check(d, dtheta_deg=step, lambda_grid=4, recheck_jmin=False)
         t1 = time.perf_counter()
         design = parse_design(d)
         fast = check_admissible(design).to_dict()
@@ -108,6 +154,9 @@ def main() -> int:
             else (0.0 if lam_f is None and lam_r is None else math.inf)
         )
         c["binding"] = (tc.binding, ref.get("lambda", {}).get("binding"))
+        c["binding_equal"] = str(tc.binding) == str(ref.get("lambda", {}).get("binding"))
+        c["lambda_ok"] = c["d_lambda"] <= 1e-4 * max(rho / SEED_RHO, 1e-12)
+        c["big"] = len(v) >= 100
         c["name"] = name
         c["conditioned"] = well_conditioned(ref, rho)
         c["ref_admissible"] = ref["admissible"]
@@ -120,6 +169,8 @@ def main() -> int:
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1, default=str))
     cond = [r for r in rows if r["conditioned"]]
+    i10 = [r for r in rows if r["name"].startswith(ISSUE10_PREFIXES)]
+    bigs = [r for r in i10 if r["big"]]
     adm = [r for r in cond if r["ref_admissible"]]
 
     def cnt(key: str, rs: list[dict[str, Any]]) -> str:
@@ -143,7 +194,13 @@ def main() -> int:
         f"admits them; {args.n} unfiltered random designs, {args.n} seeds jittered by 3 mm and "
         f"{args.n} unfiltered random designs with A, A' declared (highest jaw-R, lowest jaw-L "
         "endpoint, so that toppling and trajectory run even when identification fails); most of "
-        "the last three kinds fail. Reference: tests/reference/brute.py at "
+        "the last three kinds fail. Issue 10 item 7 adds (tests/reference/corpus.py): the seed "
+        "with the segment ending at A or A' cut to 20, 10, 1 mm (single-tip LENGTH bindings) and "
+        "to 0.1, 0.07, 0.04 mm (tip within 0.1 mm of the contact), friction ranges from 0 on the "
+        "seed and on admitted jittered seeds, the seed and a single-tip seed scaled by 1e-3, 1e-1, "
+        "10, 1e3, and admitted random designs refined to 100, 200, 300 vertices (reference at "
+        f"{args.big_step} deg for those); λ_max is compared at 1e-4 mm x rho/rho_seed with the "
+        "same binding. Reference: tests/reference/brute.py at "
         f"{args.step} deg, 3-point friction grids, LP wedge test, shapely sweeps, lambda by scan + "
         "bisection to 1e-6 mm. Fast: `check_admissible` + `tolerance_class`. Designs with a "
         "reference margin within 1e-3 of its scale are excluded from the agreement rows (§11). "
@@ -158,6 +215,12 @@ def main() -> int:
         f"| equal identified contacts | {cnt('contacts_equal', [r for r in cond if 'contacts_equal' in r])} |",
         f"| max abs Δ fail_theta (deg) | {mx([r['d_fail_theta'] for r in cond])} |",
         f"| max abs Δ lambda_max (mm) | {mx([r['d_lambda'] for r in cond])} |",
+        f"| lambda_max within 1e-4 mm x scale, same binding (all designs) | "
+        f"{sum(1 for r in rows if r['lambda_ok'] and r['binding_equal'])}/{len(rows)} |",
+        f"| issue 10 item 7 designs: equal verdicts / codes / lambda within contract | "
+        f"{cnt('verdict_equal', i10)} / {cnt('codes_equal', i10)} / {cnt('lambda_ok', i10)} |",
+        f"| of which 100-300 vertices (reference at {args.big_step} deg) | "
+        f"{cnt('verdict_equal', bigs)} / {cnt('codes_equal', bigs)} / {cnt('lambda_ok', bigs)} |",
         f"| max abs Δ trajectory depth proxy per jaw (mm, diagnostic) | {mx([r.get('d_depth') for r in cond])} |",
     ]
     for k in margin_names:
@@ -168,11 +231,18 @@ def main() -> int:
         f"| reference time, total (s) | {t_ref:.1f} |",
         f"| fast time, total (s) | {t_fast:.2f} |",
     ]
-    bad = [r for r in cond if not (r["verdict_equal"] and r["codes_equal"])]
+    bad = [
+        r
+        for r in cond
+        if not (r["verdict_equal"] and r["codes_equal"] and r["lambda_ok"] and r["binding_equal"])
+    ]
     if bad:
         lines += ["", "Disagreements (well-conditioned designs):", ""]
         for r in bad:
-            lines.append(f"- `{r['name']}`: reference {r['ref_codes']}, fast {r['fast_codes']}")
+            lines.append(
+                f"- `{r['name']}`: reference {r['ref_codes']}, fast {r['fast_codes']}, "
+                f"binding {r['binding']}, |Δλ| {r['d_lambda']:.2e}"
+            )
     body = "\n".join(lines)
     print(body)
     if not args.no_write:

@@ -119,7 +119,7 @@ def timed(fn: Any, repeat: int) -> tuple[float, float, float]:
     return min(walls), statistics.median(walls), min(cpus)
 
 
-def colliding(n: int, want: int = 2, max_seeds: int = 60) -> list[tuple[str, dict[str, Any]]]:
+def colliding(n: int, want: int = 2, max_seeds: int = 30) -> list[tuple[str, dict[str, Any]]]:
     out = []
     for s in range(max_seeds):
         try:

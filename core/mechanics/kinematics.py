@@ -196,6 +196,33 @@ def _edges_at(
     return i, k
 
 
+#: part vertex count above which ``_edges_batch`` evaluates the thetas in one numpy pass
+_BATCH_MIN_N = 48
+
+
+def _edges_batch(
+    geom: PartGeometry,
+    v: tuple[list[float], list[float], list[float]],
+    za: float,
+    za2: float,
+    ts: list[float],
+) -> list[tuple[int, int]]:
+    """``_edges_at`` at every theta of ``ts``: the scalar loop on small parts, one vectorised
+    pass (the same IEEE operations, hence the same edges) on large ones."""
+    if geom.n <= _BATCH_MIN_N or len(ts) < 2:
+        return [_edges_at(v, za, za2, t) for t in ts]
+    t = np.asarray(ts, dtype=np.float64)[:, None]
+    x, z = geom.vertices[None, :, 0], geom.vertices[None, :, 1]
+    vv = np.sin(t) * x + np.cos(t) * z  # (k, n) V_j, as sin t * x_j + cos t * z_j
+    v1 = np.concatenate([vv[:, 1:], vv[:, :1]], axis=1)
+    sp = np.sin(geom.psi[None, :] + t)
+    ri = (sp > 0) & (vv <= za) & (za <= v1)
+    rk = (sp < 0) & (v1 <= za2) & (za2 <= vv)
+    i = np.where(ri.any(axis=1), ri.argmax(axis=1), -1).tolist()
+    k = np.where(rk.any(axis=1), rk.argmax(axis=1), -1).tolist()
+    return list(zip(i, k, strict=True))
+
+
 _TWO_PI = 2 * math.pi
 _WRAP = 2 * math.pi - 1e-13
 
@@ -358,27 +385,38 @@ def contact_kinematics(geom: PartGeometry, a: Vec2, a2: Vec2) -> ContactKinemati
     # edges actually in contact on each piece (signs constant between them)
     # keep only the switch angles where the contact edge really changes (or contact is lost)
     keep: list[float] = []
-    for z, side in ((za, 0), (za2, 1)):
-        for th, _ in _switch_list(r, alpha, z, theta_f):
-            e0 = _edges_at(v, za, za2, max(th - _PROBE, 0.0))[side]
-            e1 = _edges_at(v, za, za2, min(th + _PROBE, theta_f))[side]
-            if e0 != e1:
-                keep.append(th)
+    sw = [
+        (th, side)
+        for z, side in ((za, 0), (za2, 1))
+        for th, _ in _switch_list(r, alpha, z, theta_f)
+    ]
+    probes = [t for th, _ in sw for t in (max(th - _PROBE, 0.0), min(th + _PROBE, theta_f))]
+    edges = _edges_batch(geom, v, za, za2, probes)
+    for j, (th, side) in enumerate(sw):
+        if edges[2 * j][side] != edges[2 * j + 1][side]:
+            keep.append(th)
     b0 = _clean(keep, theta_f)
     cuts = b0[1:-1]
     at: dict[float, tuple[int, int]] = {}  # edges at the piece midpoints (this call only)
+    mids = [0.5 * (lo + hi) for lo, hi in itertools.pairwise(b0)]
+    for m, e in zip(mids, _edges_batch(geom, v, za, za2, mids), strict=True):
+        at[m] = e
     for lo, hi in itertools.pairwise(b0):
         m = 0.5 * (lo + hi)
-        i, k = at[m] = _edges_at(v, za, za2, m)
+        i, k = at[m]
         if i >= 0:
             cuts += _edge_zeros(psi[i], dd[i], za, lo, hi, theta_f)
         if k >= 0:
             cuts += _edge_zeros(psi[k], dd[k], za2, lo, hi, theta_f)
     b = _clean(cuts, theta_f)
     regs: list[Regime] = []
+    todo = [0.5 * (lo + hi) for lo, hi in itertools.pairwise(b)]
+    todo = [m for m in todo if m not in at]
+    for m, e in zip(todo, _edges_batch(geom, v, za, za2, todo), strict=True):
+        at[m] = e
     for lo, hi in itertools.pairwise(b):
         m = 0.5 * (lo + hi)
-        i, k = at[m] if m in at else _edges_at(v, za, za2, m)
+        i, k = at[m]
         if i < 0 or k < 0:
             regs.append(Regime(lo, hi, i, k, 0.0, 0.0, 0.0, 0.0))
             continue
