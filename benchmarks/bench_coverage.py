@@ -7,9 +7,10 @@ N(0, 0.02) deg - and scans it with the virtual structured-light scanner of
 noise along the ray, mixed pixels, per-view registration error): set-ups ``end`` (standing on
 its end face on the table, the scanner's 3 default views) and ``free`` (4 views, 2 of them from
 below so that D2 is seen), 320-480 pixels wide, sigma 0.015-0.03 mm,
-registration error 0.002-0.008 mm. The table and other objects are cut away by the scanner's
-per-point labels (the jaw-in-scene search is issue 12's ``scene`` part; with it the crop can
-go); mixed pixels within 2 mm of the jaw's box stay. Each scan is inspected with the scanner's sigma and registration error
+registration error 0.002-0.008 mm. By default the scene goes to the pipeline as the scanner
+delivers it (a table under ``end``, a toe clamp in every 8th scan, mixed pixels) and the
+pipeline finds the jaw in it; ``--crop`` cuts the objects by the scanner's per-point labels
+first (mixed pixels within 2 mm of the jaw's box stay). Each scan is inspected with the scanner's sigma and registration error
 (what a registered station states), and every characteristic is compared with its truth:
 
 * ``lambda:T``: the truth's lambda_i;
@@ -19,7 +20,7 @@ go); mixed pixels within 2 mm of the jaw's box stay. Each scan is inspected with
 
 Coverage = fraction with |measured - true| <= U. Written to docs/benchmarks.md.
 
-    .venv/bin/python benchmarks/bench_coverage.py [--scans 56] [--seed 12] [--no-write]
+    .venv/bin/python benchmarks/bench_coverage.py [--scans 56] [--seed 12] [--crop] [--no-write]
 """
 
 from __future__ import annotations
@@ -56,7 +57,7 @@ def _true_profile(truth_seg: np.ndarray, nom: Any, k: int, t_from: float, t_to: 
     return out
 
 
-def run_case(tc: Any, i: int, gen: np.random.Generator) -> list[dict[str, Any]]:
+def run_case(tc: Any, i: int, gen: np.random.Generator, crop: bool) -> list[dict[str, Any]]:
     from core.scan.formats import scan_from_points
     from core.scan.nominal import nominal_from_class
     from core.scan.pipeline import InspectOptions, inspect_scan
@@ -74,7 +75,7 @@ def run_case(tc: Any, i: int, gen: np.random.Generator) -> list[dict[str, Any]]:
     reg = float(gen.uniform(0.002, 0.008))
     opt = SceneOptions(
         setup=setup,
-        objects=("table",) if setup == "end" else (),
+        objects=(("table", "clamp") if i % 8 == 5 else ("table",)) if setup == "end" else (),
         # held in the air, the jaw's bottom face D2 needs views from below as well
         views=() if setup == "end" else ("front-left", "front-right", (0.0, -40.0), (180.0, -40.0)),
         pixels=int(gen.choice([320, 400, 480])),
@@ -88,7 +89,7 @@ def run_case(tc: Any, i: int, gen: np.random.Generator) -> list[dict[str, Any]]:
     lo, hi = P[jaw_pts].min(axis=0) - 2.0, P[jaw_pts].max(axis=0) + 2.0
     mixed = sc.labels == (sc.names.index("mixed") if "mixed" in sc.names else -1)
     near = np.all((P - lo >= 0) & (hi - P >= 0), axis=1)  # mixed pixels at the jaw's edges stay
-    pts = P[jaw_pts | (mixed & near)]
+    pts = P[jaw_pts | (mixed & near)] if crop else P
     t0 = time.perf_counter()
     res = inspect_scan(
         scan_from_points(pts),
@@ -139,6 +140,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=12)
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--json", default=None, help="also write every row here")
+    ap.add_argument("--crop", action="store_true", help="cut the table and objects by label")
     args = ap.parse_args(argv)
     from core.mechanics.design import parse_design
     from core.mechanics.tolerance_class import tolerance_class
@@ -150,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     for i in range(args.scans):
         try:
-            rows += run_case(tc, i, gen)
+            rows += run_case(tc, i, gen, args.crop)
         except Exception as exc:  # an inspection that errors is reported, not hidden
             failed.append(f"case {i}: {type(exc).__name__}: {exc}")
         print(f"case {i + 1}/{args.scans}: {len(rows)} rows", flush=True)
@@ -184,8 +186,9 @@ def main(argv: list[str] | None = None) -> int:
     secs = sorted({(r["case"], r["seconds"]) for r in rows})
     lines += [
         "",
-        f"Scans: set-ups end (on the table, table points cut by label; 3 views) and free (4 views), "
-        f"{min(n_pts) if n_pts else 0}-{max(n_pts) if n_pts else 0} jaw points, sigma "
+        f"Scans ({'table and objects cut by label' if args.crop else 'whole scenes'}): set-ups end "
+        "(on the table, a toe clamp in every 8th; 3 views) and free (4 views, 2 from below), "
+        f"{min(n_pts) if n_pts else 0}-{max(n_pts) if n_pts else 0} points, sigma "
         "0.015-0.03 mm, registration error 0.002-0.008 mm; inspection median "
         f"{float(np.median([s for _, s in secs])) if secs else 0:.2f} s per scan.",
     ]
