@@ -27,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from core.errors import ScanUnitsError
+from core.scan._open3d import open3d_core
 from core.scan.cloud import ransac_plane
 from core.scan.formats import check_scan_extent
 from core.tolerances import DEFAULT_TOL, Tolerances
@@ -154,7 +155,7 @@ def find_jaw(
     kept, less those on a removed plane. ``score`` ranks candidate components by their
     full-density points (the pipeline: the coarse profile match).
     """
-    import open3d as o3d
+    o3d = open3d_core()
 
     from core.scan.cloud import capped_sample
 
@@ -294,7 +295,7 @@ def isolate_jaw(
 
 
 def _dbscan(p: Points3D, tol: Tolerances, eps: float | None = None) -> NDArray[np.int64]:
-    import open3d as o3d
+    o3d = open3d_core()
 
     with o3d.utility.VerbosityContextManager(o3d.utility.VerbosityLevel.Error):
         pc = o3d.geometry.PointCloud(o3d.utility.Vector3dVector(np.ascontiguousarray(p)))
