@@ -192,8 +192,10 @@ def measure_jaw(
                 corr = max(corr, correlation_length(cf_.along(pp_)[ok], full_y[box_][ok], r_[ok]))
     radius = 0.5 * nominal.extent()
 
-    def parts_of(fit_cov: Array, v: Array) -> dict[str, Array]:
-        reg = registration_covariance(nominal.registration_error, v, datum_u.pivot, radius)
+    def parts_of(fit_cov: Array, v: Array, n_a: Array, n_b: Array) -> dict[str, Array]:
+        reg = registration_covariance(
+            nominal.registration_error, v, datum_u.pivot, radius, normals=(n_a, n_b)
+        )
         return {"fit": fit_cov, "alignment": datum_u.covariance(v), "registration": reg,
                 "model": floor}  # fmt: skip
 
@@ -237,7 +239,10 @@ def measure_jaw(
                 v = intersect_lines(cf, hz)
                 if v is not None:
                     parts = parts_of(
-                        vertex_covariance(cf, hz, v, sigma, corr_length=corr, depth=depth), v
+                        vertex_covariance(cf, hz, v, sigma, corr_length=corr, depth=depth),
+                        v,
+                        cf.normal,
+                        hz.normal,
                     )
                     pair.append(
                         MeasuredVertex(
@@ -259,7 +264,10 @@ def measure_jaw(
                 # a closed corner: the two faces' point sets meet (within the corner trim)
                 if v is not None and float(np.hypot(*(r - r2))) <= tol.corner_trim:
                     parts = parts_of(
-                        vertex_covariance(cf, cf2, v, sigma, corr_length=corr, depth=depth), v
+                        vertex_covariance(cf, cf2, v, sigma, corr_length=corr, depth=depth),
+                        v,
+                        cf.normal,
+                        cf2.normal,
                     )
                     pair.append(
                         MeasuredVertex(
@@ -402,7 +410,11 @@ def _placed_by_neighbours(
             "fit": np.asarray(minv @ np.diag([u_h * u_h, u_delta * u_delta]) @ minv.T),
             "alignment": datum_u.covariance(v),
             "registration": registration_covariance(
-                nominal.registration_error, v, datum_u.pivot, 0.5 * nominal.extent()
+                nominal.registration_error,
+                v,
+                datum_u.pivot,
+                0.5 * nominal.extent(),
+                normals=(hz.normal, n),
             ),
             "model": floor,
         }

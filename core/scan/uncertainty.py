@@ -120,18 +120,30 @@ def effective_points(n: int, area: float, corr_length: float) -> float:
 
 
 def registration_covariance(
-    registration_error: float, point: Vec2, pivot: Vec2, radius: float
+    registration_error: float,
+    point: Vec2,
+    pivot: Vec2,
+    radius: float,
+    normals: tuple[Array, Array] | None = None,
 ) -> Array:
     """(2, 2) covariance (mm²) a multi-view registration error adds to a measured point.
 
     Stations state it as each view's rigid merge error, 1 sigma: a translation of sigma per
     axis and a rotation of sigma / radius (sigma at the jaw's radius). A face seen in one view
     moves against the datum faces seen in others (two independent errors: x 2), the rotation
-    with the lever arm from the alignment's pivot: 2 (sigma² + (sigma rho / radius)²) I.
+    with the lever arm from the alignment's pivot: u² = 2 (sigma² + (sigma rho / radius)²).
+    A registration error moves *faces*: for a vertex = two fitted lines (unit ``normals``), seen
+    in different views, each line's normal position moves independently by u, so the vertex
+    moves by N⁻¹ diag(u², u²) N⁻ᵀ (amplified where the lines meet at a small angle); without
+    ``normals`` (a point on one face): u² I.
     """
     r = float(registration_error)
     rho = float(np.hypot(*(np.asarray(point, dtype=np.float64) - np.asarray(pivot))))
-    return np.eye(2) * 2.0 * (r * r + (r * rho / max(radius, 1e-9)) ** 2)
+    u2 = 2.0 * (r * r + (r * rho / max(radius, 1e-9)) ** 2)
+    if normals is None:
+        return np.eye(2) * u2
+    ninv = np.linalg.inv(np.array([normals[0], normals[1]], dtype=np.float64))
+    return np.asarray(ninv @ ninv.T * u2)
 
 
 def line_u_at(
