@@ -8,6 +8,8 @@ import time
 from pathlib import Path
 from typing import Any
 
+import pytest
+
 from core.mechanics.admissibility import check_admissible
 from core.mechanics.design import parse_design
 from tests.service.conftest import Svc, start
@@ -146,3 +148,23 @@ def test_job_without_admissible_jaw_ends_failed_with_the_problem(settings_factor
         assert done["problem"]["type"] == "urn:jawqc:problem:no-admissible-jaw"
         assert done["problem"]["requirement"] == "VALID_PART"
         assert done["design_id"] is None
+
+
+def test_job_runs_in_the_spawned_fit_process(settings_factory: Any, backend: str) -> None:
+    # the default executor: the job crosses into a spawned process (run_in_child), which hands
+    # a design-synthesis job to its runner exactly like the thread executor
+    if backend != "sqlite":
+        pytest.skip("the process executor is backend-independent: run once, on SQLite")
+    for svc in start(settings_factory(synthesis_sync_max_vertices=0, job_executor="process")):
+        r = svc.client.post(
+            "/v1/design-syntheses",
+            json={"part_id": _catalog_part(svc), "part": _part_doc()},
+            headers=svc.h("engineer"),
+        )
+        assert r.status_code == 202, r.text
+        done = _poll(svc, r.json()["links"]["self"], timeout=400.0)
+        assert done["state"] == "completed" and done["found"] is True, done
+        assert done["contact_length_mm"] >= CANONICAL_MM
+        metrics = svc.client.get("/metrics").text
+        assert "jawqc_" in metrics
+        assert 'verdict="rejected"' not in metrics  # a synthesis is not counted as an inspection
