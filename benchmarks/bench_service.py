@@ -63,7 +63,7 @@ def _start(data: Path, port: int, workers: int, log: Path) -> subprocess.Popen[b
 
 
 def _ready(proc: subprocess.Popen[bytes], base: str, log: Path, workers: int) -> None:
-    deadline = time.monotonic() + 120
+    deadline = time.monotonic() + 300  # two workers starting at load 15-20 took > 120 s
     while time.monotonic() < deadline:
         if proc.poll() is not None:
             raise SystemExit(f"server exited: {log.read_text()[-2000:]}")
@@ -151,10 +151,34 @@ def _ms(v: str) -> float:
     return float(m.group(1)) * {"us": 1e-3, "ms": 1.0, "s": 1000.0}[m.group(2)]
 
 
+def _tree_cpu(pid: int) -> float:
+    """CPU seconds (user + system) used so far by process ``pid`` and its living descendants
+    (the uvicorn supervisor, its workers and their fit children; Linux /proc)."""
+    tick = os.sysconf("SC_CLK_TCK")
+    total, todo = 0.0, [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            fields = Path(f"/proc/{p}/stat").read_text().rsplit(")", 1)[1].split()
+            total += (int(fields[11]) + int(fields[12])) / tick  # utime, stime
+            for task in Path(f"/proc/{p}/task").iterdir():
+                todo += [int(c) for c in (task / "children").read_text().split()]
+        except (OSError, ValueError):
+            continue  # the process ended meanwhile
+    return total
+
+
 def _wrk(
-    url: str, headers: dict[str, str], *, connections: int, seconds: float, lua: Path | None = None
+    url: str,
+    headers: dict[str, str],
+    *,
+    connections: int,
+    seconds: float,
+    lua: Path | None = None,
+    server: int | None = None,
 ) -> dict[str, Any]:
-    """Run wrk (1 thread: it shares the 2 cores) and parse req/s and latency percentiles."""
+    """Run wrk (1 thread: it shares the 2 cores) and parse req/s and latency percentiles; with
+    ``server`` (the pid of ``jawqc serve``) also the CPU the server used meanwhile."""
     cmd = [
         "wrk",
         "-t1",
@@ -169,12 +193,14 @@ def _wrk(
     if lua is not None:
         cmd += ["-s", str(lua)]
     load = os.getloadavg()[0]
+    cpu0 = _tree_cpu(server) if server is not None else 0.0
     t0 = time.perf_counter()
     proc = subprocess.Popen([*cmd, url], stdout=subprocess.PIPE, text=True)
     assert proc.stdout is not None
     out = proc.stdout.read()
     _, status, usage = os.wait4(proc.pid, 0)
     wall = time.perf_counter() - t0
+    server_cpu = (_tree_cpu(server) - cpu0) if server is not None else float("nan")
     if os.waitstatus_to_exitcode(status) != 0:
         raise SystemExit(f"wrk failed: {out}")
     rps = float(re.search(r"Requests/sec:\s+([\d.]+)", out).group(1))  # type: ignore[union-attr]
@@ -190,8 +216,22 @@ def _wrk(
         # wrk's own CPU time over the run's wall time: the share of a core the load generator
         # took from the machine (1.0 = one core)
         "gen_cpu": (usage.ru_utime + usage.ru_stime) / wall,
+        # the server's CPU over the run: its share of the machine (cores) and per request
+        # (ms), which is what the throughput on a machine with free cores is bound by
+        "server_cpu": server_cpu / wall,
+        "server_ms": server_cpu / max(n, 1) * 1000,
         "load": load,
+        "steal": _steal_percent(),
     }
+
+
+def _steal_percent() -> float:
+    """CPU steal of the VM over one second, in % (vmstat's ``st``); NaN without vmstat."""
+    try:
+        out = subprocess.run(["vmstat", "1", "2"], capture_output=True, text=True, timeout=10)
+        return float(out.stdout.strip().splitlines()[-1].split()[-1])
+    except (OSError, ValueError, IndexError, subprocess.SubprocessError):
+        return float("nan")
 
 
 def run_one(
@@ -229,7 +269,9 @@ def run_one(
 
         if args.wrk:
             _wrk(url, h, connections=args.get_concurrency, seconds=1)  # warm-up
-            g = _wrk(url, h, connections=args.get_concurrency, seconds=args.get_seconds)
+            g = _wrk(
+                url, h, connections=args.get_concurrency, seconds=args.get_seconds, server=proc.pid
+            )
             (tmp / "scan.ply").write_bytes(scan)
             lua = tmp / "upload.lua"
             lua.write_text(
@@ -239,7 +281,12 @@ def run_one(
             )
             up_url = f"{base}/v1/inspections?class_revision={rev}&side=right&format=ply"
             u = _wrk(
-                up_url, h, connections=args.upload_concurrency, seconds=args.upload_seconds, lua=lua
+                up_url,
+                h,
+                connections=args.upload_concurrency,
+                seconds=args.upload_seconds,
+                lua=lua,
+                server=proc.pid,
             )
         else:
             asyncio.run(_drive(get, args.get_concurrency, seconds=1.0))  # warm-up
@@ -297,8 +344,9 @@ def main() -> int:
         "connections both land on one of 2 workers half the time, which made the 2-worker upload "
         "rate a coin flip between ~2.2 and ~4.8 req/s in earlier runs of this script.)",
         "",
-        "| workers | request | requests | errors | req/s | p50 ms | p99 ms | generator CPU (cores) | load before |",
-        "|---|---|---|---|---|---|---|---|---|",
+        "| workers | request | requests | errors | req/s | p50 ms | p99 ms | generator CPU (cores) "
+        "| server CPU (cores) | server CPU ms/request | load before | steal % after |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for w, r in results.items():
         for name, label in (
@@ -309,7 +357,8 @@ def main() -> int:
             lines.append(
                 f"| {w} | {label} | {x['n']} | {x['errors']} | {x['rps']:.1f} | {x['p50']:.1f} | "
                 f"{x['p99']:.1f} | {x.get('gen_cpu', float('nan')):.2f} | "
-                f"{x.get('load', float('nan')):.1f} |"
+                f"{x.get('server_cpu', float('nan')):.2f} | {x.get('server_ms', float('nan')):.2f} | "
+                f"{x.get('load', float('nan')):.1f} | {x.get('steal', float('nan')):.0f} |"
             )
     first = next(iter(results.values()))["upload"]
     lines += [
