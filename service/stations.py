@@ -114,11 +114,14 @@ class StationScanner:
     ``sigma`` (None: the class's) and ``registration_error`` (None: 0) are the station's,
     mm; the fits use the sigma per point and the registration error as its own budget term
     (issue 12); :meth:`combined_with` is their quadrature sum (the one-number summary).
+    ``fixture`` is the station's calibrated fixture document (None: none), the alignment's
+    fallback before the best fit (core.scan.alignment).
     """
 
     station: str
     sigma: float | None
     registration_error: float | None
+    fixture: dict[str, Any] | None = None
 
     def combined_with(self, class_sigma: float) -> float:
         """The 1-sigma point error of this station's scans: its sigma (or the class's) and its
@@ -136,5 +139,8 @@ def scanner_of(*, session: Session, station: str | None) -> StationScanner | Non
     if row is None:
         return None
     return StationScanner(
-        station=row.name, sigma=row.sigma, registration_error=row.registration_error
+        station=row.name,
+        sigma=row.sigma,
+        registration_error=row.registration_error,
+        fixture=row.fixture,
     )

@@ -207,9 +207,15 @@ def run_inspection(
             cloud = read_scan(blobs.path_for(sha), fmt, scan_index=scan_index)
         options = None
         if scanner is not None:  # a registered station's scanner replaces the class's sigma
+            from core.scan.alignment import FixtureFrame
+
             options = InspectOptions(  # its registration error is its own budget term
                 scanner_sigma=tclass.scanner_sigma if scanner.sigma is None else scanner.sigma,
                 registration_error=scanner.registration_error or 0.0,
+                # its fixture frame is the datum fallback before the best fit (issue 12)
+                fixture=None
+                if scanner.fixture is None
+                else FixtureFrame.from_dict(scanner.fixture),
             )
         result = inspect_scan(cloud, tclass, side, options=options, progress=progress)
         verdict = str(result.verdict)

@@ -138,3 +138,41 @@ def test_a_station_bound_key_attributes_its_uploads_and_refuses_another_station(
 
     hist = svc.client.get("/v1/inspections", params={"station": "QC-1"}, headers=svc.h("operator"))
     assert sorted(i["serial"] for i in hist.json()["data"]) == ["S-1", "S-2"]
+
+
+def test_a_station_s_fixture_frame_aligns_a_scan_its_datums_cannot(
+    classed: Classed, seed_tclass: Any, tmp_path: Any
+) -> None:
+    """A single front view sees neither D1 nor D2: refused without the station's fixture
+    frame (rejected, the problem naming what to rescan), aligned by it once the station has one (issue 12)."""
+    import numpy as np
+
+    from core.scan.formats import write_scan
+    from core.scan.nominal import nominal_from_class
+    from core.scan.scanner import SceneOptions, scan_scene
+    from core.scan.synth import synth_jaw
+
+    svc, rev = classed
+    jaw = synth_jaw(nominal_from_class(seed_tclass, "right"), seed_tclass.lambda_max / 2)
+    sc = scan_scene(jaw, SceneOptions(setup="end", views=("front",), pixels=200), rng=5)
+    path = write_scan(np.array(sc.points), tmp_path / "front.ply")
+    data = path.read_bytes()
+    assert station(svc).status_code == 201
+    refused = upload(svc, rev, data, station="QC-1", serial="F1")
+    assert refused.status_code == 201, refused.text  # kept, and rejected with the reason
+    problem = refused.json()["problem"]
+    assert refused.json()["state"] == "rejected" and problem["status"] == 422
+    assert "Rescan with the plate back face D1" in problem["detail"]
+    m = np.eye(4)
+    m[:3, :3], m[:3, 3] = np.asarray(sc.truth["pose"]["R"]), np.asarray(sc.truth["pose"]["t"])
+    ident = svc.client.get("/v1/stations", headers=svc.h("operator")).json()["data"][0]["id"]
+    fixture = {"scan_from_jaw": m.tolist(), "u_translation_mm": 0.004, "u_rotation_deg": 0.001}
+    r = svc.client.patch(
+        f"/v1/stations/{ident}", json={"fixture": fixture}, headers=svc.h("engineer")
+    )
+    assert r.status_code == 200, r.text
+    ok = upload(svc, rev, data, station="QC-1", serial="F2")
+    assert ok.status_code == 201, ok.text
+    res = ok.json()["result"]
+    assert res["alignment"] == "fixture" and res["datum"]["u_x"] == pytest.approx(0.004)
+    assert {c["name"]: c["decision"] for c in res["characteristics"]}["profile:R1"] == "conform"
