@@ -173,19 +173,78 @@ def _plane_u(
     return DatumUncertainty(u_x=off_u(d1, "D1"), u_z=off_u(d2, "D2"), u_rot=float(u_rot), pivot=piv)
 
 
+def _anchor_pose(anchors: dict[str, PlaneFit], coarse: Pose, nominal: NominalJaw) -> Pose:
+    """The coarse pose corrected by the one datum plane at hand: D1 fixes x and the
+    in-profile rotation, D2 fixes z and that rotation (the other offset stays coarse)."""
+    if "D1" in anchors:
+        d = anchors["D1"].orient(np.array([1.0, 0.0, 0.0]))
+        xh = d.normal
+        zh = np.array([0.0, 0.0, 1.0]) - xh[2] * xh
+        zh /= np.linalg.norm(zh)
+        t = np.array([nominal.x_back - xh @ d.centroid, 0.0, 0.0])
+    else:
+        d = anchors["D2"].orient(np.array([0.0, 0.0, 1.0]))
+        zh = d.normal
+        xh = np.array([1.0, 0.0, 0.0]) - zh[0] * zh
+        xh /= np.linalg.norm(xh)
+        t = np.array([0.0, 0.0, nominal.plate.z_lo - zh @ d.centroid])
+    yh = np.cross(zh, xh)
+    R = np.array([xh, yh, zh])
+    # keep the coarse offset of the free direction: rotate about the datum's centroid
+    c = d.centroid
+    t_free = c - R @ c
+    if "D1" in anchors:
+        t[2] = t_free[2]
+    else:
+        t[0] = t_free[0]
+    return coarse.then(Pose(R, t))
+
+
 def _best_fit(
-    vox: VoxelCloud, start: Pose, nominal: NominalJaw, tol: Tolerances
+    vox: VoxelCloud,
+    start: Pose,
+    nominal: NominalJaw,
+    tol: Tolerances,
+    anchors: dict[str, PlaneFit] | None = None,
+    sim: frozenset[str] = frozenset(),
 ) -> tuple[Pose, DatumUncertainty, dict[str, Any]] | str:
     """Best fit on the non-functional faces from ``start``; the pose, its uncertainty and a
-    record, or the reason it does not constrain the pose."""
+    record, or the reason it does not constrain the pose. With one datum plane in
+    ``anchors`` (fitted or simulated, ``sim``), only the offset it leaves free is fitted."""
+    anchors = anchors or {}
+    if anchors:
+        start = _anchor_pose(anchors, start, nominal)
+    free = np.array([not anchors, "D1" not in anchors, "D2" not in anchors])
     vw = apply(start, vox.points)
     nw = vox.normals @ start.R.T
     wall = np.abs(nw[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))
     xz = np.ascontiguousarray(vw[wall][:, [0, 2]])
     target = InvariantProfile(nominal, exclude=frozenset(nominal.labels()))
-    M, c = icp_2d(
-        xz, target, np.eye(2), np.zeros(2), (1.5, 0.8, 0.4, tol.refit_band), tol.icp_iterations
-    )
+    lever = 50.0
+    M, c = np.eye(2), np.zeros(2)
+    for thr in (1.5, 0.8, 0.4, tol.refit_band):
+        for _ in range(tol.icp_iterations):
+            sp = xz @ M.T + c
+            d, tp, tn = target.query(sp, thr)
+            ok = np.isfinite(d)
+            if ok.sum() < 3:
+                break
+            q = sp[ok] - sp[ok].mean(axis=0)
+            J = np.c_[(tn[ok, 0] * -q[:, 1] + tn[ok, 1] * q[:, 0]) / lever, tn[ok]][:, free]
+            r = np.einsum("ij,ij->i", sp[ok] - tp[ok], tn[ok])
+            try:
+                sol = np.linalg.lstsq(J, -r, rcond=None)[0]
+            except np.linalg.LinAlgError:
+                break
+            full = np.zeros(3)
+            full[free] = sol
+            cen = sp[ok].mean(axis=0)
+            Rr = np.array([[np.cos(full[0] / lever), -np.sin(full[0] / lever)],
+                           [np.sin(full[0] / lever), np.cos(full[0] / lever)]])  # fmt: skip
+            M = Rr @ M
+            c = Rr @ (c - cen) + cen + full[1:]
+            if np.max(np.abs(full)) < 1e-6:
+                break
     s = xz @ M.T + c
     d, tp, tn = target.query(s, tol.refit_band)
     ok = np.isfinite(d)
@@ -195,27 +254,42 @@ def _best_fit(
     sp, tpk, tnk = s[ok], tp[ok], tn[ok]
     cen = sp.mean(axis=0)
     q = sp - cen
-    lever = 50.0
-    J = np.c_[(tnk[:, 0] * -q[:, 1] + tnk[:, 1] * q[:, 0]) / lever, tnk]
+    J = np.c_[(tnk[:, 0] * -q[:, 1] + tnk[:, 1] * q[:, 0]) / lever, tnk][:, free]
     info = J.T @ J
     lam_min = float(np.linalg.eigvalsh(info)[0])
     if lam_min < tol.bestfit_min_info:
         _, v = np.linalg.eigh(info)
-        weak = v[:, 0]
-        what = ("the rotation", "x", "z")[int(np.argmax(np.abs(weak)))]
+        names = [n for n, f in zip(("the rotation", "x", "z"), free, strict=True) if f]
+        what = names[int(np.argmax(np.abs(v[:, 0])))]
         return (
             f"the non-functional faces seen ({', '.join(faces) or 'none'}) leave {what} free "
             f"({lam_min:.0f} points' worth of constraint, {tol.bestfit_min_info:.0f} needed)"
         )
     r = np.einsum("ij,ij->i", sp - tpk, tnk)
     sig = max(float(np.sqrt(np.mean(r * r))), nominal.scanner_sigma)
-    cov = sig * sig * np.linalg.inv(info)
-    u = DatumUncertainty(
-        u_x=float(np.sqrt(cov[1, 1])),
-        u_z=float(np.sqrt(cov[2, 2])),
-        u_rot=float(np.sqrt(cov[0, 0]) / lever),
-        pivot=cen,
-    )
+    cov_free = sig * sig * np.linalg.inv(info)
+    cov = np.zeros((3, 3))
+    cov[np.ix_(free, free)] = cov_free
+    u_rot, u_x, u_z = (float(np.sqrt(cov[i, i])) for i in range(3))
+    u_rot /= lever
+    pivot = cen
+    if anchors:
+        pu = _plane_u(
+            anchors.get("D1", anchors.get("D2")),  # type: ignore[arg-type]
+            anchors.get("D2", anchors.get("D1")),  # type: ignore[arg-type]
+            set(sim), nominal, tol,
+        )  # fmt: skip
+        if "D1" in anchors:
+            u_x, u_rot, pivot = pu.u_x, pu.u_rot, pu.pivot
+        else:
+            d2 = anchors["D2"]
+            s2 = max(d2.rms, nominal.scanner_sigma)
+            u_z = pu.u_z
+            u_rot = float(s2 / (np.sqrt(d2.n_points) * max(float(d2.spread.max()), 1e-9)))
+            if "D2" in sim:
+                u_rot = float(np.hypot(u_rot, tol.simulator_u / 20.0))
+            pivot = np.array([0.5 * (nominal.x_back + nominal.plate.x_front), nominal.plate.z_lo])
+    u = DatumUncertainty(u_x=u_x, u_z=u_z, u_rot=u_rot, pivot=pivot)
     R2 = np.array([[M[0, 0], 0.0, M[0, 1]], [0.0, 1.0, 0.0], [M[1, 0], 0.0, M[1, 1]]])
     pose = start.then(Pose(R2, np.array([c[0], 0.0, c[1]])))
     rec = {"n_points": int(ok.sum()), "rms": float(np.sqrt(np.mean(r * r))), "faces": faces}
@@ -296,7 +370,11 @@ def align(
             )  # fmt: skip
         if fixture is not None:
             return _fixture_alignment(vox, fixture, missing, nominal, tol, forced=False)
-    got = _best_fit(vox, coarse, nominal, tol)
+    anchors = fits if mode == "datum" and len(fits) == 1 else {}
+    got = _best_fit(vox, coarse, nominal, tol, anchors, frozenset(sim & set(anchors)))
+    if isinstance(got, str) and anchors:  # the anchor may be what disagrees: try without
+        got = _best_fit(vox, coarse, nominal, tol)
+        anchors = {}
     if isinstance(got, str):
         faces = (
             " and ".join(_FACE_NAMES.get(m.split(" ")[0], m) for m in missing) or "the datum faces"
@@ -315,7 +393,16 @@ def align(
             "datum faces not captured (" + "; ".join(missing) + "): aligned by a best fit on the "
             f"non-functional faces {', '.join(rec['faces'])} (contact faces excluded)"
         )
-    doc = _datum_doc("best-fit", {}, u, yr, missing)
+    if anchors:
+        name = next(iter(anchors))
+        notes.append(
+            f"the pose's other offset comes from {name} ({'its simulator' if name in sim else 'the face'})"
+        )
+    doc = _datum_doc(
+        "best-fit",
+        {k: _plane_doc(f, "simulator" if k in sim else "face") for k, f in anchors.items()},
+        u, yr, missing,
+    )  # fmt: skip
     doc["best_fit"] = rec
     _ = s_wall
     return Alignment(pose, "best-fit", u, yr, doc, tuple(notes))

@@ -35,6 +35,7 @@ def CLASS(tmp_path_factory, seed_design) -> Path:
         ("seed-right-bad-profile.xyz", "right", "fail"),
         ("seed-left-bad-short.ascii.ply", "left", "fail"),
         ("seed-right-jmax.pts", "right", "inconclusive"),
+        ("seed-right-good-scene.ply", "right", "pass"),  # on a table with a toe clamp
     ],
 )
 def test_shipped_samples_get_their_verdicts(
@@ -55,6 +56,26 @@ def test_shipped_samples_get_their_verdicts(
                 abs(got[0] - truth["vertices"][lab][0]) < 0.02
                 and abs(got[1] - truth["vertices"][lab][1]) < 0.02
             )
+
+
+def test_the_single_view_sample_is_judged_as_far_as_it_sees(capsys, CLASS) -> None:
+    """One view of a jaw lying on D1 (issue 12): D1 is the table's (datum+simulator), what the
+    view sees is measured within U of the truth, what it does not is inconclusive and says so."""
+    scan = SCANS / "seed-right-single-view.ply"
+    code = main(["inspect", str(scan), "--class", str(CLASS), "--side", "right"])
+    doc = json.loads(capsys.readouterr().out)
+    assert code == 0 and doc["verdict"] == "inconclusive"
+    assert doc["alignment"] == "datum+simulator" and doc["datum"]["D1"]["source"] == "simulator"
+    truth = json.loads(scan.with_name("seed-right-single-view.truth.json").read_text())
+    measured = 0
+    for c in doc["characteristics"]:
+        assert c["decision"] != "nonconform", c
+        if c["name"].startswith("lambda:") and c["value"] is not None:
+            measured += 1
+            assert abs(c["value"] - truth["lambda_i"][c["feature"]]) <= c["U"] + 0.01
+        if c["decision"] == "inconclusive":
+            assert "unseen" in c["reason"] or "unmeasured" in c["reason"]
+    assert measured >= 1
 
 
 def test_text_report_and_pictures(capsys, CLASS, tmp_path: Path) -> None:
