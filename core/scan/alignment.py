@@ -35,7 +35,7 @@ from core.errors import AlignmentError
 from core.scan.cloud import VoxelCloud
 from core.scan.fitting import PlaneFit
 from core.scan.nominal import NominalJaw
-from core.scan.registration import InvariantProfile, Pose, apply, datum_planes, icp_2d, y_datum
+from core.scan.registration import InvariantProfile, Pose, apply, datum_planes, y_datum
 from core.scan.scene import ScenePlane
 from core.scan.uncertainty import DatumUncertainty
 from core.tolerances import DEFAULT_TOL, Tolerances
