@@ -182,3 +182,64 @@ def test_an_e57_written_in_millimetres_is_refused_as_a_unit_error(tmp_path: Path
     cloud = read_scan(path)
     with pytest.raises(ScanUnitsError, match=r"1000 times the jaw's .*E57 file is in metres"):
         check_scan_extent(cloud.points, float(np.linalg.norm(np.ptp(pts, axis=0))))
+
+
+def _write_spherical(
+    path: Path, rae: np.ndarray, q: tuple[float, ...], t_m: tuple[float, ...]
+) -> None:
+    """One spherical scan (range m, azimuth, elevation rad; double) with a pose, written with
+    libE57Format's node API (pye57's writer only writes Cartesian points)."""
+    import uuid
+
+    from pye57 import libe57
+
+    e57 = pye57.E57(str(path), mode="w")
+    imf = e57.image_file
+    scan = libe57.StructureNode(imf)
+    scan.set("guid", libe57.StringNode(imf, f"{{{uuid.uuid4()}}}"))
+    pose, rot, tr = (libe57.StructureNode(imf) for _ in range(3))
+    for k, v in zip("wxyz", q, strict=True):
+        rot.set(k, libe57.FloatNode(imf, float(v)))
+    for k, v in zip("xyz", t_m, strict=True):
+        tr.set(k, libe57.FloatNode(imf, float(v)))
+    pose.set("rotation", rot)
+    pose.set("translation", tr)
+    scan.set("pose", pose)
+    proto = libe57.StructureNode(imf)
+    names = ("sphericalRange", "sphericalAzimuth", "sphericalElevation")
+    for nm in names:
+        proto.set(nm, libe57.FloatNode(imf, 0.0, libe57.E57_DOUBLE, -1e9, 1e9))
+    points = libe57.CompressedVectorNode(imf, proto, libe57.VectorNode(imf, True))
+    scan.set("points", points)
+    e57.data3d.append(scan)
+    cols = [np.ascontiguousarray(rae[:, j]) for j in range(3)]
+    bufs = libe57.VectorSourceDestBuffer()
+    for nm, col in zip(names, cols, strict=True):
+        bufs.append(libe57.SourceDestBuffer(imf, nm, col, len(rae), True, True))
+    writer = points.writer(bufs)
+    writer.write(len(rae))
+    writer.close()
+    e57.close()
+
+
+def test_a_spherical_scan_is_converted_and_posed(tmp_path: Path) -> None:
+    rng = np.random.default_rng(0)
+    n = 3000
+    rae = np.column_stack(
+        [rng.uniform(0.2, 0.5, n), rng.uniform(-np.pi, np.pi, n), rng.uniform(-1.0, 1.0, n)]
+    )
+    rot, q = _rot_z(40.0)
+    path = tmp_path / "sph.e57"
+    _write_spherical(path, rae, q, (0.1, -0.2, 0.3))
+    r, az, el = rae.T
+    local = np.column_stack(
+        [r * np.cos(el) * np.cos(az), r * np.cos(el) * np.sin(az), r * np.sin(el)]
+    )
+    expected = local @ rot.T * 1000.0 + [100.0, -200.0, 300.0]
+    cloud = read_scan(path)
+    assert cloud.n_points == n
+    assert np.abs(cloud.points - expected).max() < 1e-9
+    with pye57.E57(str(path)) as e57:  # pye57's own conversion and pose agree
+        d = e57.read_scan(0, ignore_missing_fields=True)
+    xyz = np.column_stack([d["cartesianX"], d["cartesianY"], d["cartesianZ"]]) * 1000.0
+    assert np.abs(xyz - cloud.points).max() < 1e-9
