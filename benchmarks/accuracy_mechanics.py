@@ -124,6 +124,11 @@ def main() -> int:
     ap.add_argument(
         "--big-step", type=float, default=0.05, help="reference theta step for >= 100 vertices"
     )
+    ap.add_argument(
+        "--only-issue10",
+        action="store_true",
+        help="only the issue 10 item 7 designs, in their own section accuracy_mechanics_issue10",
+    )
     ap.add_argument("--no-write", action="store_true")
     ap.add_argument("--json", type=Path, default=None, help="also dump per-design rows here")
     args = ap.parse_args()
@@ -132,7 +137,7 @@ def main() -> int:
 
     rows = []
     t_ref = t_fast = 0.0
-    for name, d in designs(args.n):
+    for name, d in issue10_designs(args.n) if args.only_issue10 else designs(args.n):
         v = np.asarray(d["part"]["vertices"], float)
         rho = float(np.max(np.hypot(v[:, 0], v[:, 1])))
         t0 = time.perf_counter()
@@ -243,10 +248,36 @@ def main() -> int:
                 f"- `{r['name']}`: reference {r['ref_codes']}, fast {r['fast_codes']}, "
                 f"binding {r['binding']}, |Δλ| {r['d_lambda']:.2e}"
             )
+    if args.only_issue10:  # the corpus sentence of the full run does not apply
+        lines = [
+            ln
+            if not ln.startswith("Method:")
+            else (
+                f"Method: `benchmarks/accuracy_mechanics.py --only-issue10 --n {args.n} --step "
+                f"{args.step} --big-step {args.big_step}`: {len(rows)} designs of issue 10 item 7 "
+                "(tests/reference/corpus.py): the seed with the segment ending at A or A' cut to "
+                "20, 10, 1 mm (single-tip LENGTH bindings, names tip1-*) and to 0.1, 0.07, 0.04 mm "
+                "(tip within 0.1 mm of the contact, near-*), friction ranges from 0 on the seed and "
+                "on an admitted jittered seed (mu0-*), the seed and a single-tip seed scaled by "
+                "1e-3, 1e-1, 10, 1e3 (scaled-*), and an admitted random design refined to 100, "
+                "200, 300 vertices (refined-*). Reference: tests/reference/brute.py at "
+                f"{args.step} deg ({args.big_step} deg for >= 100 vertices), λ by scan + "
+                "bisection; λ_max compared at 1e-4 mm x rho/rho_seed with the same binding."
+            )
+            for ln in lines
+        ]
     body = "\n".join(lines)
     print(body)
     if not args.no_write:
-        write_section(ROOT / "docs" / "benchmarks.md", "accuracy_mechanics", body)
+        section = "accuracy_mechanics_issue10" if args.only_issue10 else "accuracy_mechanics"
+        if args.only_issue10:
+            body = body.replace(
+                "## Mechanics accuracy: fast vs brute-force reference (MECHANICS.md §11)",
+                "## Mechanics accuracy, issue 10 item 7 designs only (accuracy_mechanics.py "
+                "--only-issue10)",
+                1,
+            )
+        write_section(ROOT / "docs" / "benchmarks.md", section, body)
     return 0
 
 
