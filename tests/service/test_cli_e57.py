@@ -34,6 +34,11 @@ def test_a_scan_index_that_does_not_exist_exits_2_with_one_line(capsys) -> None:
 
 
 def test_one_view_alone_is_read_by_index(capsys) -> None:
-    """View 1 is half the jaw: it reads (fewer points) and cannot be datum-aligned alone."""
-    code, _, err = _inspect(capsys, "--scan-index", "1", "--format", "text")
-    assert code == 1 and "datum" in err
+    """View 1 is half the jaw: only its points are inspected (the verdict is the pipeline's:
+    with datum D2 unseen it falls back, DESIGN.md §4)."""
+    from core.scan.formats import count_points
+
+    code, out, _ = _inspect(capsys, "--scan-index", "1")
+    doc = json.loads(out)
+    assert code == 0 and doc["verdict"] in ("pass", "fail", "inconclusive")
+    assert doc["n_points"] == count_points(E57, scan_index=1) < 37743
