@@ -151,3 +151,61 @@ def test_a_fixture_frame_aligns_what_the_datums_cannot(tclass) -> None:
         FixtureFrame.from_dict(
             {"scan_from_jaw": (2 * np.eye(4)).tolist(), "u_translation_mm": 0, "u_rotation_deg": 0}
         )
+
+
+def _judged_as_far_as_seen(res, truth) -> int:
+    """No characteristic a good jaw does not have is claimed; every measured lambda is within
+    its U (+10 µm) of the truth; every inconclusive one says what was not seen."""
+    measured = 0
+    for c in res.characteristics:
+        assert c.decision != "nonconform", (c.name, c.reason)
+        if c.name.startswith("lambda:") and c.value is not None:
+            measured += 1
+            assert abs(c.value - truth["lambda_i"][c.feature]) <= c.U + 0.01, (c.name, c.value)
+    return measured
+
+
+@pytest.mark.parametrize(
+    ("setup", "objects", "side", "rng"),
+    [
+        ("back", ("table",), "right", 4),  # lying on D1: the table is D1's simulator
+        ("back", ("table", "vise"), "right", 31),  # lying on D1 in a vise (end faces clamped)
+    ],
+)
+def test_a_jaw_lying_on_d1_is_judged_with_the_table_as_d1(
+    tclass, setup, objects, side, rng
+) -> None:
+    _, sc = _scene(tclass, side, tclass.lambda_max / 2, rng, setup=setup, objects=objects)
+    assert sc.count("D1") == 0
+    res = _inspect(tclass, side, sc)
+    assert res.alignment == "datum+simulator" and res.datum["D1"]["source"] == "simulator"
+    assert res.verdict in ("pass", "inconclusive")
+    assert _judged_as_far_as_seen(res, sc.truth) >= 1
+
+
+def test_a_jaw_out_of_class_on_the_table_fails(tclass) -> None:
+    """Tips 0.3 mm beyond J_max, scanned on the table with a toe clamp: FAIL, as free."""
+    _, sc = _scene(tclass, "right", -0.3, 33, setup="end", objects=("table", "clamp"))
+    res = _inspect(tclass, "right", sc)
+    assert res.verdict == "fail"
+    bad = [
+        c
+        for c in res.characteristics
+        if c.name.startswith("lambda:") and c.decision == "nonconform"
+    ]
+    assert bad and all(c.value is not None and c.value < 0 for c in bad)
+
+
+def test_clutter_on_the_table_does_not_decide(tclass) -> None:
+    _, sc = _scene(
+        tclass,
+        "left",
+        tclass.lambda_max / 2,
+        34,
+        setup="end",
+        objects=("table", "clamp", "clutter"),
+    )
+    assert sc.count("clutter") > 0
+    res = _inspect(tclass, "left", sc)
+    assert res.alignment == "datum"
+    assert _judged_as_far_as_seen(res, sc.truth) == 3
