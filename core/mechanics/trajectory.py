@@ -114,7 +114,7 @@ class JawTrajectory:
         collision (``stop_at_first``, the default), else all of them.
     max_depth_mm : float
         Depth proxy (§8.1) of the first collision interval: max over sampled theta in it
-        (``depth_samples`` per inter-event cell, at most 16 poses) and over vertices of
+        (``depth_samples`` per inter-event cell, at most 48 poses) and over vertices of
         part ∩ jaw of the larger distance to the two boundaries; 0 when clear.
     events : int
         Number of events found (diagnostic of the §8.2 method).
@@ -190,7 +190,7 @@ _FIRST_CHUNK = 32
 
 #: at most this many poses of the first collision interval for the depth proxy (uniform over the
 #: interval when its cells would need more)
-_DEPTH_MAX_POSES = 16
+_DEPTH_MAX_POSES = 48
 
 
 def _depth(part_vertices: Array, jaw_union: Any, theta: float, t: float) -> float:
