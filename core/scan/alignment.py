@@ -35,7 +35,14 @@ from core.errors import AlignmentError
 from core.scan.cloud import VoxelCloud
 from core.scan.fitting import PlaneFit
 from core.scan.nominal import NominalJaw
-from core.scan.registration import InvariantProfile, Pose, apply, datum_planes, y_datum
+from core.scan.registration import (
+    InvariantProfile,
+    Pose,
+    apply,
+    datum_planes,
+    wall_extent,
+    y_datum,
+)
 from core.scan.scene import ScenePlane
 from core.scan.uncertainty import DatumUncertainty
 from core.tolerances import DEFAULT_TOL, Tolerances
@@ -361,7 +368,7 @@ def align(
         if len(fits) == 2:
             pose = _frame_from(fits["D1"], fits["D2"], coarse, nominal)
             u = _plane_u(fits["D1"], fits["D2"], sim, nominal, tol)
-            pose, yr = y_datum(pose, vox, tol)
+            pose, yr = y_datum(pose, vox, tol, nominal.plate.depth)
             used: AlignmentUsed = "datum+simulator" if sim else "datum"
             return Alignment(
                 pose, used, u, yr,
@@ -387,7 +394,7 @@ def align(
             "fixture frame"
         )
     pose, u, rec = got
-    pose, yr = y_datum(pose, vox, tol)
+    pose, yr = y_datum(pose, vox, tol, nominal.plate.depth)
     if missing:
         notes.append(
             "datum faces not captured (" + "; ".join(missing) + "): aligned by a best fit on the "
@@ -421,7 +428,7 @@ def _fixture_alignment(
             f"in the fixture frame only {int(wall.sum())} points lie on the jaw's side walls: the "
             "scan is not in the fixture's coordinates, or the fixture calibration is wrong"
         )
-    y_lo, y_hi = (float(v) for v in np.percentile(vw[wall, 1], [0.5, 99.5]))
+    y_lo, y_hi = wall_extent(vw[wall, 1], nominal.plate.depth, tol)
     u = fixture.uncertainty()
     notes = (
         []

@@ -43,6 +43,7 @@ __all__ = [
     "invariant_samples",
     "match_profile",
     "profile_basis",
+    "wall_extent",
     "y_datum",
 ]
 
@@ -483,16 +484,34 @@ def datum_planes(
     return d1, d2
 
 
+def wall_extent(
+    y: Array, depth: float | None, tol: Tolerances = DEFAULT_TOL
+) -> tuple[float, float]:
+    """Robust extent (0.5-99.5 %) of side-wall coordinates ``y`` along the extrusion; with the
+    nominal ``depth``, only within the densest slab of that depth (+ the normal radius each
+    side), so clutter beside an end face (a vise jaw, a clamp) cannot stretch it."""
+    ys = np.sort(np.asarray(y, dtype=np.float64))
+    if depth is not None and len(ys) > 2:
+        width = depth + 2 * tol.normal_radius
+        if ys[-1] - ys[0] > width:
+            ends = np.searchsorted(ys, ys + width, side="right")
+            i = int(np.argmax(ends - np.arange(len(ys))))
+            ys = ys[i : int(ends[i])]
+    lo, hi = np.percentile(ys, [0.5, 99.5])
+    return float(lo), float(hi)
+
+
 def y_datum(
-    pose: Pose, vox: VoxelCloud, tol: Tolerances = DEFAULT_TOL
+    pose: Pose, vox: VoxelCloud, tol: Tolerances = DEFAULT_TOL, depth: float | None = None
 ) -> tuple[Pose, tuple[float, float]]:
     """D3: the y origin at the end face y = 0 where seen (or the support plane it rests on),
     else at the side-wall extent widened by the normal radius (wall normals bend near the
-    edges); returns the pose moved so and the side-wall y extent (0, depth) in W."""
+    edges); returns the pose moved so and the side-wall y extent (0, depth) in W. With the
+    nominal ``depth`` the wall extent is taken within the jaw's depth (:func:`wall_extent`)."""
     vw2 = apply(pose, vox.points)
     nw2 = vox.normals @ pose.R.T
     wall = np.abs(nw2[:, 1]) < np.sin(np.radians(tol.axis_angle_deg))
-    w0, w1 = np.percentile(vw2[wall, 1], [0.5, 99.5])
+    w0, w1 = wall_extent(vw2[wall, 1], depth, tol)
     cap = np.abs(nw2[:, 1]) > np.cos(np.radians(tol.axis_angle_deg))
     mid = 0.5 * (w0 + w1)
     ends = []
