@@ -132,10 +132,12 @@ def registration_covariance(
     axis and a rotation of sigma / radius (sigma at the jaw's radius). A face seen in one view
     moves against the datum faces seen in others (two independent errors: x 2), the rotation
     with the lever arm from the alignment's pivot: u² = 2 (sigma² + (sigma rho / radius)²).
-    A registration error moves *faces*: for a vertex = two fitted lines (unit ``normals``), seen
-    in different views, each line's normal position moves independently by u, so the vertex
-    moves by N⁻¹ diag(u², u²) N⁻ᵀ (amplified where the lines meet at a small angle); without
-    ``normals`` (a point on one face): u² I.
+    A registration error moves *faces*. For a vertex = two fitted lines (unit ``normals``):
+    when both faces come from the same views the vertex moves rigidly with them (u² I); when
+    from different views, each line's normal position moves independently by u and the vertex
+    by N⁻¹ diag(u², u²) N⁻ᵀ (amplified where the lines meet at a small angle). Adjacent faces
+    share some of their views, so half of u² is taken each way; without ``normals`` (a point
+    on one face): u² I.
     """
     r = float(registration_error)
     rho = float(np.hypot(*(np.asarray(point, dtype=np.float64) - np.asarray(pivot))))
@@ -143,7 +145,7 @@ def registration_covariance(
     if normals is None:
         return np.eye(2) * u2
     ninv = np.linalg.inv(np.array([normals[0], normals[1]], dtype=np.float64))
-    return np.asarray(ninv @ ninv.T * u2)
+    return np.asarray(0.5 * u2 * (np.eye(2) + ninv @ ninv.T))
 
 
 def line_u_at(
