@@ -386,12 +386,20 @@ def align(
         faces = (
             " and ".join(_FACE_NAMES.get(m.split(" ")[0], m) for m in missing) or "the datum faces"
         )
+        names = [m.split(" ")[0] for m in missing]
+        views = {"D1": "one from the plate's back (D1)", "D2": "one from below or the side (D2)"}
+        how = " and ".join(views[n] for n in names if n in views) or "views of D1 and D2"
+        rest = [f"put the jaw down on {n} on the surface plate" for n in names if n in views]
+        plate = (
+            "no surface plate under the jaw coincides with "
+            + ("it" if len(missing) == 1 else "them")
+            + (f" ({', '.join(f'{n} is simulated' for n in sorted(sim))})" if sim else "")
+        )
         raise AlignmentError(
-            f"the scan cannot be aligned: {'; '.join(missing) or 'best fit forced'}; no surface plate "
-            f"under the jaw coincides with them, no fixture frame is given, and {got}. Rescan "
-            f"with {faces} in view (a view from the plate's back and one from below or the side), "
-            "or stand the jaw on D2 or lay it on D1 on the surface plate, or give the station's "
-            "fixture frame"
+            f"the scan cannot be aligned: {'; '.join(missing) or 'best fit forced'}; {plate}, "
+            f"no fixture frame is given, and {got}. Rescan with {faces} in view ({how}), or "
+            + (" or ".join(rest) + ", or " if rest else "")
+            + "give the station's fixture frame"
         )
     pose, u, rec = got
     pose, yr = y_datum(pose, vox, tol, nominal.plate.depth)
