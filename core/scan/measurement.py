@@ -317,6 +317,10 @@ def measure_jaw(
     )
 
 
+#: a near-vanished face must show at least this many points of its own between its horizontals
+_MIN_OWN_POINTS = 10
+
+
 def _placed_by_neighbours(
     full_xz: Points2D,
     fx: Array,
@@ -336,10 +340,11 @@ def _placed_by_neighbours(
     segment's height span (clusters of full-density heights, each refit like any horizontal;
     at a shared corner of J_max the span ends at the corner: the other face's tip lies beyond).
     Each end = its horizontal ∩ the contact line, taken as the nominal line moved by the
-    offset delta of the face's own few points (their median normal distance; none: delta = 0
-    with u = t_profile / (2 sqrt 3), a face within its zone). Only when the two ends prove the
-    face short (closer than 2 corner trims + 2 face-search widths: a face that could be fitted
-    if it were seen) are they used: an occluded long face stays unmeasured.
+    offset delta of the face's own few points (their median normal distance). Only when the
+    two ends lie on two distinct horizontals, the face shows at least ``_MIN_OWN_POINTS`` of its
+    own between them, and the ends prove it short (closer than 2 corner trims + 2 face-search
+    widths: a face that could be fitted if it were seen) are they used: an occluded or unseen
+    face (e.g. one facing the table) stays unmeasured.
     Cov(end) = J diag(u_h², u_delta²) Jᵀ + datum + floor, J = d end / d (horizontal, delta).
     """
     p0, q0 = nominal.segments[k]
@@ -368,9 +373,15 @@ def _placed_by_neighbours(
     cands = [float(np.median(pts[g, 1])) for g in groups]
     sigma = nominal.scanner_sigma
     ends: list[tuple[Array, LineFit]] = []
+    chosen = [
+        min(cands, key=lambda zc: abs(zc - float(nominal.segments[k, e_, 1]))) for e_ in (0, 1)
+    ]
+    if chosen[0] == chosen[1]:
+        return (
+            None  # one horizontal for both ends: no proof of a short face (unseen, e.g. on a table)
+        )
     for end in (0, 1):
-        z_end = float(nominal.segments[k, end, 1])
-        c = min(cands, key=lambda zc: abs(zc - z_end))
+        c = chosen[end]
         g = pts[np.abs(pts[:, 1] - c) < tol.refit_band]
         start = LineFit.from_points(g, min_points=tol.min_face_points)
         if isinstance(start, FailedFit):
@@ -389,12 +400,11 @@ def _placed_by_neighbours(
     d_all = (fx - p0[0]) * n[0] + (fz - p0[1]) * n[1]
     own = (np.abs(d_all) < tol.face_search) & (fz > lo_z) & (fz < hi_z)
     d_own = d_all[own]
-    if len(d_own) >= 3:
-        delta = float(np.median(d_own))
-        spread = 1.4826 * float(np.median(np.abs(d_own - delta)))
-        u_delta = 1.2533 * max(spread, sigma) / np.sqrt(len(d_own))
-    else:
-        delta, u_delta = 0.0, nominal.t_profile / (2.0 * np.sqrt(3.0))
+    if len(d_own) < _MIN_OWN_POINTS:
+        return None  # the face itself is not seen between its horizontals: unseen, not short
+    delta = float(np.median(d_own))
+    spread = 1.4826 * float(np.median(np.abs(d_own - delta)))
+    u_delta = 1.2533 * max(spread, sigma) / np.sqrt(len(d_own))
     floor = np.eye(2) * tol.u_fit_floor**2
     out: list[MeasuredVertex] = []
     pts_end: list[Array] = []

@@ -54,3 +54,11 @@ def test_an_occluded_face_of_ordinary_length_stays_unmeasured(tclass) -> None:
     assert ch["lambda:R2.p"].value is None and ch["lambda:R2.p"].method == "lambda/fit-1"
     assert ch["lambda:R2.p"].decision is Decision.INCONCLUSIVE
     assert res.verdict == "inconclusive"
+
+
+def test_a_short_face_with_no_points_of_its_own_stays_unmeasured(tclass) -> None:
+    """lambda = 31 but R2 itself unseen (e.g. facing the table): the horizontals alone prove
+    nothing about the face, so its tip is inconclusive, never a FAIL made up from them."""
+    _, ch, _ = _run(tclass, "right", 31.0, unseen=("R2",))
+    assert ch["lambda:R2.p"].value is None
+    assert ch["lambda:R2.p"].decision is Decision.INCONCLUSIVE
