@@ -300,9 +300,10 @@ def _forces(
     """
     p = bo.shape[3]
     corners = "corners" in want
-    mg = np.array([g.lo, g.hi] if corners or g.lo != g.hi else [g.lo])
-    q: list[int] = list(range(4)) if (corners or sel is None) else sel.tolist()
-    if not corners and ms.lo == ms.hi:
+    fsign = corners or "fsign" in want  # all 16 corners' numerators and denominator
+    mg = np.array([g.lo, g.hi] if fsign or g.lo != g.hi else [g.lo])
+    q: list[int] = list(range(4)) if (fsign or sel is None) else sel.tolist()
+    if not fsign and ms.lo == ms.hi:
         q = [j for j in q if j < 2]  # (mu_s hi, sigma_P) repeats (mu_s lo, sigma_P)
     p_all = (-ms.lo, ms.lo, -ms.hi, ms.hi)  # p = -sigma_P mu_s per q
     pq = np.array([p_all[j] for j in q])[:, None]  # (nq, 1)
@@ -342,6 +343,15 @@ def _forces(
         out["corner_valid"] = (
             np.broadcast_to(valid, (2, 2, 4, p)).reshape(16, p).T.astype(np.float64)
         )
+    if fsign:
+        assert valid is not None  # per-point evaluation only (the 16 corners, masks per point)
+        # numerators Delta_A, Delta_A', Delta_P and the denominator Delta per corner (p, 16, 4):
+        # their roots bound the sign intervals of the forces (§5.6; a pole is a root of Delta)
+        # of the applicable corners (others are held at 1: no root) and Delta_ref of corner 0
+        dd = np.stack([np.broadcast_to(x, det.shape) for x in (d_a, d_a2, d_p, det)])
+        dd[:, ~np.broadcast_to(valid[np.array(q)], det.shape)] = 1.0
+        dd[3, 0, 0, 0] = det_ref
+        out["corner_D"] = dd.reshape(4, 16, p).transpose(2, 1, 0)
     if valid is not None:
         np.copyto(b, np.inf, where=~valid[np.array(q)])
     m = buf[R_N : R_N + 7]  # min over the applicable corners (np.minimum is the reduction's step)

@@ -49,6 +49,7 @@ from core.mechanics._conditions import (
     friction_corners,
     regime_points,
 )
+from core.mechanics._roots import illinois
 from core.mechanics.design import FrictionRange
 from core.mechanics.geometry import fast_linspace, jam_margin
 from core.mechanics.kinematics import (
@@ -223,8 +224,12 @@ def toppling_check(
         start = roots[a] if isinstance(a, int) else a
         stop = roots[b] if isinstance(b, int) else b
         intervals[code].append((start, stop))
+    # pass 3 (§5.6): force signs on every interval between consecutive roots of the numerators
+    # and the denominator, which the grid samples of Delta_k Delta alone can miss (issue 10)
+    for code, a, b in _force_sign_runs(inp, live, grids, tol, xtol):
+        intervals[code].append((a, b))
     fail_theta, fail_code = (None, None)
-    if not runs and not intervals["CONTACT_LOST"]:  # nothing fails (no interval anywhere)
+    if not any(intervals.values()):  # nothing fails (no interval anywhere)
         merged = intervals
         deg: dict[str, list[tuple[float, float]]] = {c: [] for c in TOPPLING_CODES}
         first: list[tuple[float, int, str]] = []
@@ -276,6 +281,71 @@ def toppling_check(
         regimes=len(regs),
         critical_friction=_critical(inp, kin, merged, tol),
     )
+
+
+_FORCE_CODES = (("SEPARATION", "g_SEPARATION"), ("LIFTOFF", "g_LIFTOFF"))
+
+
+def _force_sign_runs(
+    inp: ToppleInputs, live: list[Regime], grids: list[Array], tol: Tolerances, xtol: float
+) -> list[tuple[str, float, float]]:
+    """SEPARATION / LIFTOFF intervals between consecutive roots of Delta_A, Delta_A', Delta_P
+    and Delta (every friction corner) inside grid cells (MECHANICS §5.6, docs/mechanics.md).
+
+    N_k = W Delta_k / Delta changes sign only at a root of Delta_k or of Delta (a pole). When a
+    pole and a numerator root fall in one grid cell, Delta_k Delta has the same sign at both
+    ends of the cell and is negative between the two roots: the grid test of pass 1 does not
+    see it (random_convex_part(1, 50): N_A < 0 on [3.99, 4.01] deg between samples 0.08 deg
+    apart). Here every sign change of every numerator and denominator on the grid is refined
+    (vectorised Illinois to xtol), the cell is cut at those roots and the force conditions are
+    evaluated at the middle of each piece; a failing piece is a failing interval whose ends
+    are the roots (the fail state of g_SEPARATION / g_LIFTOFF can change only there, the
+    applicable corners being fixed within a regime).
+    """
+    out: list[tuple[str, float, float]] = []
+    if not live:
+        return out
+    want = frozenset({"forces", "fsign"})
+    # one per-point evaluation over the grids of all live regimes; cells across regimes dropped
+    parts = [regime_points(r, gr) for r, gr in zip(live, grids, strict=True)]
+    arr = tuple(np.concatenate([pa[c] for pa in parts]) for c in range(7))
+    th = arr[0]
+    n = len(th)
+    dm = evaluate(inp, arr, tol, want)["corner_D"].reshape(n, -1)
+    sg = np.sign(dm)
+    inner = np.ones(n - 1, dtype=bool)
+    inner[np.cumsum([len(gr) for gr in grids])[:-1] - 1] = False  # last point of a regime
+    jj, cc = np.nonzero((sg[:-1] != sg[1:]) & inner[:, None])
+    if len(jj) == 0:
+        return out
+    rest = tuple(x[jj] for x in arr[1:])
+
+    def f(t: Array) -> Array:
+        d = evaluate(inp, (t, *rest), tol, want)["corner_D"].reshape(len(t), -1)
+        v: Array = d[np.arange(len(t)), cc]
+        return v
+
+    rts = illinois(f, th[jj], th[jj + 1], dm[jj, cc], dm[jj + 1, cc], xtol)
+    cuts: dict[int, list[float]] = {}
+    for j, t in zip(jj.tolist(), rts.tolist(), strict=True):
+        cuts.setdefault(j, [float(th[j]), float(th[j + 1])]).append(t)
+    pieces: list[tuple[float, float]] = []
+    cell: list[int] = []
+    for j, pts in cuts.items():
+        ps = sorted(pts)
+        for lo, hi in itertools.pairwise(ps):
+            if hi > lo:
+                pieces.append((lo, hi))
+                cell.append(j)
+    if not pieces:
+        return out
+    mid = np.array([0.5 * (lo + hi) for lo, hi in pieces])
+    ci = np.array(cell, dtype=np.intp)
+    ev = evaluate(inp, (mid, *(x[ci] for x in arr[1:])), tol, frozenset({"forces"}))
+    for code, key in _FORCE_CODES:
+        bad = (ev[key] <= 0.0).tolist()
+        out.extend((code, lo, hi) for (lo, hi), x in zip(pieces, bad, strict=True) if x)
+    return out
 
 
 def _strict_checks(inp: ToppleInputs, reg: Regime, grid: Array, tol: Tolerances) -> None:

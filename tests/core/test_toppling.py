@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import copy
 import math
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 from scipy.optimize import linprog
 
+from core.mechanics._conditions import regime_points
 from core.mechanics.admissibility import check_admissible, toppling_graph_data
 from core.mechanics.design import Design, parse_design
 from core.mechanics.kinematics import contact_kinematics, edge_abscissa, normal_line_height
@@ -324,3 +326,37 @@ def test_stacked_rows_are_the_named_condition_functions_and_margins(
             for name, key in _MARGIN_KEYS.items():
                 np.testing.assert_array_equal(buf[_MARGIN_ROWS[name]], ev[key], err_msg=name)
             assert not np.isnan(buf).any()  # every row is written on the full evaluation
+
+
+_POLE_DESIGN = Path(__file__).parent / "data" / "issue10_pole_random50.json"
+
+
+def test_a_force_sign_interval_between_a_pole_and_a_root_inside_one_grid_cell_fails() -> None:
+    """Issue 10: the J_max synthesis (before its MARGIN_SIGN guard, 0e5b9db) returned this design
+    for random_convex_part(1, 50); check_admissible admitted it with contacts undeclared while
+    its own margins said N_A = -29.9 W. Delta and Delta_A both change sign inside the grid cell
+    around 4.0 deg, so Delta_A Delta is positive at both cell ends; the brute-force reference
+    (0.05 deg samples) finds SEPARATION at 4.0 deg. The force signs are now evaluated on every
+    piece between consecutive roots of the numerators and the denominator (MECHANICS §5.6)."""
+    from tests.reference.brute import reference_check
+
+    d = parse_design(_POLE_DESIGN.read_text())
+    res = check_admissible(d)
+    assert not res.admissible
+    assert res.toppling is not None and res.toppling.fail_code == "SEPARATION"
+    ref = reference_check(d, lambda_search=False, recheck_jmin=False)
+    assert not ref["admissible"] and "SEPARATION" in ref["failures"]
+    assert ref["toppling"]["fail_code"] == "SEPARATION"
+    # the reference samples every 0.05 deg: its first failing sample is within one step
+    assert res.toppling.fail_theta_deg == pytest.approx(ref["fail_theta_deg"], abs=0.05)
+    (sep,) = _iv(res, "SEPARATION")
+    assert sep[0] < 4.0 < sep[1] and sep[1] - sep[0] < 0.05
+    # independent of the check: the forces solved at the middle of each reported interval
+    _, inp = _checked_inputs(d)
+    assert res.kinematics is not None
+    for code, key in (("SEPARATION", ("N_A", "N_A'")), ("LIFTOFF", ("N_P",))):
+        for a, b in _iv(res, code):
+            t = math.radians(0.5 * (a + b))
+            reg = next(r for r in res.kinematics.regimes if r.lo <= t <= r.hi and not r.lost)
+            ev = evaluate_conditions(inp, *regime_points(reg, np.array([t])))
+            assert min(float(ev[k][0]) for k in key) < 0.0, (code, a, b)
