@@ -120,6 +120,8 @@ class Tolerances:
     horizontal_search : mm. Half-height of the search zone of a tip's horizontal face.
     side_margin : 1. The other jaw's nominal must match this much better (fraction of the
         profile) before a scan is called the other side (ScanSideError).
+    side_min_fraction : 1. ... and match at least this fraction of the profile itself (a
+        partial view fits a mirrored other jaw about as badly as its own; issue 12).
     corner_split_sigmas : 1. The two horizontals of an opened shared corner must lie this many
         point sigmas apart to be told apart.
     robust_cut_sigmas : 1. Inside a refit band, points beyond this many robust (MAD) sigmas
@@ -193,6 +195,7 @@ class Tolerances:
     end_trim: float = 0.5
     horizontal_search: float = 1.5
     side_margin: float = 0.1
+    side_min_fraction: float = 0.75
     corner_split_sigmas: float = 6.0
     robust_cut_sigmas: float = 3.5
     u_fit_floor: float = 0.003

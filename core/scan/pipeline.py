@@ -190,8 +190,10 @@ def measure_scan(
         alt = match_profile(prof, other, tol, coarse_only=True)
         if alt.inlier_fraction > mine + tol.side_margin:
             alt = match_profile(prof, other, tol)
+        # the other side only when it fits well in itself: a partial view (a jaw lying on a
+        # face, one view) fits a mirrored other jaw about as badly as its own
         if alt.inlier_fraction > max(
-            match.inlier_fraction + tol.side_margin, tol.align_min_inliers
+            match.inlier_fraction + tol.side_margin, tol.align_min_inliers, tol.side_min_fraction
         ):
             raise ScanSideError(
                 f"the scan matches the {other.side} jaw ({alt.inlier_fraction:.0%} of its profile on the "
