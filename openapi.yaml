@@ -1383,6 +1383,20 @@ paths:
           description: 'E57: inspect only this scan (0-based); default all, merged by pose'
           title: Scan Index
         description: 'E57: inspect only this scan (0-based); default all, merged by pose'
+      - name: alignment
+        in: query
+        required: false
+        schema:
+          anyOf:
+          - enum:
+            - datum
+            - best-fit
+            - fixture
+            type: string
+          - type: 'null'
+          description: 'datum (default: datum faces, then the fallbacks), best-fit or fixture'
+          title: Alignment
+        description: 'datum (default: datum faces, then the fallbacks), best-fit or fixture'
       - name: idempotency-key
         in: header
         required: false
@@ -1575,6 +1589,12 @@ paths:
                   type: integer
                   minimum: 0
                   maximum: 1000000
+                alignment:
+                  type: string
+                  enum:
+                  - datum
+                  - best-fit
+                  - fixture
           application/octet-stream:
             schema:
               type: string
@@ -6029,6 +6049,15 @@ components:
           - type: 'null'
           title: Scan Index
           description: 'The one scan of a multi-scan file inspected; null: all, merged.'
+        alignment:
+          type: string
+          enum:
+          - datum
+          - best-fit
+          - fixture
+          title: Alignment
+          description: 'The alignment requested (datum: the default with its fallbacks).'
+          default: datum
         scan:
           $ref: '#/components/schemas/ScanInfo'
         synchronous:

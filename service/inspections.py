@@ -131,6 +131,8 @@ def accept_scan(
         if replay is not None:
             return replay
     _require_class(rt, meta.class_revision)
+    if meta.alignment == "fixture":
+        _require_fixture(rt, meta.station)
     n_points = _count(rt, scan, fmt, filename, meta.scan_index)
     cloud = (
         _read(scan, fmt, filename, meta.scan_index)
@@ -179,8 +181,9 @@ def accept_scan(
 def _fingerprint(sha: str, meta: InspectionMetadata, fmt: str) -> str:
     """What makes two uploads the same request (scan content, metadata, format)."""
     # (lot is left out when absent: requests from before the lot existed keep their print)
-    # (and scan_index: an upload that selects no scan keeps the print it had before E57)
-    absent = {k for k in ("lot", "scan_index") if getattr(meta, k) is None}
+    # (and scan_index: an upload that selects no scan keeps the print it had before E57;
+    # alignment likewise: one that names none keeps its print from before the field)
+    absent = {k for k in ("lot", "scan_index", "alignment") if getattr(meta, k) is None}
     doc = meta.model_dump(exclude=absent or None)
     doc |= {"format": fmt, "sha256": sha}
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
@@ -238,6 +241,14 @@ def _require_class(rt: Runtime, revision: str) -> None:
                 }
             ],
         )
+
+
+def _require_fixture(rt: Runtime, station: str | None) -> None:
+    """alignment=fixture: the station's fixture frame must exist (else 422, nothing stored)."""
+    with rt.db.session() as s:
+        scanner = stations.scanner_of(session=s, station=station)
+    if scanner is None or scanner.fixture is None:
+        raise stations.fixture_missing(station)
 
 
 def _count(
@@ -316,6 +327,7 @@ def _insert_rows(
                     operator=meta.operator,
                     lot=meta.lot,
                     scan_index=meta.scan_index,
+                    alignment=meta.alignment,
                     scan_sha256=scan.sha256,
                     filename=PurePath(filename).name[:255] if filename else None,
                     state="queued" if token is None else "running",

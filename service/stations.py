@@ -29,6 +29,7 @@ __all__ = [
     "StationScanner",
     "attributed_station",
     "create_station",
+    "fixture_missing",
     "scanner_of",
     "update_station",
 ]
@@ -143,4 +144,28 @@ def scanner_of(*, session: Session, station: str | None) -> StationScanner | Non
         sigma=row.sigma,
         registration_error=row.registration_error,
         fixture=row.fixture,
+    )
+
+
+def fixture_missing(station: str | None) -> ProblemError:
+    """422 for ``alignment=fixture`` when the inspection's station has no fixture frame (in the
+    request, before anything is stored; in the job, when the station lost it meanwhile)."""
+    why = (
+        "the upload names no station"
+        if station is None
+        else f"station {station!r} is not registered or has no fixture document"
+    )
+    return ProblemError(
+        422,
+        "validation",
+        "Request validation failed",
+        "invalid: alignment",
+        errors=[
+            {
+                "field": "alignment",
+                "pointer": "/alignment",
+                "message": f"alignment 'fixture' needs the station's fixture frame: {why}; "
+                "register it (PATCH /v1/stations/{id} fixture) or use datum or best-fit",
+            }
+        ],
     )

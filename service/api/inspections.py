@@ -10,7 +10,7 @@ verdict, larger ones 202 with ``Location`` of the job; reads take the request se
 from __future__ import annotations
 
 import datetime as dt
-from typing import Annotated, Any
+from typing import Annotated, Any, get_args
 
 from fastapi import APIRouter, Header, Query, Request, Response, status
 from fastapi.responses import FileResponse, JSONResponse
@@ -26,6 +26,7 @@ from service.deps import BlobStoreDep, CurrentKey, RuntimeDep, SessionDep, run_r
 from service.figures_adapter import overlay_svg
 from service.problems import ProblemError
 from service.schemas.inspections import (
+    AlignmentMode,
     InspectionMetadata,
     InspectionPublic,
     InspectionsPublic,
@@ -41,7 +42,8 @@ __all__ = ["router"]
 router = APIRouter(prefix="/inspections", tags=["inspections"])
 
 _META_FIELDS = (
-    "class_revision", "side", "serial", "station", "operator", "lot", "format", "scan_index"
+    "class_revision", "side", "serial", "station", "operator", "lot", "format", "scan_index",
+    "alignment",
 )  # fmt: skip
 #: format name -> media type of the scan download (the registry's first one; else octet-stream)
 _MEDIA = {f.name: f.media_types[0] for f in REGISTRY if f.media_types}
@@ -78,6 +80,7 @@ _UPLOAD_BODY: dict[str, Any] = {
                     "lot": {"type": "string"},
                     "format": {"type": "string", "enum": list(format_names())},
                     "scan_index": {"type": "integer", "minimum": 0, "maximum": 1_000_000},
+                    "alignment": {"type": "string", "enum": list(get_args(AlignmentMode))},
                 },
             }
         },
@@ -200,6 +203,10 @@ def create_inspection(
             description="E57: inspect only this scan (0-based); default all, merged by pose",
         ),
     ] = None,
+    alignment: Annotated[
+        AlignmentMode | None,
+        Query(description="datum (default: datum faces, then the fallbacks), best-fit or fixture"),
+    ] = None,
     idempotency_key: Annotated[
         str | None,
         Header(
@@ -218,7 +225,8 @@ def create_inspection(
     """
     query = {"class_revision": class_revision, "side": side, "serial": serial, "station": station,
              "operator": operator, "lot": lot, "format": format,
-             "scan_index": None if scan_index is None else str(scan_index)}  # fmt: skip
+             "scan_index": None if scan_index is None else str(scan_index),
+             "alignment": alignment}  # fmt: skip
     meta = _metadata(query, upload.fields)
     fmt = _format(meta, upload.filename, upload.implied_format)
     done = inspections.accept_scan(

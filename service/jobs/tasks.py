@@ -28,7 +28,7 @@ from service.jobs.queue import Claim, finish_job, report_progress
 from service.metrics import Metrics
 from service.problems import problem_for_exception
 from service.reports.context import characteristic_records
-from service.stations import scanner_of
+from service.stations import fixture_missing, scanner_of
 from service.storage import repo
 from service.storage.blobs import BlobStore
 from service.storage.db import Database
@@ -39,6 +39,7 @@ from service.webhooks.events import inspection_finished
 if TYPE_CHECKING:
     from core.mechanics.tolerance_class import ToleranceClass
     from core.scan.formats import ScanCloud
+    from core.typed import AlignmentMode
 
 __all__ = [
     "JobDeferred",
@@ -171,7 +172,9 @@ def run_inspection(
         assert crow is not None and srow is not None
         inspection_id, side, sha, fmt = insp.id, insp.side, srow.sha256, srow.format
         scan_index = insp.scan_index
-        scanner = scanner_of(session=s, station=insp.station)
+        alignment: AlignmentMode = insp.alignment or "datum"  # type: ignore[assignment]
+        station = insp.station
+        scanner = scanner_of(session=s, station=station)
 
     last = [0.0]
     lock = threading.Lock()
@@ -205,11 +208,12 @@ def run_inspection(
             from core.scan.formats import read_scan
 
             cloud = read_scan(blobs.path_for(sha), fmt, scan_index=scan_index)
-        options = None
+        options = None if alignment == "datum" else InspectOptions(alignment=alignment)
         if scanner is not None:  # a registered station's scanner replaces the class's sigma
             from core.scan.alignment import FixtureFrame
 
             options = InspectOptions(  # its registration error is its own budget term
+                alignment=alignment,
                 scanner_sigma=tclass.scanner_sigma if scanner.sigma is None else scanner.sigma,
                 registration_error=scanner.registration_error or 0.0,
                 # its fixture frame is the datum fallback before the best fit (issue 12)
@@ -217,6 +221,8 @@ def run_inspection(
                 if scanner.fixture is None
                 else FixtureFrame.from_dict(scanner.fixture),
             )
+        if alignment == "fixture" and (options is None or options.fixture is None):
+            raise fixture_missing(station)  # (its fixture was removed since the upload)
         result = inspect_scan(cloud, tclass, side, options=options, progress=progress)
         verdict = str(result.verdict)
         result_doc = jsonable(result.to_dict())

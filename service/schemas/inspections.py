@@ -14,12 +14,13 @@ from pydantic import BaseModel, Field
 from core.scan.disposition import DispositionCategory
 from core.scan.formats import format_names
 from core.scan.judgement import CharacteristicKind, Decision, InspectionVerdict
-from core.typed import AlignmentUsed, Side
+from core.typed import AlignmentMode, AlignmentUsed, Side
 from service.schemas.common import Links, Strict
 from service.storage.models import InspectionRow, JobRow, ScanRow
 
 __all__ = [
     "SCAN_FORMATS",
+    "AlignmentMode",
     "BudgetComponent",
     "CharacteristicDetails",
     "CharacteristicResult",
@@ -70,6 +71,12 @@ class InspectionMetadata(Strict):
         le=1_000_000,
         description="E57 with several scans: inspect only this scan (0-based, in the file's "
         "frame); default: every scan merged with its stored pose. Single-scan formats take 0.",
+    )
+    alignment: AlignmentMode | None = Field(
+        None,
+        description="datum (default: the datum faces, then the support-plane simulator, the "
+        "station's fixture frame, a best fit), or best-fit / fixture forced (fixture needs the "
+        "station's fixture document).",
     )
 
 
@@ -373,6 +380,9 @@ class InspectionPublic(BaseModel):
     scan_index: int | None = Field(
         None, description="The one scan of a multi-scan file inspected; null: all, merged."
     )
+    alignment: AlignmentMode = Field(
+        "datum", description="The alignment requested (datum: the default with its fallbacks)."
+    )
     scan: ScanInfo
     synchronous: bool
     job_id: str | None
@@ -407,6 +417,7 @@ class InspectionPublic(BaseModel):
             lot=row.lot,
             filename=row.filename,
             scan_index=row.scan_index,
+            alignment=row.alignment or "datum",
             scan=ScanInfo.from_row(scan),
             synchronous=row.synchronous,
             job_id=job.id if job is not None else None,

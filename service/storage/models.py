@@ -200,6 +200,8 @@ class InspectionRow(Base):
     filename: Mapped[str | None] = mapped_column(String(255), nullable=True)
     #: one scan of a multi-scan file (E57), None: all merged (migration 20261221_scan_index)
     scan_index: Mapped[int | None] = mapped_column(Integer, nullable=True)
+    #: datum | best-fit | fixture as requested, None: datum (migration 20261221_alignment)
+    alignment: Mapped[str | None] = mapped_column(String(16), nullable=True)
     state: Mapped[str] = mapped_column(String(16), index=True)
     verdict: Mapped[str | None] = mapped_column(String(16), nullable=True, index=True)
     result: Mapped[dict[str, Any] | None] = mapped_column(JSON, nullable=True)

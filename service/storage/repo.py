@@ -466,6 +466,7 @@ def add_inspection(
     api_key_id: str | None,
     lot: str | None = None,
     scan_index: int | None = None,
+    alignment: str | None = None,
 ) -> InspectionRow:
     """A new inspection row (its scan row must exist; its job row is the caller's next step)."""
     now = utcnow()
@@ -480,6 +481,7 @@ def add_inspection(
         scan_sha256=scan_sha256,
         filename=filename,
         scan_index=scan_index,
+        alignment=alignment,
         state=state,
         idempotency_key=idempotency_key,
         fingerprint=fingerprint,
