@@ -149,3 +149,33 @@ def test_idempotent_replay_with_another_alignment_is_a_mismatch(svc: Svc) -> Non
     other = post()
     assert other.status_code == 422, other.text
     assert "idempotency-key-mismatch" in other.json()["type"]
+
+
+def test_a_fixture_removed_before_the_job_rejects_the_inspection(settings_factory: Any) -> None:
+    """The station's fixture is cleared between the upload and its job: the job ends
+    'rejected' with the 422 naming alignment, not an internal error."""
+    from service.jobs import queue
+    from service.jobs.tasks import run_inspection
+
+    pose = json.loads(GOOD.with_suffix(".truth.json").read_text())["pose"]
+    m = [[*row, t] for row, t in zip(pose["R"], pose["t"], strict=True)] + [[0.0, 0.0, 0.0, 1.0]]
+    fixture = {"scan_from_jaw": m, "u_translation_mm": 0.005, "u_rotation_deg": 0.002}
+    for svc in start(settings_factory(sync_max_points=1000, job_workers=0)):
+        rev = _install(svc)
+        made = svc.client.post(
+            "/v1/stations", json={"name": "QC-1", "fixture": fixture}, headers=svc.h("engineer")
+        )
+        assert made.status_code == 201, made.text
+        r = _post(svc, rev, alignment="fixture", station="QC-1")
+        assert r.status_code == 202, r.text
+        cleared = svc.client.patch(
+            f"/v1/stations/{made.json()['id']}", json={"fixture": None}, headers=svc.h("engineer")
+        )
+        assert cleared.status_code == 200, cleared.text
+        claim = queue.claim_next(db=svc.runtime.db, lease_seconds=60, max_attempts=3)
+        assert claim is not None
+        run_inspection(db=svc.runtime.db, blobs=svc.runtime.blobs, claim=claim)
+        body = svc.client.get(f"/v1/inspections/{r.json()['id']}", headers=svc.h()).json()
+        assert body["state"] == "rejected" and body["alignment"] == "fixture"
+        assert body["problem"]["status"] == 422
+        assert body["problem"]["errors"][0]["field"] == "alignment"
