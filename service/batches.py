@@ -50,7 +50,7 @@ from service.batch_input import (
     problems_json,
     read_member,
 )
-from service.inspections import accept_scan
+from service.inspections import accept_scan, require_class
 from service.problems import ProblemError, not_found
 from service.runtime import Runtime
 from service.schemas.batches import (
@@ -204,25 +204,6 @@ def _fingerprint(class_revision: str, got: BatchScans) -> str:
     return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
 
 
-def _require_class(rt: Runtime, revision: str) -> None:
-    with rt.db.session() as s:
-        found = repo.get_class(session=s, revision=revision) is not None
-    if not found:
-        raise ProblemError(
-            422,
-            "validation",
-            "Request validation failed",
-            "invalid: class_revision",
-            errors=[
-                {
-                    "field": "class_revision",
-                    "pointer": "/class_revision",
-                    "message": f"no tolerance class with revision {revision!r}",
-                }
-            ],
-        )
-
-
 def accept_batch(
     *,
     rt: Runtime,
@@ -232,7 +213,7 @@ def accept_batch(
     api_key_id: str | None,
 ) -> BatchAccepted:
     """Create the batch and its inspections (module docstring); returns it as it stands."""
-    _require_class(rt, class_revision)
+    require_class(rt, class_revision)
     _check_stations(rt, got.rows, api_key_id)
     fingerprint = _fingerprint(class_revision, got)
     batch_id = repo.new_id()

@@ -43,7 +43,14 @@ from service.storage.models import InspectionRow
 if TYPE_CHECKING:
     from core.scan.formats import ScanCloud
 
-__all__ = ["Accepted", "accept_scan", "find_inspection", "overlay_inputs", "public_inspections"]
+__all__ = [
+    "Accepted",
+    "accept_scan",
+    "find_inspection",
+    "overlay_inputs",
+    "public_inspections",
+    "require_class",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,7 +137,7 @@ def accept_scan(
         replay = _replay(rt, idempotency_key, fingerprint)
         if replay is not None:
             return replay
-    _require_class(rt, meta.class_revision)
+    require_class(rt, meta.class_revision)
     if meta.alignment == "fixture":
         _require_fixture(rt, meta.station)
     n_points = _count(rt, scan, fmt, filename, meta.scan_index)
@@ -224,7 +231,8 @@ def _replay(rt: Runtime, key: str, fingerprint: str) -> Accepted | None:
     return Accepted(inspection=_public(rt, ident), replayed=True)
 
 
-def _require_class(rt: Runtime, revision: str) -> None:
+def require_class(rt: Runtime, revision: str) -> None:
+    """422 on ``class_revision`` unless a tolerance class with that revision is stored."""
     with rt.db.session() as s:
         found = repo.get_class(session=s, revision=revision) is not None
     if not found:
